@@ -1,0 +1,170 @@
+// Narrow-phase results and the ContactLaw interface.
+//
+// The narrow phase turns candidate pairs into intrusion records: for every
+// surface node of B inside A (and of A inside B), its depth, the contact
+// normal (from A to B) and its area weight. A ContactLaw turns the records of
+// every pair into one force and two torques, once per step (no virtual call
+// per contact). The core then adds pair forces to particles in an order fixed
+// by global ids, so results do not depend on the rank count.
+#pragma once
+
+#include <reef/shape.hpp>
+
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+namespace reef {
+
+inline constexpr const char *CONTACT_LINEAR = "linear";
+inline constexpr const char *CONTACT_HERTZ  = "hertz";
+inline constexpr const char *CONTACT_FENG   = "feng";
+
+// Rigid-body state of one side of a contact, world frame.
+struct BodyState {
+  double x[3];     // centroid
+  double R[9];     // rotation body -> world, row-major
+  double v[3];     // velocity of the centroid
+  double w[3];     // angular velocity
+  double mass;     // kg (infinite for walls: use 0 as "immovable")
+  double radius;   // equivalent radius used by radius-dependent laws (m)
+  double size;     // equivalent size d (m): (6V/pi)^(1/3)
+  double E, nu;    // Young's modulus and Poisson's ratio of the material (0 when unset)
+  const ShapeTemplate *shape; // null for walls
+};
+
+// Intrusion records, structure of arrays; pairs own contiguous ranges.
+struct Intrusions {
+  // node >= 0: node `node` of B inside A; node < 0: node (-1 - node) of A inside B.
+  std::vector<PetscInt> node;
+  std::vector<double>   d;   // intrusion depth (> 0), m
+  std::vector<double>   n;   // 3 per record: unit normal from A to B (world)
+  std::vector<double>   p;   // 3 per record: contact point (world)
+  std::vector<double>   w;   // area weight of the node (m^2); 1 for analytic point contacts
+  PetscInt size() const { return (PetscInt)d.size(); }
+  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); }
+  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww)
+  {
+    node.push_back(nd); d.push_back(depth); w.push_back(ww);
+    n.insert(n.end(), nn, nn + 3); p.insert(p.end(), pp, pp + 3);
+  }
+};
+
+// One candidate pair after the narrow phase. A is the side with the smaller
+// global id (walls are always A), so the pair is computed the same way on any rank.
+struct ContactPair {
+  PetscInt a = -1, b = -1;        // local particle indices (a = -1 - wall index for walls)
+  int64_t  gid_a = 0, gid_b = 0;  // keys of the contact history (walls: negative ids)
+  // Record ranges in Intrusions: [begin[0], end[0]) nodes of B inside A,
+  // [begin[1], end[1]) nodes of A inside B.
+  PetscInt begin[2] = {0, 0}, end[2] = {0, 0};
+  bool     analytic = false;      // one exact point record (sphere-sphere, sphere-wall)
+  double   f[3]  = {0, 0, 0};     // out: force on B (A gets -f)
+  double   ta[3] = {0, 0, 0};     // out: torque on A about its centroid
+  double   tb[3] = {0, 0, 0};     // out: torque on B about its centroid
+};
+
+// Tangential springs of a contact, kept from step to step (paper eq. 10-14).
+// Point laws keep one spring (node 0); node laws keep one per intruding node.
+struct TangentialSpring { PetscInt node; double s[3]; };
+struct ContactHistoryEntry {
+  std::vector<TangentialSpring> springs;
+  PetscInt stamp = -1; // last step it was in contact; older entries are dropped
+};
+
+class ContactHistory {
+public:
+  static uint64_t Key(int64_t ga, int64_t gb) { return ((uint64_t)(uint32_t)ga << 32) | (uint64_t)(uint32_t)gb; }
+  ContactHistoryEntry &Get(int64_t ga, int64_t gb, PetscInt step)
+  {
+    auto &e = map_[Key(ga, gb)];
+    if (e.stamp < step - 1) e.springs.clear(); // contact was broken: start afresh
+    e.stamp = step;
+    return e;
+  }
+  // Drops the entries of contacts that ended before `step`.
+  void Prune(PetscInt step);
+  size_t Size() const { return map_.size(); }
+  std::unordered_map<uint64_t, ContactHistoryEntry> &Map() { return map_; }
+  const std::unordered_map<uint64_t, ContactHistoryEntry> &Map() const { return map_; }
+private:
+  std::unordered_map<uint64_t, ContactHistoryEntry> map_;
+};
+
+// Everything a law needs for one step.
+struct ContactWork {
+  std::vector<ContactPair> *pairs = nullptr;
+  const Intrusions         *rec   = nullptr;
+  // Body state of each pair side, indexed like pairs: state[2*k] is A, state[2*k+1] is B.
+  const std::vector<BodyState> *state = nullptr;
+  ContactHistory           *history = nullptr; // null when the law keeps none
+  double   dt   = 0;
+  PetscInt step = 0;
+  double   potential_energy = 0; // out: elastic energy stored in the contacts (normal part)
+};
+
+class ContactLaw {
+public:
+  virtual ~ContactLaw() = default;
+  virtual PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) { return 0; }
+  virtual PetscErrorCode SetUp() { return 0; }
+  virtual PetscErrorCode View(PetscViewer) const = 0;
+  // Forces, torques and history update for every pair, once per step.
+  virtual PetscErrorCode ComputeForces(ContactWork &work) const = 0;
+  // Whether tangential springs must be stored (false with mu = 0 or kt = 0).
+  virtual bool NeedsHistory() const = 0;
+  // Whether the law consumes per-node records (true) or one point per pair.
+  virtual bool PerNode() const { return false; }
+  // Estimated critical time step for a contact between two bodies of this
+  // mass and radius (radius = equivalent radius; approach speed for Hertz).
+  virtual double CriticalTimeStep(double mass, double radius, double E, double nu, double speed) const = 0;
+  // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
+  virtual double Friction() const = 0;
+  const std::string &Type() const { return type_; }
+
+protected:
+  MPI_Comm    comm_ = MPI_COMM_NULL;
+  std::string type_, prefix_;
+  friend PetscErrorCode ContactLawCreate(MPI_Comm, const char[], std::unique_ptr<ContactLaw> *);
+};
+
+using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);
+PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create);
+PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<ContactLaw> *law);
+
+PetscErrorCode ContactLawCreate_Linear(std::unique_ptr<ContactLaw> *);
+PetscErrorCode ContactLawCreate_Hertz(std::unique_ptr<ContactLaw> *);
+
+// Reduces a pair's node records to one contact point: depth (mean of the
+// deepest node of each direction), area-weighted normal and point. Used by
+// point laws (linear, hertz) on non-spherical shapes.
+struct PointContact { double d; double n[3]; double p[3]; };
+bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc);
+
+// Shared helpers for laws: relative velocity of B with respect to A at point p.
+inline void RelativeVelocity(const BodyState &A, const BodyState &B, const double p[3], double vr[3])
+{
+  const double ra[3] = {p[0] - A.x[0], p[1] - A.x[1], p[2] - A.x[2]};
+  const double rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]};
+  const double va[3] = {A.v[0] + A.w[1] * ra[2] - A.w[2] * ra[1], A.v[1] + A.w[2] * ra[0] - A.w[0] * ra[2], A.v[2] + A.w[0] * ra[1] - A.w[1] * ra[0]};
+  const double vb[3] = {B.v[0] + B.w[1] * rb[2] - B.w[2] * rb[1], B.v[1] + B.w[2] * rb[0] - B.w[0] * rb[2], B.v[2] + B.w[0] * rb[1] - B.w[1] * rb[0]};
+  for (int k = 0; k < 3; ++k) vr[k] = vb[k] - va[k];
+}
+
+// Rotates a stored tangential spring onto the current contact plane (normal n)
+// keeping its length, then adds the tangential displacement -vt*dt (eq. 10-11),
+// and caps it by Coulomb (eq. 12-14). Returns the tangential force in ft.
+// kt: tangential stiffness; fn: normal force magnitude; mu: friction.
+void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3]);
+
+// Adds a force f applied at p to the pair's outputs (f acts on B, -f on A).
+inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B, const double p[3], const double f[3])
+{
+  const double ra[3] = {p[0] - A.x[0], p[1] - A.x[1], p[2] - A.x[2]};
+  const double rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]};
+  for (int k = 0; k < 3; ++k) pr.f[k] += f[k];
+  pr.tb[0] += rb[1] * f[2] - rb[2] * f[1]; pr.tb[1] += rb[2] * f[0] - rb[0] * f[2]; pr.tb[2] += rb[0] * f[1] - rb[1] * f[0];
+  pr.ta[0] -= ra[1] * f[2] - ra[2] * f[1]; pr.ta[1] -= ra[2] * f[0] - ra[0] * f[2]; pr.ta[2] -= ra[0] * f[1] - ra[1] * f[0];
+}
+
+} // namespace reef

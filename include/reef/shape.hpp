@@ -1,0 +1,117 @@
+// Shape: particle geometry behind one signed-distance interface.
+//
+// A Shape object is created from the options database (-shape_type sphere|ls|sh)
+// and, at SetUp(), builds an immutable ShapeTemplate in its principal frame:
+// the SDF evaluator data, mass properties and area-weighted surface nodes.
+// Thousands of particles share one template through ShapeLibrary.
+#pragma once
+
+#include <reef/sys.hpp>
+
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace reef {
+
+inline constexpr const char *SHAPE_SPHERE = "sphere";
+inline constexpr const char *SHAPE_LS     = "ls";
+inline constexpr const char *SHAPE_SH     = "sh";
+
+// Kinds select the narrow-phase kernel at compile time (one instantiation per kind).
+enum class ShapeKind : int { Sphere = 0, LevelSet = 1, Harmonic = 2, Count = 3 };
+
+// A group of consecutive surface nodes with a bounding sphere (body frame), so
+// that a group lying outside the other particle is skipped without touching its nodes.
+struct NodeCluster {
+  PetscInt begin = 0, end = 0; // node range [begin, end)
+  double   c[3]  = {0, 0, 0};  // centre of the bounding sphere
+  double   r     = 0;          // radius of the bounding sphere
+};
+
+// Surface nodes in the template's principal frame, structure of arrays.
+// Nodes are ordered cluster by cluster; w[i] is the area the node stands for,
+// so that the sum of w is the area of the contact-carrying surface.
+struct SurfaceNodes {
+  std::vector<double>      x, y, z, w;
+  std::vector<NodeCluster> clusters;
+  PetscInt size() const { return (PetscInt)x.size(); }
+};
+
+// Immutable geometry shared by every particle made from it.
+struct ShapeTemplate {
+  ShapeKind   kind = ShapeKind::Sphere;
+  std::string type;                      // registered type name ("sphere", "ls", ...)
+  std::string name;                      // user-facing name (library group, file)
+  double      volume = 0;                // solid volume, internal voids excluded (m^3)
+  double      apparent_volume = 0;       // volume with voids filled (m^3)
+  Eigen::Vector3d inertia = Eigen::Vector3d::Zero(); // principal moments per unit density (m^5)
+  double      bounding_radius = 0;       // max distance from the centroid to the surface (m)
+  double      equivalent_diameter = 0;   // (6 V / pi)^(1/3), V the solid volume (m)
+  double      surface_area = 0;          // area of all zero-level surfaces (m^2)
+  double      contact_area = 0;          // area carried by the surface nodes (m^2)
+  SurfaceNodes nodes;
+  // The kind's evaluator data (e.g. reef::SphereGeometry, the LS grid, SH coefficients).
+  // Hot loops cast it once per bucket of pairs to the concrete type.
+  std::shared_ptr<const void> geometry;
+  // Cold-path SDF (tests, generators, output): value > 0 inside; gradient in g if non-null.
+  double (*sdf)(const ShapeTemplate &, const double p[3], double g[3]) = nullptr;
+  // Memory held by the geometry (bytes), reported by view.
+  size_t geometry_bytes = 0;
+};
+
+class Shape {
+public:
+  virtual ~Shape() = default;
+  virtual PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) { return 0; }
+  virtual PetscErrorCode SetUp() = 0; // builds the template
+  virtual PetscErrorCode View(PetscViewer) const;
+  const std::string &Type() const { return type_; }
+  const std::string &Prefix() const { return prefix_; }
+  MPI_Comm Comm() const { return comm_; }
+  // Valid after SetUp().
+  std::shared_ptr<const ShapeTemplate> Template() const { return template_; }
+
+protected:
+  MPI_Comm    comm_ = MPI_COMM_NULL;
+  std::string type_, prefix_;
+  std::shared_ptr<ShapeTemplate> template_;
+  friend PetscErrorCode ShapeCreate(MPI_Comm, const char[], std::unique_ptr<Shape> *);
+  friend PetscErrorCode ShapeCreateFromType(MPI_Comm, const char[], const char[], std::unique_ptr<Shape> *);
+};
+
+using ShapeCreateFn = PetscErrorCode (*)(std::unique_ptr<Shape> *);
+PetscErrorCode ShapeRegister(const char name[], ShapeCreateFn create);
+// Reads -shape_type (default sphere) under prefix and the type's options.
+PetscErrorCode ShapeCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Shape> *shape);
+// Same with the type given in code (option -shape_type still overrides).
+PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const char type[], std::unique_ptr<Shape> *shape);
+PetscErrorCode ShapeListTypes(std::string *names);
+
+// Helpers for implementations: finish a template from its node set.
+// Groups nodes into clusters of about `per_cluster` nodes by spatial bisection
+// and computes their bounding spheres.
+PetscErrorCode SurfaceNodesCluster(SurfaceNodes &nodes, PetscInt per_cluster);
+// Spreads n nodes evenly over the unit sphere (Fibonacci lattice), unit directions.
+void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y, std::vector<double> &z);
+
+// The shapes particles of a simulation are made from; particles store an index.
+class ShapeLibrary {
+public:
+  PetscInt Add(std::shared_ptr<const ShapeTemplate> t) { templates_.push_back(std::move(t)); return (PetscInt)templates_.size() - 1; }
+  PetscInt Size() const { return (PetscInt)templates_.size(); }
+  const ShapeTemplate &operator[](PetscInt i) const { return *templates_[i]; }
+  std::shared_ptr<const ShapeTemplate> Get(PetscInt i) const { return templates_[i]; }
+  double MaxBoundingRadius() const;
+private:
+  std::vector<std::shared_ptr<const ShapeTemplate>> templates_;
+};
+
+// Sphere geometry; its SDF is analytic.
+struct SphereGeometry { double radius; };
+PetscErrorCode ShapeCreate_Sphere(std::unique_ptr<Shape> *);
+// Builds a sphere template directly (tests, generators).
+PetscErrorCode SphereTemplateCreate(double radius, PetscInt nodes, std::shared_ptr<ShapeTemplate> *t);
+
+} // namespace reef
