@@ -1,0 +1,343 @@
+// Spherical-harmonic (SH) particle shapes: basis, coefficients, fitting,
+// mass properties and the inline evaluator used by the narrow phase.
+//
+// Basis (paper eq. 15-17). Coefficient k = n*n + n + m, |m| <= n <= N:
+//   Y_n^m = K_n^|m| P_n^|m|(cos t) sin(|m| p)   (m < 0)
+//   Y_n^0 = K_n^0   P_n^0(cos t)                (m = 0)
+//   Y_n^m = K_n^m   P_n^m(cos t) cos(m p)       (m > 0)
+//   K_n^m = sqrt((2n+1)(n-m)! / (4 pi (n+m)!)),  P_n^m with the (-1)^m phase of eq. 17.
+// These functions are orthogonal on the unit sphere with <Y_n^0, Y_n^0> = 1 and
+// <Y_n^m, Y_n^m> = 1/2 for m != 0 (the normalisation of eq. 16 is that of the
+// complex harmonics; SHNorm2 gives the value, SHProject divides by it).
+//
+// Evaluation never forms factorials or trigonometric functions: with u the unit
+// direction, K_n^m P_n^m(cos t) = Q_n^m(u_z) s^m (s = sin t) where Q_n^m is a
+// polynomial obtained by a stable three-term recurrence, and
+// s^m cos(m p) + i s^m sin(m p) = (u_x + i u_y)^m. So r(u) is a polynomial in
+// the components of u, smooth through the poles, with an exact Cartesian gradient.
+//
+// Shape geometry. The surface is {x : y = A (x - o), |y| = r(y/|y|)}: an SH
+// star-shaped surface in the "fit space" y, mapped to the body frame x by the
+// affine map x = o + A^-1 y. A = I, o = 0 is the plain SH shape of eq. 20. A
+// rotation puts the shape in its principal frame without refitting; a stretch
+// is the shrinkage strategy of section 4.2 kept inside the shape. Because a ray
+// from o in x maps to a ray from 0 in y, the mapped surface is star-shaped about
+// o with radial function r_x(v) = r(w) / |A v|, w = A v / |A v|, and
+//   Phi(x) = r_x((x-o)/|x-o|) - |x - o| = (r(w) - |y|) |x - o| / |y|
+// is again a broad-sense SDF of the form of eq. 20: its level sets are radial
+// offsets of the surface about o, nested and never intersecting, and
+// dPhi/d|x-o| = -1 along every ray (docs/spherical-harmonics.md).
+#pragma once
+
+#include <reef/shape.hpp>
+
+#include <array>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace reef {
+
+inline int SHIndex(int n, int m) { return n * n + n + m; }
+inline int SHCount(int N) { return (N + 1) * (N + 1); }
+// <Y_k, Y_k> on the unit sphere for the basis of eq. 16.
+inline double SHNorm2(int m) { return m == 0 ? 1.0 : 0.5; }
+
+// Coefficients a_n^m of eq. 15, ordered by k = n*n + n + m.
+struct SHCoeffs {
+  int                 degree = 0;
+  std::vector<double> a;
+  double              get(int n, int m) const { return a[SHIndex(n, m)]; }
+  SHCoeffs            truncated(int N) const; // first (N+1)^2 coefficients
+};
+
+// All (N+1)^2 basis values at unit direction u (|u| = 1), in k order.
+void SHBasis(int N, const double u[3], double *Y);
+// Same from the angles of eq. 16 (theta polar, phi azimuth).
+void SHBasisAngles(int N, double theta, double phi, double *Y);
+// Normalised associated Legendre values K_n^m P_n^m(x), 0 <= m <= n <= N, at index n*(n+1)/2 + m.
+void SHLegendre(int N, double x, double *P);
+
+// Geometry of one SH template, everything the evaluator needs. Built by SHGeometryCreate.
+struct SHGeometry {
+  SHCoeffs coeffs;          // in the fit space y
+  // Packed by order m for evaluation: column m holds n = m..N at off[m] + (n - m).
+  std::vector<int>    off;
+  std::vector<double> cc, cs;   // cos (m >= 0) and sin (m > 0) coefficients
+  std::vector<double> ra, rab;  // Q_n = ra x Q_{n-1} - rab Q_{n-2}
+  std::vector<double> qmm;      // Q_m^m (constants)
+  // Affine map body frame -> fit space: y = A (x - o); Minv = A^-1 (row-major).
+  bool   affine = false;
+  double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, Minv[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, o[3] = {0, 0, 0};
+  // Conservative bounds of the solid in the body frame: |x| <= rbound and lo <= x <= hi.
+  double rbound = 0, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  double rmax_fit = 0;  // bound of r in fit space
+  double lip = 0;       // bound of |grad_s r| on the unit sphere (fit space)
+  // Optional table of r(theta, phi) (fit space), bicubic Hermite.
+  bool                use_table = false;
+  int                 nt = 0, np = 0;  // cells in theta, phi
+  double              dt = 0, dp = 0, pole_sin = 0;
+  std::vector<double> tab;             // (nt+1) x np nodes x {r, r_t, r_p, r_tp}
+  size_t Bytes() const;
+};
+
+struct SHGeometryOptions {
+  bool   table = false;
+  int    table_ntheta = 96; // cells in theta; 2x as many in phi
+  int    bound_ntheta = 0;  // grid for the bounds (0: automatic)
+};
+
+// Builds the evaluator data for coefficients c mapped by y = A (x - o) (A, o null: identity).
+PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const double o[3], const SHGeometryOptions &opt, SHGeometry *g);
+
+// Radial function of the fit space at unit direction u: r and the Cartesian
+// gradient of its polynomial extension R (not projected on the tangent plane).
+inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3])
+{
+  const int     N = G.coeffs.degree;
+  const double  x = u[2], ux = u[0], uy = u[1];
+  const double *cc = G.cc.data(), *cs = G.cs.data(), *ra = G.ra.data(), *rab = G.rab.data();
+  double        R = 0, gx = 0, gy = 0, gz = 0;
+  double        C = 1, S = 0, Cp = 0, Sp = 0; // (ux + i uy)^m and ^(m-1)
+  for (int m = 0; m <= N; ++m) {
+    const int o = G.off[m];
+    double    q0 = G.qmm[m], d0 = 0;
+    double    a = cc[o] * q0, b = cs[o] * q0, ad = 0, bd = 0;
+    if (m < N) {
+      double q1 = ra[o + 1] * x * q0, d1 = ra[o + 1] * q0;
+      a += cc[o + 1] * q1, b += cs[o + 1] * q1, ad += cc[o + 1] * d1, bd += cs[o + 1] * d1;
+      for (int i = 2; i <= N - m; ++i) {
+        const double q2 = ra[o + i] * x * q1 - rab[o + i] * q0;
+        const double d2 = ra[o + i] * (q1 + x * d1) - rab[o + i] * d0;
+        a += cc[o + i] * q2, b += cs[o + i] * q2, ad += cc[o + i] * d2, bd += cs[o + i] * d2;
+        q0 = q1, q1 = q2, d0 = d1, d1 = d2;
+      }
+    }
+    R += a * C + b * S;
+    gz += ad * C + bd * S;
+    if (m > 0) {
+      gx += m * (a * Cp + b * Sp);
+      gy += m * (b * Cp - a * Sp);
+    }
+    Cp = C, Sp = S;
+    C = Cp * ux - Sp * uy, S = Cp * uy + Sp * ux;
+  }
+  gR[0] = gx, gR[1] = gy, gR[2] = gz;
+  return R;
+}
+
+// Tabulated radial function: r and its tangential gradient (Cartesian) at unit u.
+// Falls back to the series in the caps sin(theta) < pole_sin.
+inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
+{
+  const double s = std::sqrt(u[0] * u[0] + u[1] * u[1]);
+  if (s < G.pole_sin) {
+    double       gR[3];
+    const double r  = SHRadialExact(G, u, gR);
+    const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
+    for (int k = 0; k < 3; ++k) gs[k] = gR[k] - ug * u[k];
+    return r;
+  }
+  const double th = std::atan2(s, u[2]);
+  double       ph = std::atan2(u[1], u[0]);
+  if (ph < 0) ph += 2 * M_PI;
+  double ft = th / G.dt, fp = ph / G.dp;
+  int    i = (int)ft, j = (int)fp;
+  if (i >= G.nt) i = G.nt - 1;
+  if (j >= G.np) j = G.np - 1;
+  const double t = ft - i, p = fp - j;
+  const int    j1 = j + 1 == G.np ? 0 : j + 1;
+  // Hermite basis and derivatives in both directions.
+  const double t2 = t * t, t3 = t2 * t, p2 = p * p, p3 = p2 * p;
+  const double ht[4] = {2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * G.dt, -2 * t3 + 3 * t2, (t3 - t2) * G.dt};
+  const double dht[4] = {(6 * t2 - 6 * t) / G.dt, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) / G.dt, 3 * t2 - 2 * t};
+  const double hp[4] = {2 * p3 - 3 * p2 + 1, (p3 - 2 * p2 + p) * G.dp, -2 * p3 + 3 * p2, (p3 - p2) * G.dp};
+  const double dhp[4] = {(6 * p2 - 6 * p) / G.dp, 3 * p2 - 4 * p + 1, (-6 * p2 + 6 * p) / G.dp, 3 * p2 - 2 * p};
+  const double *n00 = &G.tab[4 * ((size_t)i * G.np + j)], *n01 = &G.tab[4 * ((size_t)i * G.np + j1)];
+  const double *n10 = &G.tab[4 * ((size_t)(i + 1) * G.np + j)], *n11 = &G.tab[4 * ((size_t)(i + 1) * G.np + j1)];
+  // f(t,p) = sum_ab ht[a] hp[b] F[a][b]; F rows: t-node value / t-derivative, columns likewise in p.
+  const double F[4][4] = {{n00[0], n00[2], n01[0], n01[2]}, {n00[1], n00[3], n01[1], n01[3]}, {n10[0], n10[2], n11[0], n11[2]}, {n10[1], n10[3], n11[1], n11[3]}};
+  double r = 0, rt = 0, rp = 0;
+  for (int a = 0; a < 4; ++a) {
+    const double fa = F[a][0] * hp[0] + F[a][1] * hp[1] + F[a][2] * hp[2] + F[a][3] * hp[3];
+    const double fpa = F[a][0] * dhp[0] + F[a][1] * dhp[1] + F[a][2] * dhp[2] + F[a][3] * dhp[3];
+    r += ht[a] * fa, rt += dht[a] * fa, rp += ht[a] * fpa;
+  }
+  // Tangential gradient r_t e_t + r_p / s e_p.
+  const double cp = u[0] / s, sp = u[1] / s, ct = u[2], q = rp / s;
+  gs[0] = rt * ct * cp - q * sp;
+  gs[1] = rt * ct * sp + q * cp;
+  gs[2] = -rt * s;
+  return r;
+}
+
+// Radial function r(u) and its tangential gradient grad_s r (Cartesian, u . gs = 0).
+inline double SHRadial(const SHGeometry &G, const double u[3], double gs[3])
+{
+  if (G.use_table) return SHRadialTable(G, u, gs);
+  double       gR[3];
+  const double r  = SHRadialExact(G, u, gR);
+  const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
+  for (int k = 0; k < 3; ++k) gs[k] = gR[k] - ug * u[k];
+  return r;
+}
+
+// Broad-sense SDF of the mapped SH shape (> 0 inside) and its gradient, body frame.
+inline double SHSdf(const SHGeometry &G, const double p[3], double g[3])
+{
+  double q[3] = {p[0] - G.o[0], p[1] - G.o[1], p[2] - G.o[2]}, y[3];
+  if (G.affine) {
+    for (int a = 0; a < 3; ++a) y[a] = G.A[3 * a] * q[0] + G.A[3 * a + 1] * q[1] + G.A[3 * a + 2] * q[2];
+  } else y[0] = q[0], y[1] = q[1], y[2] = q[2];
+  const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+  if (!(ry > 1e-300)) { // the centre: Phi = r along +z, no direction
+    const double u[3] = {0, 0, 1};
+    double       gs[3];
+    g[0] = g[1] = g[2] = 0;
+    return SHRadial(G, u, gs);
+  }
+  const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+  double       gs[3];
+  const double r  = SHRadial(G, u, gs);
+  const double py = r - ry;
+  // grad_y Phi_y = grad_s r / |y| - u
+  const double gy[3] = {gs[0] / ry - u[0], gs[1] / ry - u[1], gs[2] / ry - u[2]};
+  if (!G.affine) {
+    g[0] = gy[0], g[1] = gy[1], g[2] = gy[2];
+    return py;
+  }
+  // Phi = Phi_y |q| / |y|; grad = f A^T gy + Phi_y (q/|q| / |y| - |q| A^T u / |y|^2)
+  const double rq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), f = rq / ry;
+  const double *A = G.A;
+  for (int a = 0; a < 3; ++a) {
+    const double Atg = A[a] * gy[0] + A[3 + a] * gy[1] + A[6 + a] * gy[2];
+    const double Atu = A[a] * u[0] + A[3 + a] * u[1] + A[6 + a] * u[2];
+    g[a] = f * Atg + py * (q[a] / (rq * ry) - f * Atu / ry);
+  }
+  return py * f;
+}
+
+// Surface projection (eq. 18-19 in the mapped form): the surface point on the ray from o through p.
+inline void SHProjectToSurface(const SHGeometry &G, const double p[3], double xq[3])
+{
+  double q[3] = {p[0] - G.o[0], p[1] - G.o[1], p[2] - G.o[2]}, y[3];
+  for (int a = 0; a < 3; ++a) y[a] = G.affine ? G.A[3 * a] * q[0] + G.A[3 * a + 1] * q[1] + G.A[3 * a + 2] * q[2] : q[a];
+  double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+  if (!(ry > 0)) { y[0] = 0, y[1] = 0, y[2] = 1, ry = 1, q[0] = 0, q[1] = 0, q[2] = 1; }
+  const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+  double       gs[3];
+  const double c = SHRadial(G, u, gs) / ry; // eq. 19 in the fit space; the map keeps ratios along a ray
+  for (int a = 0; a < 3; ++a) xq[a] = G.o[a] + c * q[a];
+}
+
+// Narrow-phase evaluator (see reef/private/narrowphase.hpp for the concept).
+struct SHEval {
+  const SHGeometry *G;
+  explicit SHEval(const ShapeTemplate &t) : G(static_cast<const SHGeometry *>(t.geometry.get())) {}
+  double Sdf(const double p[3], double g[3]) const { return SHSdf(*G, p, g); }
+  // Certainly outside when the ball misses the bounding sphere or the bounding box;
+  // both bounds hold for every direction (SHGeometryCreate), so the cull never drops a node inside.
+  bool BallOutside(const double c[3], double r) const
+  {
+    if (std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > G->rbound) return true;
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
+      d2 += e * e;
+    }
+    return d2 > r * r;
+  }
+};
+
+// ---------------------------------------------------------------- mass and geometry
+struct SHMassProperties {
+  double volume = 0;
+  double centroid[3] = {0, 0, 0};
+  double inertia[9] = {0};  // inertia tensor about the centroid per unit density (m^5), body frame
+  double area = 0;
+};
+// Gauss-Legendre in cos(theta) (nq points, 0: automatic) x uniform phi (2 nq).
+PetscErrorCode SHComputeMassProperties(const SHGeometry &G, int nq, SHMassProperties *mp);
+// Principal curvatures (k1 >= k2, > 0 where convex) at the surface point in fit-space direction u.
+void SHPrincipalCurvatures(const SHGeometry &G, const double u[3], double *k1, double *k2);
+// Surface point (body frame) and outward unit normal at fit-space direction u, and
+// the body-frame area per unit solid angle of u.
+double SHSurfacePoint(const SHGeometry &G, const double u[3], double x[3], double nrm[3]);
+// Gauss-Legendre nodes and weights on [-1, 1].
+void GaussLegendre(int n, std::vector<double> &x, std::vector<double> &w);
+
+// ---------------------------------------------------------------- fitting
+// Projection of a radial function sampled on a Gauss grid (continuous least squares).
+// r(u) returns the radius along unit u, or a negative value when the ray has no
+// single crossing (the callback counts such rays). nq: Gauss points in cos(theta).
+struct SHRaySample {
+  double r;       // radius of the outermost crossing
+  int    crossings;
+};
+using SHRadialFn = std::function<SHRaySample(const double u[3])>;
+struct SHFitReport {
+  int    rays = 0, bad_rays = 0;  // rays that cross the surface more than once
+  double worst_dir[3] = {0, 0, 0};
+  double centre[3] = {0, 0, 0};   // the star centre used (input frame)
+  double rms_residual = 0, max_residual = 0;  // radial, over the samples (m)
+};
+PetscErrorCode SHFitRadial(const SHRadialFn &r, int N, int nq, SHCoeffs *c, SHFitReport *rep);
+// Least squares from surface points (voxel surfaces, point clouds), centre o.
+// w: weights (null: solid-angle weights from angular binning). Detects points
+// on several layers along a ray and fails with a message naming them.
+PetscErrorCode SHFitPoints(const std::vector<double> &xyz, const double o[3], int N, SHCoeffs *c, SHFitReport *rep);
+
+// Surface sources for the fit.
+struct TriMesh {
+  std::vector<double> v;   // 3 per vertex
+  std::vector<int>    f;   // 3 per triangle
+};
+PetscErrorCode TriMeshRead(const std::string &path, TriMesh *m);  // .stl (ascii/binary), .obj, .off
+// Volume, centroid and inertia of a closed mesh (divergence theorem), and its area.
+void TriMeshMassProperties(const TriMesh &m, SHMassProperties *mp);
+// Radius of the ray from o along u against the mesh (counts crossings).
+SHRaySample TriMeshRay(const TriMesh &m, const double o[3], const double u[3]);
+// Ray of an SDF (> 0 inside) from o, sphere tracing with step floor h, out to rmax.
+SHRaySample SdfRay(const std::function<double(const double[3])> &phi, const double o[3], const double u[3], double rmax, double h);
+
+// ---------------------------------------------------------------- template
+struct SHTemplateOptions {
+  int      degree = 10;
+  int      nq = 0;           // fit quadrature (0: automatic)
+  PetscInt nodes = 1000;
+  PetscInt per_cluster = 16;
+  double   shrink = 1;       // factor applied along the major axis before the fit (1: none, 0: automatic)
+  SHGeometryOptions geom;
+  std::string name = "sh";
+};
+// A surface to fit in its input frame: a radial function about centre o_in,
+// and optionally a precomputed principal frame of the input (for the shrinkage).
+struct SHSource {
+  std::string what;  // for messages
+  // Ray cast from an arbitrary centre; required.
+  std::function<SHRaySample(const double o[3], const double u[3])> ray;
+  double centre_guess[3] = {0, 0, 0};
+  double extent = 1;       // a length of the particle's size (for centre search)
+  bool   have_frame = false;
+  double frame[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}; // columns: principal axes, major first
+};
+// Fits the source (finding a star centre), applies the shrinkage, moves to the
+// principal frame (long x, intermediate y, short z) and builds the full template.
+PetscErrorCode SHTemplateCreateFromSource(const SHSource &src, const SHTemplateOptions &opt, std::shared_ptr<ShapeTemplate> *t, SHFitReport *rep);
+// Template from coefficients and their affine map (fit space -> body frame is
+// moved to the principal frame unless keep_frame).
+PetscErrorCode SHTemplateCreate(const SHCoeffs &c, const double A[9], const double o[3], const SHTemplateOptions &opt, bool keep_frame,
+                                std::shared_ptr<ShapeTemplate> *t);
+// Area-weighted surface nodes spread evenly by area.
+PetscErrorCode SHSurfaceNodes(const SHGeometry &G, PetscInt n, double area, SurfaceNodes *nd);
+
+// Coefficient files: CSV ("# key value" header, then n,m,a rows) and HDF5 shape library groups.
+PetscErrorCode SHWriteCSV(const std::string &path, const SHGeometry &G, const std::string &name);
+PetscErrorCode SHReadCSV(const std::string &path, SHCoeffs *c, double A[9], double o[3]);
+PetscErrorCode SHWriteHDF5(const std::string &path, const ShapeTemplate &t, bool append);
+PetscErrorCode SHReadHDF5(const std::string &path, const std::string &name, SHCoeffs *c, double A[9], double o[3]);
+
+PetscErrorCode ShapeCreate_SH(std::unique_ptr<Shape> *);
+
+} // namespace reef
