@@ -1,0 +1,275 @@
+// Level-set shapes: a regular grid of signed distances (Phi > 0 inside),
+// trilinear interpolation with its exact gradient (paper eq. 21-24), the
+// surface projection of eq. 25, the builders and the mass properties.
+//
+// Everything the narrow phase touches per node (LSGrid::Eval, LSEval) is
+// inline in this header so that IntrudeKernel<LSEval<T>> compiles to a
+// straight loop. See docs/levelset.md for the method and its bounds.
+#pragma once
+
+#include <reef/private/narrowphase.hpp>
+#include <reef/shape.hpp>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace reef {
+
+// Storage of the grid values. int8 keeps a narrow band of +-band around the
+// zero level as 8-bit fixed point and falls back to a coarse float grid
+// (every LS_COARSE_STRIDE-th node) where a cell leaves the band.
+enum class LSPrecision : int { Double = 0, Float = 1, Int8 = 2 };
+inline constexpr int LS_COARSE_STRIDE = 4;
+
+template <class T>
+struct LSGrid {
+  int                n[3]      = {0, 0, 0}; // nodes per axis
+  double             origin[3] = {0, 0, 0}; // position of node (0,0,0), body frame
+  double             h = 0, inv_h = 0;      // node spacing and its inverse
+  std::vector<T>     v;                     // values, index i + n0 (j + n1 k)
+  double             scale = 1;             // value = v * scale (int8 only)
+  double             err   = 0;             // bound on |stored value - exact distance| (quantisation)
+  // int8 only: coarse grid over the same box, used where the band saturates.
+  std::shared_ptr<const LSGrid<float>> coarse;
+
+  size_t   Index(int i, int j, int k) const { return (size_t)i + (size_t)n[0] * ((size_t)j + (size_t)n[1] * (size_t)k); }
+  size_t   Size() const { return (size_t)n[0] * n[1] * n[2]; }
+  double   At(size_t idx) const { return (double)v[idx] * scale; }
+  size_t   Bytes() const { return v.size() * sizeof(T) + (coarse ? coarse->Bytes() : 0); }
+  double   Max(int a) const { return origin[a] + (n[a] - 1) * h; }
+
+  // Trilinear interpolant (eq. 21-24) and its exact gradient at p, which must lie in
+  // the grid box. Returns false (int8) when a corner is saturated.
+  bool Inside(const double p[3], double *val, double g[3]) const
+  {
+    double f[3];
+    int    c[3];
+    for (int a = 0; a < 3; ++a) {
+      const double u  = (p[a] - origin[a]) * inv_h;
+      int          iu = (int)u;
+      if (iu > n[a] - 2) iu = n[a] - 2;
+      if (iu < 0) iu = 0;
+      c[a] = iu;
+      f[a] = u - iu;
+    }
+    const size_t s1 = (size_t)n[0], s2 = (size_t)n[0] * n[1];
+    const size_t i0 = Index(c[0], c[1], c[2]);
+    const T      a000 = v[i0], a100 = v[i0 + 1], a010 = v[i0 + s1], a110 = v[i0 + s1 + 1];
+    const T      a001 = v[i0 + s2], a101 = v[i0 + s2 + 1], a011 = v[i0 + s2 + s1], a111 = v[i0 + s2 + s1 + 1];
+    if constexpr (std::is_integral_v<T>) {
+      const int sat = 127;
+      if (std::abs((int)a000) >= sat || std::abs((int)a100) >= sat || std::abs((int)a010) >= sat || std::abs((int)a110) >= sat ||
+          std::abs((int)a001) >= sat || std::abs((int)a101) >= sat || std::abs((int)a011) >= sat || std::abs((int)a111) >= sat)
+        return false;
+    }
+    const double x = f[0], y = f[1], z = f[2], X = 1 - x, Y = 1 - y, Z = 1 - z;
+    const double c00 = X * a000 + x * a100, c10 = X * a010 + x * a110, c01 = X * a001 + x * a101, c11 = X * a011 + x * a111;
+    const double c0 = Y * c00 + y * c10, c1 = Y * c01 + y * c11;
+    *val            = scale * (Z * c0 + z * c1);
+    const double sh = scale * inv_h;
+    g[0] = sh * (Z * (Y * (a100 - a000) + y * (a110 - a010)) + z * (Y * (a101 - a001) + y * (a111 - a011)));
+    g[1] = sh * (Z * (c10 - c00) + z * (c11 - c01));
+    g[2] = sh * (c1 - c0);
+    return true;
+  }
+
+  // Phi and grad Phi anywhere. Outside the grid box: Phi(proj p) - |p - proj p|,
+  // negative because every boundary node is outside the shape (builders pad the box).
+  double Eval(const double p[3], double g[3]) const
+  {
+    double q[3], e[3], d2 = 0;
+    bool   out = false;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin[a], hi = Max(a);
+      q[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
+      e[a] = p[a] - q[a];
+      if (e[a] != 0) out = true;
+      d2 += e[a] * e[a];
+    }
+    double val;
+    if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
+    if (out) {
+      const double d = std::sqrt(d2);
+      for (int a = 0; a < 3; ++a)
+        if (e[a] != 0) g[a] = -e[a] / d;
+      val -= d;
+    }
+    return val;
+  }
+
+  // Ball (c, r) certainly outside the zero level of the interpolant. Two bounds:
+  // |grad Phi_I| <= sqrt(3) (each partial is a mean of edge differences of a
+  // 1-Lipschitz field), and |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex
+  // combination of corner values each within its distance of phi), hence
+  // max_ball Phi_I <= Phi_I(c) + min(sqrt(3) r, r + sqrt(3) h + 2 err).
+  // A centre outside the box is moved onto it and r grown by the move.
+  bool BallOutside(const double c[3], double r) const
+  {
+    double q[3], d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin[a], hi = Max(a);
+      q[a] = c[a] < lo ? lo : (c[a] > hi ? hi : c[a]);
+      d2 += (c[a] - q[a]) * (c[a] - q[a]);
+    }
+    if (d2 > r * r) return true; // the shape lies inside the box
+    const double rr = r + std::sqrt(d2);
+    double       g[3];
+    const double val = Eval(q, g);
+    const double m1 = 1.7320508075688772 * rr, m2 = rr + MarginH();
+    return val + (m1 < m2 ? m1 : m2) < 0;
+  }
+  double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
+};
+
+// The geometry stored in ShapeTemplate::geometry for ShapeKind::LevelSet.
+struct LSGeometry {
+  LSPrecision precision = LSPrecision::Double;
+  std::shared_ptr<const LSGrid<double>> gd;
+  std::shared_ptr<const LSGrid<float>>  gf;
+  std::shared_ptr<const LSGrid<int8_t>> gi;
+  double Eval(const double p[3], double g[3]) const
+  {
+    switch (precision) {
+    case LSPrecision::Float: return gf->Eval(p, g);
+    case LSPrecision::Int8: return gi->Eval(p, g);
+    default: return gd->Eval(p, g);
+    }
+  }
+  size_t Bytes() const { return (gd ? gd->Bytes() : 0) + (gf ? gf->Bytes() : 0) + (gi ? gi->Bytes() : 0); }
+};
+
+template <class T>
+const LSGrid<T> &LSGeometryGrid(const LSGeometry &g)
+{
+  if constexpr (std::is_same_v<T, double>) return *g.gd;
+  else if constexpr (std::is_same_v<T, float>) return *g.gf;
+  else return *g.gi;
+}
+
+// Narrow-phase evaluator of a level-set template stored with values of type T.
+template <class T>
+struct LSEval {
+  const LSGrid<T> *g;
+  explicit LSEval(const ShapeTemplate &t) : g(&LSGeometryGrid<T>(*static_cast<const LSGeometry *>(t.geometry.get()))) {}
+  double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
+  bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
+};
+
+// The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage
+// precision of the SDF owner and runs IntrudeKernel<LSEval<T>> on each group.
+void LSIntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
+
+// Surface projection (eq. 25), iterated: q <- q - Phi grad Phi / |grad Phi|^2.
+// Returns |Phi| at the result.
+template <class G>
+double LSProject(const G &grid, const double p[3], double q[3], int iters = 4)
+{
+  q[0] = p[0], q[1] = p[1], q[2] = p[2];
+  double phi = 0;
+  for (int it = 0; it < iters; ++it) {
+    double g[3];
+    phi             = grid.Eval(q, g);
+    const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    if (!(g2 > 0)) break;
+    for (int a = 0; a < 3; ++a) q[a] -= phi * g[a] / g2;
+  }
+  return std::fabs(phi);
+}
+
+// ---- builders (src/shape/impls/ls) -----------------------------------------
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+// Exact analytic signed distances (> 0 inside), centred at the origin.
+double LSDistSphere(const Vec3 &p, double R);
+double LSDistBox(const Vec3 &p, const Vec3 &half);
+double LSDistEllipsoid(const Vec3 &p, const Vec3 &axes);
+// Superellipsoid inside-outside function F (< 1 inside), YADE's (epsE, epsN) order.
+double LSSuperellipsoidF(const Vec3 &p, const Vec3 &r, double epsE, double epsN);
+
+// Samples f on nodes origin + h (i, j, k).
+PetscErrorCode LSGridSample(const std::function<double(const Vec3 &)> &f, const Vec3 &lo, const Vec3 &hi, double h, int pad, LSGrid<double> *g);
+
+// A closed triangle mesh.
+struct LSMesh {
+  std::vector<Vec3>               v;
+  std::vector<std::array<int, 3>> t;
+  double Area() const;
+  double Volume() const; // signed, > 0 for outward orientation
+};
+PetscErrorCode LSMeshRead(MPI_Comm comm, const std::string &path, LSMesh *m); // STL (ascii/binary), OBJ, PLY (ascii/binary LE)
+// Exact signed distance to a closed mesh on a grid: exact in a band, closest-
+// triangle propagation beyond, sign by ray parity along grid lines.
+PetscErrorCode LSGridFromMesh(const LSMesh &m, const Mat3 &Rot, const Vec3 &shift, double h, int pad, LSGrid<double> *g);
+// Zero level of the grid as triangles (marching tetrahedra, outward oriented).
+// If label is non-null it receives, per triangle, the label of the outside node of its tetrahedron.
+void LSMarchingTets(const LSGrid<double> &g, LSMesh *m, const std::vector<int> *nodelabel = nullptr, std::vector<int> *trilabel = nullptr);
+// Exact signed Euclidean distance of a binary volume (Felzenszwalb-Huttenlocher),
+// distances between voxel centres, surface at the mid-point: phi = (d_out - d_in)/2-corrected.
+PetscErrorCode LSGridFromVoxels(const std::vector<uint8_t> &solid, const int n[3], double voxel, int pad, LSGrid<double> *g);
+PetscErrorCode LSGridWrite(const std::string &path, const LSGrid<double> &g); // reefls grid file
+// Resamples to spacing H >= h by averaging the fine values over each coarse node's cell.
+PetscErrorCode LSGridResample(const LSGrid<double> &fine, double H, LSGrid<double> *coarse);
+
+// Labels of the negative (outside) nodes: 0 positive, 1 exterior (connected to the
+// grid boundary), 2,3,... closed voids. Returns the number of closed voids.
+int LSLabelVoids(const LSGrid<double> &g, std::vector<int> *label);
+
+struct LSMassProperties {
+  double volume = 0, apparent_volume = 0, area = 0, void_area = 0;
+  Vec3   centroid = Vec3::Zero();
+  Mat3   inertia  = Mat3::Zero(); // about the centroid, per unit density
+  Vec3   principal = Vec3::Zero(); // moments, sorted: x long (smallest moment) ... z short
+  Mat3   axes = Mat3::Identity();  // columns: principal axes (right-handed)
+  int    voids = 0;
+};
+// Sub-cell accurate: cut cells are integrated on sub x sub x sub points of the trilinear interpolant.
+PetscErrorCode LSComputeMassProperties(const LSGrid<double> &g, int sub, LSMassProperties *mp);
+
+enum class LSVoidNodes : int { All = 0, Open = 1, None = 2 };
+struct LSNodeOptions {
+  PetscInt    n = 6000;
+  LSVoidNodes voids = LSVoidNodes::Open;
+  PetscInt    per_cluster = 32;
+  double      open_radius = 0; // closing radius that separates open pores from the outer surface (0: 0.15 d_eq)
+  uint64_t    seed = 12345;
+};
+// Nodes spread evenly by area on the zero level, weights = area per node.
+PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt, SurfaceNodes *nodes, double *carried_area);
+
+// Everything a builder must say. Exactly one source is used.
+struct LSBuildSpec {
+  std::string from = "sphere"; // sphere|ellipsoid|superellipsoid|box|voxels|mesh|file
+  double      radius = 0.0035;
+  Vec3        axes = Vec3(0.0035, 0.0035, 0.0035);
+  double      epsE = 1, epsN = 1;
+  std::string file;
+  double      spacing = 0;    // final spacing (0: from cells)
+  PetscInt    cells = 20;     // cells across the smallest extent when spacing = 0
+  double      voxel = 0;      // voxel size of -shape_ls_from voxels (m)
+  double      build_spacing = 0; // spacing of the source grid before resampling (0: = spacing)
+  LSPrecision precision = LSPrecision::Double;
+  LSNodeOptions nodes;
+  double      band = 4;       // int8: half-width of the band in cells
+  // Voxel source given in code (tests): solid flags, dims.
+  std::vector<uint8_t> vox;
+  int         vox_n[3] = {0, 0, 0};
+  // Hollow sphere helper: inner radius (> 0 makes a closed spherical void).
+  double      hollow = 0;
+};
+// Builds a complete template in its principal frame.
+PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &spec, std::shared_ptr<ShapeTemplate> *t, LSMassProperties *mp = nullptr);
+// Converts a double grid to the storage precision.
+PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, double band, std::shared_ptr<LSGeometry> *geo);
+
+PetscErrorCode ShapeCreate_LS(std::unique_ptr<Shape> *);
+
+} // namespace reef
