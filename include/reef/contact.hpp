@@ -103,12 +103,9 @@ struct ContactWork {
   double   potential_energy = 0; // out: elastic energy stored in the contacts (normal part)
 };
 
-class ContactLaw {
+class ContactLaw : public Object {
 public:
-  virtual ~ContactLaw() = default;
-  virtual PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) { return 0; }
   virtual PetscErrorCode SetUp() { return 0; }
-  virtual PetscErrorCode View(PetscViewer) const = 0;
   // Forces, torques and history update for every pair, once per step.
   virtual PetscErrorCode ComputeForces(ContactWork &work) const = 0;
   // Whether tangential springs must be stored (false with mu = 0 or kt = 0).
@@ -120,12 +117,6 @@ public:
   virtual double CriticalTimeStep(double mass, double radius, double E, double nu, double speed) const = 0;
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
   virtual double Friction() const = 0;
-  const std::string &Type() const { return type_; }
-
-protected:
-  MPI_Comm    comm_ = MPI_COMM_NULL;
-  std::string type_, prefix_;
-  friend PetscErrorCode ContactLawCreate(MPI_Comm, const char[], std::unique_ptr<ContactLaw> *);
 };
 
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);

@@ -280,6 +280,7 @@ struct SHFitReport {
   int    rays = 0, bad_rays = 0;  // rays that cross the surface more than once
   double worst_dir[3] = {0, 0, 0};
   double centre[3] = {0, 0, 0};   // the star centre used (input frame)
+  double A[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}; // fit-space map y = A (x - centre), input frame
   double rms_residual = 0, max_residual = 0;  // radial, over the samples (m)
 };
 PetscErrorCode SHFitRadial(const SHRadialFn &r, int N, int nq, SHCoeffs *c, SHFitReport *rep);

@@ -61,24 +61,16 @@ struct ShapeTemplate {
   size_t geometry_bytes = 0;
 };
 
-class Shape {
+class Shape : public Object {
 public:
-  virtual ~Shape() = default;
-  virtual PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) { return 0; }
   virtual PetscErrorCode SetUp() = 0; // builds the template
-  virtual PetscErrorCode View(PetscViewer) const;
-  const std::string &Type() const { return type_; }
-  const std::string &Prefix() const { return prefix_; }
-  MPI_Comm Comm() const { return comm_; }
+  // Prints type, mass properties, node count and geometry memory; types add their own lines.
+  PetscErrorCode View(PetscViewer) const override;
   // Valid after SetUp().
   std::shared_ptr<const ShapeTemplate> Template() const { return template_; }
 
 protected:
-  MPI_Comm    comm_ = MPI_COMM_NULL;
-  std::string type_, prefix_;
   std::shared_ptr<ShapeTemplate> template_;
-  friend PetscErrorCode ShapeCreate(MPI_Comm, const char[], std::unique_ptr<Shape> *);
-  friend PetscErrorCode ShapeCreateFromType(MPI_Comm, const char[], const char[], std::unique_ptr<Shape> *);
 };
 
 using ShapeCreateFn = PetscErrorCode (*)(std::unique_ptr<Shape> *);

@@ -5,7 +5,9 @@
 #include <petscviewer.h>
 #include <petscversion.h>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #if PETSC_VERSION_LT(3, 19, 0) && !defined(PETSC_SUCCESS)
   #define PETSC_SUCCESS 0
@@ -18,7 +20,10 @@ extern PetscClassId REEF_CLASSID;
 extern PetscLogEvent REEF_Migrate, REEF_Ghosts, REEF_BroadPhase, REEF_NarrowPhase,
   REEF_ContactLaw, REEF_Walls, REEF_Integrate, REEF_Output, REEF_Setup;
 
-// Registers classes, events and every built-in type; idempotent. Called by ReefInitialize.
+// Registers the events and the core's types (sphere, linear, hertz, verlet, euler,
+// cells, plane, box, lattice, random); idempotent. Sim calls it.
+PetscErrorCode ReefCoreInitialize();
+// ReefCoreInitialize plus every other module's types; idempotent. Called by ReefInitialize.
 PetscErrorCode ReefInitializePackage();
 // PetscInitialize + ReefInitializePackage. Tutorials call this first, ReefFinalize last.
 PetscErrorCode ReefInitialize(int *argc, char ***argv, const char file[], const char help[]);
@@ -31,5 +36,55 @@ PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std
 
 // Parses "a,b,c" style real lists from an option; n in: capacity, out: count read.
 PetscErrorCode OptionsGetRealArray(const char prefix[], const char name[], PetscReal v[], PetscInt *n, PetscBool *set);
+
+// Base of every ReefDEM object: communicator, registered type name, options prefix.
+class Object {
+public:
+  virtual ~Object() = default;
+  virtual PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) { return 0; }
+  virtual PetscErrorCode View(PetscViewer) const = 0;
+  const std::string &Type() const { return type_; }
+  const std::string &Prefix() const { return prefix_; }
+  MPI_Comm           Comm() const { return comm_; }
+  void               SetIdentity(MPI_Comm comm, const std::string &type, const std::string &prefix) { comm_ = comm; type_ = type; prefix_ = prefix; }
+
+protected:
+  MPI_Comm    comm_ = MPI_COMM_NULL;
+  std::string type_, prefix_;
+};
+
+// A name-keyed list of factories for one interface. The PetscFunctionList
+// gives -help listings; the names give the "valid types" of error messages.
+struct Registry {
+  PetscFunctionList   list = nullptr;
+  std::vector<std::string> names;
+  PetscErrorCode Add(const char name[], void (*fn)(void));
+  std::string    Names() const; // "a, b, c"
+};
+
+// Creates an object of the type named by option `option` (default `deftype`),
+// then reads the type's options, all under one -help heading.
+template <class T>
+PetscErrorCode ObjectCreate(MPI_Comm comm, const char prefix[], const char option[], const char deftype[], const char heading[], const Registry &reg,
+                            std::unique_ptr<T> *obj)
+{
+  using Factory = PetscErrorCode (*)(std::unique_ptr<T> *);
+  char      type[64];
+  PetscBool set;
+  Factory   create = nullptr;
+
+  PetscFunctionBegin;
+  PetscCall(PetscStrncpy(type, deftype, sizeof(type)));
+  PetscOptionsBegin(comm, prefix, heading, "ReefDEM");
+  PetscCall(PetscOptionsFList(option, heading, "ObjectCreate", reg.list, type, type, sizeof(type), &set));
+  PetscCall(PetscFunctionListFind(reg.list, type, &create));
+  PetscCheck(create, comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "Unknown type \"%s\" for option -%s%s; valid types are: %s", type, prefix ? prefix : "", option + 1,
+             reg.Names().c_str());
+  PetscCall(create(obj));
+  (*obj)->SetIdentity(comm, type, prefix ? prefix : "");
+  PetscCall((*obj)->SetFromOptions(PetscOptionsObject));
+  PetscOptionsEnd();
+  PetscFunctionReturn(0);
+}
 
 } // namespace reef

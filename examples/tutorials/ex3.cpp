@@ -1,0 +1,123 @@
+static char help[] = "Gravity deposition of N spheres into a box: the default demo scene.\n\
+  -n_particles N       number of spheres (default 1000)\n\
+  -final_state FILE    CSV of every particle at the end, sorted by global id\n\
+  -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height\n\
+The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
+
+#include <reef/reef.hpp>
+
+#include <cmath>
+#include <sstream>
+
+using namespace reef;
+
+struct AppCtx {
+  PetscInt n = 1000;
+  char     final_state[PETSC_MAX_PATH_LEN] = "";
+};
+
+static PetscErrorCode ProcessOptions(AppCtx *ctx)
+{
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Deposition options", "ex3");
+  PetscCall(PetscOptionsInt("-n_particles", "Number of spheres", "ex3", ctx->n, &ctx->n, NULL));
+  PetscCall(PetscOptionsString("-final_state", "CSV of the final particles", "ex3", ctx->final_state, ctx->final_state, sizeof(ctx->final_state), NULL));
+  PetscOptionsEnd();
+  PetscCheck(ctx->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-n_particles must be positive, got %" PetscInt_FMT, ctx->n);
+  PetscFunctionReturn(0);
+}
+
+// The built-in scene: 4 mm spheres, Hertz-Mindlin, a 0.1 m square box, as the
+// LIGGGHTS peer scene; every value can be overridden on the command line.
+static PetscErrorCode DefaultScene(const AppCtx *ctx)
+{
+  const char *defaults[][2] = {
+    {"-shape_type", "sphere"}, {"-shape_sphere_radius", "0.002"}, {"-material_density", "2500"}, {"-contact_type", "hertz"}, {"-contact_E", "1e7"},
+    {"-contact_nu", "0.3"}, {"-contact_mu", "0.5"}, {"-contact_restitution", "0.5"}, {"-wall_type", "box"}, {"-wall_box_lo", "0,0,0"}, {"-dt", "1e-5"},
+    {"-t_final", "0.3"}, {"-generator_type", "lattice"}, {"-generator_jitter", "0.5"}, {"-generator_lo", "0,0,0"}};
+  PetscBool set;
+  PetscFunctionBeginUser;
+  for (auto &d : defaults) {
+    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
+    if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
+  }
+  // Box and release region tall enough for the lattice of N spheres.
+  PetscReal r = 0.002;
+  PetscCall(PetscOptionsGetReal(NULL, NULL, "-shape_sphere_radius", &r, NULL));
+  const double   h = 2.1 * r, L = 0.1;
+  const PetscInt per_layer = (PetscInt)std::pow(std::floor((L - 2 * r) / h) + 1, 2);
+  const double   H = (double)(ctx->n / per_layer + 2) * h + 2 * r;
+  char           buf[128];
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_box_hi", &set));
+  if (!set) {
+    PetscCall(PetscSNPrintf(buf, sizeof(buf), "%g,%g,%g", L, L, H + 0.01));
+    PetscCall(PetscOptionsSetValue(NULL, "-wall_box_hi", buf));
+  }
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_hi", &set));
+  if (!set) {
+    PetscCall(PetscSNPrintf(buf, sizeof(buf), "%g,%g,%g", L, L, H));
+    PetscCall(PetscOptionsSetValue(NULL, "-generator_hi", buf));
+  }
+  PetscFunctionReturn(0);
+}
+
+static PetscErrorCode Run(AppCtx *ctx)
+{
+  PetscFunctionBeginUser;
+  PetscCall(DefaultScene(ctx));
+  Sim sim(PETSC_COMM_WORLD);
+  PetscCall(sim.SetFromOptions());
+  PetscCall(sim.AddShapeFromOptions(NULL, NULL));
+  std::unique_ptr<Generator> gen;
+  PetscCall(GeneratorCreate(PETSC_COMM_WORLD, NULL, &gen));
+  PetscBool set;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_n", &set));
+  if (!set) gen->SetCount(ctx->n);
+  PetscCall(gen->Generate(sim));
+  PetscCall(sim.SetUp());
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-sim_view", &set));
+  if (set) PetscCall(sim.View(PETSC_VIEWER_STDOUT_WORLD));
+  PetscCall(sim.Run());
+
+  SimStats st;
+  PetscCall(sim.Stats(&st));
+  std::vector<ParticleRecord> parts;
+  PetscCall(sim.Gather(parts));
+  double top = 0;
+  for (auto &p : parts) top = std::max(top, p.x[2] + sim.Shapes()[p.shape].bounding_radius);
+  const double floor = sim.Walls().empty() ? 0.0 : sim.DomainLo()[2] * 0 + 0.0;
+  if (ctx->final_state[0]) {
+    std::ostringstream o;
+    o.precision(17);
+    o << "gid,x,y,z,vx,vy,vz,wx,wy,wz\n";
+    for (auto &p : parts) o << p.gid << "," << p.x[0] << "," << p.x[1] << "," << p.x[2] << "," << p.v[0] << "," << p.v[1] << "," << p.v[2] << "," << p.w[0] << "," << p.w[1] << "," << p.w[2] << "\n";
+    PetscCall(WriteFileAtomic(PETSC_COMM_WORLD, ctx->final_state, o.str()));
+  }
+  json j;
+  j["n_particles"]          = st.n_particles;
+  j["steps"]                = sim.StepIndex();
+  j["wall_seconds"]         = sim.WallSeconds();
+  j["final_kinetic_energy"] = st.kinetic;
+  j["packing_height"]       = top - floor;
+  j["contacts"]             = st.n_contacts;
+  j["removed"]              = sim.Removed();
+  j["dt"]                   = sim.Dt();
+  PetscMPIInt size;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  j["ranks"]                          = size;
+  j["seconds_per_particle_step"]      = sim.WallSeconds() / std::max<double>(1.0, (double)st.n_particles * sim.StepIndex());
+  PetscCall(SummaryWrite(PETSC_COMM_WORLD, j));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "deposited %" PetscInt_FMT " spheres in %" PetscInt_FMT " steps (%.2f s, %.1f ns per particle-step): kinetic energy %.3e J, packing height %.4f m\n",
+                        st.n_particles, sim.StepIndex(), sim.WallSeconds(), 1e9 * j["seconds_per_particle_step"].get<double>(), st.kinetic, top - floor));
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  AppCtx ctx;
+  PetscCall(ReefInitialize(&argc, &argv, NULL, help));
+  PetscCall(ProcessOptions(&ctx));
+  PetscCall(Run(&ctx));
+  PetscCall(ReefFinalize());
+  return 0;
+}

@@ -1,0 +1,37 @@
+// Generator: makes particles (or shapes) for a simulation.
+#pragma once
+
+#include <reef/sys.hpp>
+
+namespace reef {
+
+class Sim;
+
+inline constexpr const char *GENERATOR_LATTICE = "lattice";
+inline constexpr const char *GENERATOR_RANDOM  = "random";
+
+class Generator : public Object {
+public:
+  // Adds particles to sim (collective; rank 0 creates them, Sim distributes).
+  virtual PetscErrorCode Generate(Sim &sim) = 0;
+  // Number of particles to make (-generator_n); drivers may set it in code.
+  void     SetCount(PetscInt n) { n_ = n; }
+  PetscInt Count() const { return n_; }
+
+protected:
+  // Options every generator reads: count, region, initial velocity, seed, orientation.
+  PetscErrorCode CommonOptions(PetscOptionItems *PetscOptionsObject);
+  PetscInt  n_ = 100;
+  double    lo_[3] = {0, 0, 0}, hi_[3] = {0.1, 0.1, 0.1};
+  double    v0_[3] = {0, 0, 0};
+  PetscInt  seed_ = 1;
+  PetscBool random_orientation_ = PETSC_TRUE;
+};
+
+using GeneratorCreateFn = PetscErrorCode (*)(std::unique_ptr<Generator> *);
+PetscErrorCode GeneratorRegister(const char name[], GeneratorCreateFn create);
+PetscErrorCode GeneratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Generator> *gen);
+PetscErrorCode GeneratorCreate_Lattice(std::unique_ptr<Generator> *);
+PetscErrorCode GeneratorCreate_Random(std::unique_ptr<Generator> *);
+
+} // namespace reef

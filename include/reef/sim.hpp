@@ -1,0 +1,224 @@
+// Sim: owns the particle swarm, the shape library, the walls and the objects
+// that act on them (Detector -> narrow phase -> ContactLaw -> Integrator), and
+// steps and writes output.
+#pragma once
+
+#include <reef/contact.hpp>
+#include <reef/detector.hpp>
+#include <reef/generator.hpp>
+#include <reef/integrator.hpp>
+#include <reef/shape.hpp>
+#include <reef/wall.hpp>
+
+#include <petscdmda.h>
+#include <petscdmswarm.h>
+#include <petscsf.h>
+
+#include <array>
+#include <functional>
+
+namespace reef {
+
+// Swarm field names (the coordinate field keeps DMSwarm's name so that DMView finds it).
+namespace field {
+inline constexpr const char *X      = DMSwarmPICField_coor;
+inline constexpr const char *V      = "velocity";
+inline constexpr const char *W      = "omega";
+inline constexpr const char *Q      = "quaternion";
+inline constexpr const char *F      = "force";
+inline constexpr const char *T      = "torque";
+inline constexpr const char *XREF   = "x_at_rebuild";
+inline constexpr const char *SHAPE  = "shape";
+inline constexpr const char *FLAGS  = "flags";
+inline constexpr const char *GID    = "gid";
+} // namespace field
+
+// Particle flags.
+enum : PetscInt { PARTICLE_FIXED = 1 }; // velocities prescribed: not changed by forces
+
+// One particle, for adding particles and gathering them (small scenes, tests).
+struct ParticleRecord {
+  int64_t  gid = -1;
+  PetscInt shape = 0;
+  PetscInt flags = 0;
+  double   x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0};
+  double   q[4] = {0, 0, 0, 1};
+  double   f[3] = {0, 0, 0}, t[3] = {0, 0, 0}; // contact + wall force and torque of the last step (gravity excluded)
+};
+
+struct Material {
+  double density = 2650; // kg/m^3
+  double E = 0, nu = 0;  // for Hertz (0: unset)
+};
+
+// A contact of the last step (walls have gid_a = -1 - wall plane index).
+struct PairReport {
+  int64_t gid_a, gid_b;
+  double  depth;  // overlap estimate: exact for spheres, deepest node otherwise
+  double  n[3];   // normal from A to B
+  double  f[3];   // force on B
+  PetscInt nodes; // intruding node records
+};
+
+// Global quantities of the current state (collective).
+struct SimStats {
+  PetscInt n_particles = 0;
+  PetscInt n_contacts = 0;      // pairs in contact (particle-particle + particle-wall)
+  double   kinetic = 0;         // translational + rotational kinetic energy (J)
+  double   potential_gravity = 0;
+  double   potential_contact = 0;
+  double   max_speed = 0;
+};
+
+class Sim {
+public:
+  explicit Sim(MPI_Comm comm);
+  ~Sim();
+  Sim(const Sim &) = delete;
+  Sim &operator=(const Sim &) = delete;
+
+  // Reads the run options (-dt, -steps, -t_final, -gravity, -domain_lo/hi,
+  // -skin, -material_*, -output_*, -monitor_interval) and creates the contact
+  // law, integrator, detector and walls from their own options.
+  PetscErrorCode SetFromOptions();
+  // Creates the shape given by -shape_type and its options, builds it and adds it to the library.
+  PetscErrorCode AddShapeFromOptions(const char prefix[], PetscInt *index);
+  PetscErrorCode AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index);
+  // Adds the particles given on this rank (collective); global ids follow rank order.
+  PetscErrorCode AddParticles(const std::vector<ParticleRecord> &parts);
+  // Distributes particles, checks the time step, builds ghosts and neighbour lists, computes initial forces.
+  PetscErrorCode SetUp();
+  PetscErrorCode Step();
+  // Steps to -t_final or -steps with progress, output and the user's per-step hook.
+  PetscErrorCode Run();
+  PetscErrorCode View(PetscViewer) const;
+
+  // Queries.
+  MPI_Comm         Comm() const { return comm_; }
+  double           Time() const { return time_; }
+  PetscInt         StepIndex() const { return step_; }
+  double           Dt() const { return dt_; }
+  PetscInt         StepsToRun() const;
+  double           CriticalTimeStep() const { return dt_crit_; }
+  const ShapeLibrary &Shapes() const { return lib_; }
+  const Material  &Mat() const { return mat_; }
+  ContactLaw      &Law() { return *law_; }
+  const std::vector<std::unique_ptr<Wall>> &Walls() const { return walls_; }
+  std::array<double, 3> DomainLo() const { return lo_; }
+  std::array<double, 3> DomainHi() const { return hi_; }
+  PetscErrorCode   Stats(SimStats *s);
+  // All particles on every rank, sorted by global id (small scenes only).
+  PetscErrorCode   Gather(std::vector<ParticleRecord> &parts);
+  // Every contact of the last step, on every rank, sorted by (gid_a, gid_b) (small scenes only).
+  PetscErrorCode   Contacts(std::vector<PairReport> &pairs);
+  // Ends Run() after the current step (from a step hook).
+  void             RequestStop() { stop_ = true; }
+  // Sets velocities of one particle (by global id) on its owner; no-op elsewhere.
+  PetscErrorCode   SetParticleVelocity(int64_t gid, const double v[3], const double w[3]);
+  // Drivers may let dt default to this fraction of the critical time step (else -dt is required).
+  void SetDefaultTimeStepFraction(double f) { default_dt_fraction_ = f; }
+  // Drivers may give a default run length (overridden by -steps / -t_final).
+  void SetDefaultSteps(PetscInt n) { if (steps_ < 0 && t_final_ < 0) steps_ = n; }
+  // Called after every step inside Run().
+  void SetStepHook(std::function<PetscErrorCode(Sim &)> hook) { hook_ = std::move(hook); }
+  // Number of particles removed because they left the domain (-domain_remove_outside).
+  PetscInt Removed() const { return removed_; }
+  // Whether tangential contact history is allocated (it is not with mu = 0).
+  bool     HasHistory() const { return use_history_; }
+  // Time spent in Run() (s).
+  double   WallSeconds() const { return wall_seconds_; }
+  // Writes a snapshot now (also done every -output_interval steps).
+  PetscErrorCode WriteSnapshot();
+  // Writes a checkpoint (-checkpoint FILE) / restarts from one (-restart FILE).
+  PetscErrorCode WriteCheckpoint(const std::string &path);
+
+private:
+  struct Fields {
+    PetscReal *x = nullptr, *v = nullptr, *w = nullptr, *q = nullptr, *f = nullptr, *t = nullptr, *xref = nullptr;
+    PetscInt  *shape = nullptr, *flags = nullptr;
+    int64_t   *gid = nullptr;
+  };
+  PetscErrorCode GetFields();
+  PetscErrorCode RestoreFields();
+  PetscErrorCode CreateSwarm();
+  PetscErrorCode Rebuild();          // migrate, ghosts, neighbour list
+  PetscErrorCode Migrate();
+  PetscErrorCode BuildGhosts();
+  PetscErrorCode UpdateGhosts();
+  PetscErrorCode MigrateHistory(const std::vector<PetscMPIInt> &dest);
+  PetscErrorCode BuildNeighbours();
+  PetscErrorCode ComputeForces();
+  PetscErrorCode CheckState();
+  PetscErrorCode CheckTimeStep();
+  PetscInt       OwnerRank(const double x[3]) const;
+  void           FillBody(PetscInt i, BodyState &b) const;
+  void           UpdateDerived();
+  ParticleArrays Arrays();
+  PetscErrorCode Monitor(bool force);
+  PetscErrorCode ReadCheckpoint(const std::string &path);
+
+  MPI_Comm    comm_;
+  PetscMPIInt rank_ = 0, size_ = 1;
+  DM          da_ = nullptr, sw_ = nullptr;
+  PetscSF     ghost_sf_ = nullptr;
+  MPI_Datatype real3_ = MPI_DATATYPE_NULL, real4_ = MPI_DATATYPE_NULL;
+  Fields      fl_;
+  bool        held_ = false;
+  PetscInt    n_owned_ = 0, n_ghost_ = 0;
+
+  ShapeLibrary lib_;
+  Material     mat_;
+  std::unique_ptr<ContactLaw> law_;
+  std::unique_ptr<Integrator> integ_;
+  std::unique_ptr<Detector>   det_;
+  std::vector<std::unique_ptr<Wall>> walls_;
+  std::vector<WallPlane>      planes_;
+  ContactHistory history_;
+  bool use_history_ = false, rotate_ = true, analytic_spheres_ = true;
+
+  // Per-particle derived values (owned + ghost), rebuilt when fields move.
+  std::vector<double> mass_, inertia_, bradius_;
+  std::vector<double> tmass_, tinertia_; // per template: mass and principal moments
+  // Neighbour list between rebuilds: candidate pairs (A = smaller gid) and, per
+  // owned particle, its candidate pairs sorted by the other's gid.
+  std::vector<std::pair<PetscInt, PetscInt>> cand_;
+  std::vector<PetscInt> adj_ptr_, adj_;
+  std::vector<PetscInt> pair_of_cand_;  // candidate -> pair index this step (-1: apart)
+  std::vector<PetscInt> wall_ptr_;      // per owned particle: its wall pairs [wall_ptr_[i], wall_ptr_[i+1])
+  std::vector<double>   plane_E_, plane_nu_;
+  std::vector<double>   imass_;         // mass seen by the integrator (0: velocity prescribed)
+  int64_t  next_gid_ = 0;
+  bool     domain_set_ = false;
+  double   default_dt_fraction_ = 0;
+  PetscInt run_total_ = 0;
+  std::vector<double> cuts_[3]; // subdomain boundaries along each axis
+  PetscInt nproc_[3] = {1, 1, 1};
+  bool     restarted_ = false, stop_ = false;
+  struct SnapshotInfo { std::string group; double time; PetscInt n; };
+  std::vector<SnapshotInfo> snapshot_list_;
+  PetscErrorCode WriteXdmf();
+  std::vector<ContactPair> pairs_;
+  std::vector<BodyState>   bodies_;
+  Intrusions               rec_;
+
+  std::vector<ParticleRecord> pending_;
+  double   dt_ = 0, dt_crit_ = 0, dt_safety_ = 0.3, time_ = 0, t_final_ = -1;
+  PetscInt step_ = 0, steps_ = -1, removed_ = 0, rebuilds_ = 0;
+  PetscBool dt_force_ = PETSC_FALSE, remove_outside_ = PETSC_FALSE;
+  double   gravity_[3] = {0, 0, -9.81};
+  std::array<double, 3> lo_{{-1, -1, -1}}, hi_{{1, 1, 1}};
+  PetscInt procs_[3] = {0, 1, 1};
+  double   skin_ = 0, skin_factor_ = 0.2, potential_contact_ = 0;
+  PetscInt n_contacts_local_ = 0;
+  double   max_velocity_ = 1e3;
+
+  PetscInt monitor_interval_ = 0, output_interval_ = 0, checkpoint_interval_ = 0, snapshots_ = 0;
+  std::string output_file_, checkpoint_file_, restart_file_;
+  std::vector<std::string> output_fields_;
+  bool     setup_ = false;
+  double   wall_seconds_ = 0, monitor_t0_ = 0;
+  PetscInt monitor_step0_ = 0;
+  std::function<PetscErrorCode(Sim &)> hook_;
+};
+
+} // namespace reef

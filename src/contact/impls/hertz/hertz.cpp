@@ -1,0 +1,109 @@
+// ContactLaw "hertz": Hertz normal force with Mindlin's no-slip tangential
+// stiffness, from Young's modulus and Poisson's ratio.
+//   Fn = 4/3 E* sqrt(R*) d^(3/2) - c vn,  c = 2 zeta sqrt(kn(d) m*),  kn(d) = 2 E* sqrt(R* d)
+//   kt(d) = 8 G* sqrt(R* d),   1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2,  1/G* = 2(2-nu1)(1+nu1)/E1 + ...
+// Walls have infinite radius; their material is the wall's (-wall_E, -wall_nu) or the particle's.
+#include <reef/contact.hpp>
+
+#include <cmath>
+
+namespace reef {
+namespace {
+
+class ContactHertz : public ContactLaw {
+public:
+  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
+  {
+    PetscFunctionBegin;
+    PetscOptionsHeadBegin(PetscOptionsObject, "Hertz-Mindlin options");
+    PetscCall(PetscOptionsReal("-contact_E", "Young's modulus (Pa), used where the material gives none", "ContactHertz", E_, &E_, NULL));
+    PetscCall(PetscOptionsReal("-contact_nu", "Poisson's ratio", "ContactHertz", nu_, &nu_, NULL));
+    PetscCall(PetscOptionsReal("-contact_damping_ratio", "Damping ratio zeta of the dashpot on the tangent stiffness", "ContactHertz", zeta_, &zeta_, NULL));
+    PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactHertz", mu_, &mu_, NULL));
+    PetscReal e = -1;
+    PetscBool eset;
+    PetscCall(PetscOptionsReal("-contact_restitution", "Restitution coefficient; sets the damping ratio as LIGGGHTS does (zeta = -sqrt(5/6) ln e / sqrt(ln^2 e + pi^2))", "ContactHertz", e, &e, &eset));
+    if (eset) {
+      PetscCheck(e > 0 && e <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_restitution must be in (0, 1], got %g", prefix_.c_str(), e);
+      const double l = std::log(e);
+      zeta_          = -std::sqrt(5.0 / 6.0) * l / std::sqrt(l * l + M_PI * M_PI);
+    }
+    PetscCall(PetscOptionsBool("-contact_tangential", "Mindlin tangential spring (off: frictionless)", "ContactHertz", tangential_, &tangential_, NULL));
+    PetscOptionsHeadEnd();
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode SetUp() override
+  {
+    PetscFunctionBegin;
+    PetscCheck(E_ > 0 && std::isfinite(E_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_E must be a positive modulus in Pa, got %g", prefix_.c_str(), E_);
+    PetscCheck(nu_ > -1 && nu_ < 0.5, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_nu must be in (-1, 0.5), got %g", prefix_.c_str(), nu_);
+    PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
+    PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode View(PetscViewer v) const override
+  {
+    PetscFunctionBegin;
+    PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw hertz: E %g Pa, nu %g, damping ratio %g, mu %g, Mindlin tangential %s\n", E_, nu_, zeta_, mu_, tangential_ ? "on" : "off"));
+    PetscFunctionReturn(0);
+  }
+  bool   NeedsHistory() const override { return mu_ > 0 && tangential_; }
+  double Friction() const override { return mu_; }
+  // Rayleigh time step pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
+  double CriticalTimeStep(double mass, double R, double E, double nu, double) const override
+  {
+    if (!(E > 0)) E = E_, nu = nu_;
+    const double rho = mass / (4.0 / 3.0 * M_PI * R * R * R), G = E / (2 * (1 + nu));
+    return M_PI * R * std::sqrt(rho / G) / (0.1631 * nu + 0.8766);
+  }
+  PetscErrorCode ComputeForces(ContactWork &wk) const override
+  {
+    PetscFunctionBegin;
+    const bool hist = wk.history && NeedsHistory();
+    double     pe   = 0;
+    for (size_t k = 0; k < wk.pairs->size(); ++k) {
+      ContactPair     &pr = (*wk.pairs)[k];
+      const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
+      PointContact     pc;
+      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+      const double Ea = A.E > 0 ? A.E : E_, na = A.E > 0 ? A.nu : nu_, Eb = B.E > 0 ? B.E : E_, nb = B.E > 0 ? B.nu : nu_;
+      const double Es    = 1.0 / ((1 - na * na) / Ea + (1 - nb * nb) / Eb);
+      const double Gs    = 1.0 / (2 * (2 - na) * (1 + na) / Ea + 2 * (2 - nb) * (1 + nb) / Eb);
+      const double Rs    = A.radius > 0 ? A.radius * B.radius / (A.radius + B.radius) : B.radius;
+      const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
+      const double a     = std::sqrt(Rs * pc.d); // contact radius
+      const double kn    = 2 * Es * a;           // tangent normal stiffness dFn/dd
+      double       vr[3];
+      RelativeVelocity(A, B, pc.p, vr);
+      const double vn = vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2];
+      const double fn = 4.0 / 3.0 * Es * a * pc.d - 2 * zeta_ * std::sqrt(kn * mstar) * vn;
+      double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
+      if (hist) {
+        ContactHistoryEntry &e = wk.history->Get(pr.gid_a, pr.gid_b, wk.step);
+        if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+        double ft[3];
+        TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, 8 * Gs * a, fn, mu_, ft);
+        for (int c = 0; c < 3; ++c) f[c] += ft[c];
+      }
+      PairAddForce(pr, A, B, pc.p, f);
+      pe += 8.0 / 15.0 * Es * a * pc.d * pc.d;
+    }
+    wk.potential_energy = pe;
+    PetscFunctionReturn(0);
+  }
+
+private:
+  double    E_ = 1e7, nu_ = 0.3, zeta_ = 0, mu_ = 0.5;
+  PetscBool tangential_ = PETSC_TRUE;
+};
+
+} // namespace
+
+PetscErrorCode ContactLawCreate_Hertz(std::unique_ptr<ContactLaw> *law)
+{
+  PetscFunctionBegin;
+  PetscCallCXX(*law = std::make_unique<ContactHertz>());
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef

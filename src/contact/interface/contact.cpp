@@ -1,0 +1,86 @@
+// ContactLaw registry and the helpers shared by every law.
+#include <reef/private/narrowphase.hpp>
+
+#include <cmath>
+
+namespace reef {
+
+static Registry        ContactLawList;
+static IntrudeKernelFn Kernels[(int)ShapeKind::Count] = {nullptr};
+
+PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create)
+{
+  PetscFunctionBegin;
+  PetscCall(ContactLawList.Add(name, (void (*)(void))create));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<ContactLaw> *law)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreate(comm, prefix, "-contact_type", CONTACT_LINEAR, "Contact law", ContactLawList, law));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
+{
+  PetscFunctionBegin;
+  PetscCheck((int)kind >= 0 && kind < ShapeKind::Count, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Unknown shape kind %d", (int)kind);
+  Kernels[(int)kind] = fn;
+  PetscFunctionReturn(0);
+}
+
+IntrudeKernelFn NarrowPhaseGetKernel(ShapeKind kind) { return Kernels[(int)kind]; }
+
+void ContactHistory::Prune(PetscInt step)
+{
+  for (auto it = map_.begin(); it != map_.end();) {
+    if (it->second.stamp < step) it = map_.erase(it);
+    else ++it;
+  }
+}
+
+void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3])
+{
+  // Carry the spring onto the current contact plane, keeping its length (the
+  // plane rotates with the particles; PFC tracks the same two components).
+  const double len0 = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  const double sn   = s[0] * n[0] + s[1] * n[1] + s[2] * n[2];
+  for (int k = 0; k < 3; ++k) s[k] -= sn * n[k];
+  const double len1 = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  if (len1 > 0)
+    for (int k = 0; k < 3; ++k) s[k] *= len0 / len1;
+  // Incremental elastic force (eq. 10-11) from the tangential relative velocity.
+  const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+  for (int k = 0; k < 3; ++k) s[k] -= kt * (vr[k] - vn * n[k]) * dt;
+  // Coulomb cap (eq. 12-14).
+  const double fs = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]), fmax = mu * (fn > 0 ? fn : 0);
+  if (fs > fmax) {
+    const double c = fs > 0 ? fmax / fs : 0;
+    for (int k = 0; k < 3; ++k) s[k] *= c;
+  }
+  for (int k = 0; k < 3; ++k) ft[k] = s[k];
+}
+
+bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc)
+{
+  double dmax[2] = {0, 0}, sw = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
+  bool   any[2] = {false, false};
+  for (int dir = 0; dir < 2; ++dir)
+    for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
+      const double wd = rec.w[r] * rec.d[r];
+      any[dir]        = true;
+      dmax[dir]       = std::max(dmax[dir], rec.d[r]);
+      sw += wd;
+      for (int k = 0; k < 3; ++k) n[k] += wd * rec.n[3 * r + k], p[k] += wd * rec.p[3 * r + k];
+    }
+  if (!any[0] && !any[1]) return false;
+  const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(nn > 0) || !(sw > 0)) return false;
+  pc->d = any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]);
+  for (int k = 0; k < 3; ++k) pc->n[k] = n[k] / nn, pc->p[k] = p[k] / sw;
+  return true;
+}
+
+} // namespace reef

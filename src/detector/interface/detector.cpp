@@ -1,0 +1,23 @@
+// Detector registry.
+#include <reef/detector.hpp>
+
+namespace reef {
+
+static Registry DetectorList;
+
+PetscErrorCode DetectorRegister(const char name[], DetectorCreateFn create)
+{
+  PetscFunctionBegin;
+  PetscCall(DetectorList.Add(name, (void (*)(void))create));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DetectorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Detector> *det)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreate(comm, prefix, "-detector_type", DETECTOR_CELLS, "Broad-phase contact detector", DetectorList, det));
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef

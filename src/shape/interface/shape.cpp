@@ -1,0 +1,122 @@
+// Shape registry, creation, viewing, node clustering and the shape library.
+#include <reef/shape.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace reef {
+
+static Registry ShapeList;
+
+PetscErrorCode ShapeRegister(const char name[], ShapeCreateFn create)
+{
+  PetscFunctionBegin;
+  PetscCall(ShapeList.Add(name, (void (*)(void))create));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ShapeCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Shape> *shape)
+{
+  return ShapeCreateFromType(comm, prefix, SHAPE_SPHERE, shape);
+}
+
+PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const char type[], std::unique_ptr<Shape> *shape)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreate(comm, prefix, "-shape_type", type, "Particle shape", ShapeList, shape));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ShapeListTypes(std::string *names)
+{
+  PetscFunctionBegin;
+  *names = ShapeList.Names();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Shape::View(PetscViewer viewer) const
+{
+  PetscFunctionBegin;
+  PetscCall(PetscViewerASCIIPrintf(viewer, "Shape %s (prefix \"%s\")\n", type_.c_str(), prefix_.c_str()));
+  if (template_) {
+    const ShapeTemplate &t = *template_;
+    PetscCall(PetscViewerASCIIPushTab(viewer));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "volume %g m^3 (apparent %g), equivalent diameter %g m, bounding radius %g m\n", t.volume, t.apparent_volume,
+                                     t.equivalent_diameter, t.bounding_radius));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "principal inertia per unit density %g %g %g m^5; surface area %g m^2\n", t.inertia[0], t.inertia[1], t.inertia[2],
+                                     t.surface_area));
+    PetscCall(PetscViewerASCIIPrintf(viewer, "surface nodes %" PetscInt_FMT " in %zu clusters, carrying %g m^2; geometry memory %zu bytes\n", t.nodes.size(),
+                                     t.nodes.clusters.size(), t.contact_area, t.geometry_bytes));
+    PetscCall(PetscViewerASCIIPopTab(viewer));
+  }
+  PetscFunctionReturn(0);
+}
+
+// Recursive bisection along the widest extent; each leaf becomes one cluster.
+static void Bisect(SurfaceNodes &nd, std::vector<PetscInt> &idx, PetscInt b, PetscInt e, PetscInt per, std::vector<std::pair<PetscInt, PetscInt>> &leaves)
+{
+  if (e - b <= per) {
+    leaves.emplace_back(b, e);
+    return;
+  }
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (PetscInt k = b; k < e; ++k) {
+    const double p[3] = {nd.x[idx[k]], nd.y[idx[k]], nd.z[idx[k]]};
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+  }
+  int ax = 0;
+  for (int a = 1; a < 3; ++a)
+    if (hi[a] - lo[a] > hi[ax] - lo[ax]) ax = a;
+  const std::vector<double> &c = ax == 0 ? nd.x : ax == 1 ? nd.y : nd.z;
+  const PetscInt m = b + (e - b) / 2;
+  std::nth_element(idx.begin() + b, idx.begin() + m, idx.begin() + e, [&](PetscInt i, PetscInt j) { return c[i] < c[j]; });
+  Bisect(nd, idx, b, m, per, leaves);
+  Bisect(nd, idx, m, e, per, leaves);
+}
+
+PetscErrorCode SurfaceNodesCluster(SurfaceNodes &nd, PetscInt per)
+{
+  PetscFunctionBegin;
+  const PetscInt n = nd.size();
+  PetscCheck(per > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Nodes per cluster must be positive, got %" PetscInt_FMT, per);
+  PetscCheck(nd.y.size() == (size_t)n && nd.z.size() == (size_t)n && nd.w.size() == (size_t)n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "Node arrays differ in length");
+  std::vector<PetscInt> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  std::vector<std::pair<PetscInt, PetscInt>> leaves;
+  if (n) Bisect(nd, idx, 0, n, per, leaves);
+  SurfaceNodes out;
+  out.x.resize(n), out.y.resize(n), out.z.resize(n), out.w.resize(n);
+  for (PetscInt k = 0; k < n; ++k) out.x[k] = nd.x[idx[k]], out.y[k] = nd.y[idx[k]], out.z[k] = nd.z[idx[k]], out.w[k] = nd.w[idx[k]];
+  for (auto [b, e] : leaves) {
+    NodeCluster c;
+    c.begin = b, c.end = e;
+    for (PetscInt k = b; k < e; ++k) c.c[0] += out.x[k], c.c[1] += out.y[k], c.c[2] += out.z[k];
+    for (int a = 0; a < 3; ++a) c.c[a] /= (double)(e - b);
+    for (PetscInt k = b; k < e; ++k) c.r = std::max(c.r, std::hypot(out.x[k] - c.c[0], out.y[k] - c.c[1], out.z[k] - c.c[2]));
+    c.r *= 1 + 1e-12; // round-off must not cull a node on the bound
+    out.clusters.push_back(c);
+  }
+  nd = std::move(out);
+  PetscFunctionReturn(0);
+}
+
+void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y, std::vector<double> &z)
+{
+  const double ga = M_PI * (3.0 - std::sqrt(5.0)); // golden angle
+  x.resize(n), y.resize(n), z.resize(n);
+  for (PetscInt i = 0; i < n; ++i) {
+    const double zz = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(std::max(0.0, 1.0 - zz * zz)), ph = ga * i;
+    x[i] = r * std::cos(ph), y[i] = r * std::sin(ph), z[i] = zz;
+  }
+}
+
+double ShapeLibrary::MaxBoundingRadius() const
+{
+  double r = 0;
+  for (auto &t : templates_) r = std::max(r, t->bounding_radius);
+  return r;
+}
+
+} // namespace reef

@@ -1,0 +1,585 @@
+// Sim: options, set-up, the time step and the force pipeline.
+#include <reef/private/narrowphase.hpp>
+#include <reef/private/rigid.hpp>
+#include <reef/sim.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace reef {
+
+Sim::Sim(MPI_Comm comm) : comm_(comm)
+{
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+Sim::~Sim()
+{
+  if (held_) (void)RestoreFields();
+  if (ghost_sf_) (void)PetscSFDestroy(&ghost_sf_);
+  if (sw_) (void)DMDestroy(&sw_);
+  if (da_) (void)DMDestroy(&da_);
+  if (real3_ != MPI_DATATYPE_NULL) MPI_Type_free(&real3_);
+  if (real4_ != MPI_DATATYPE_NULL) MPI_Type_free(&real4_);
+}
+
+PetscErrorCode Sim::SetFromOptions()
+{
+  PetscInt  n;
+  PetscBool set, analytic = PETSC_TRUE;
+  char      buf[PETSC_MAX_PATH_LEN];
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscOptionsBegin(comm_, NULL, "Simulation options", "Sim");
+  PetscCall(PetscOptionsReal("-dt", "Time step (s)", "Sim", dt_, &dt_, &set));
+  PetscCheck(!set || (dt_ > 0 && std::isfinite(dt_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-dt must be a positive time step in seconds, got %g", dt_);
+  PetscCall(PetscOptionsInt("-steps", "Number of steps to run", "Sim", steps_, &steps_, &set));
+  PetscCheck(!set || steps_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-steps must be >= 0, got %" PetscInt_FMT, steps_);
+  PetscCall(PetscOptionsReal("-t_final", "Final time (s)", "Sim", t_final_, &t_final_, &set));
+  PetscCheck(!set || t_final_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be >= 0 s, got %g", t_final_);
+  PetscCall(PetscOptionsReal("-dt_safety", "Largest allowed dt as a fraction of the critical time step", "Sim", dt_safety_, &dt_safety_, NULL));
+  PetscCall(PetscOptionsBool("-dt_force", "Run even with dt above the safe fraction of the critical step", "Sim", dt_force_, &dt_force_, NULL));
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-gravity", "Gravity x,y,z (m/s^2)", "Sim", gravity_, &n, &set));
+  PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-gravity needs 3 values gx,gy,gz, got %" PetscInt_FMT, n);
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-domain_lo", "Lower corner of the domain x,y,z (m)", "Sim", lo_.data(), &n, &set));
+  PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-domain_lo needs 3 values, got %" PetscInt_FMT, n);
+  domain_set_ = set;
+  n = 3;
+  PetscCall(PetscOptionsRealArray("-domain_hi", "Upper corner of the domain x,y,z (m)", "Sim", hi_.data(), &n, &set));
+  PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-domain_hi needs 3 values, got %" PetscInt_FMT, n);
+  PetscCheck(set == domain_set_, comm_, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
+  n = 3;
+  PetscCall(PetscOptionsIntArray("-domain_procs", "Ranks along x,y,z (default: all along x)", "Sim", procs_, &n, &set));
+  PetscCall(PetscOptionsBool("-domain_remove_outside", "Remove (and count) particles that leave the domain instead of stopping", "Sim", remove_outside_, &remove_outside_, NULL));
+  PetscCall(PetscOptionsReal("-skin", "Verlet skin (m); 0: -skin_factor times the largest bounding radius", "Sim", skin_, &skin_, NULL));
+  PetscCall(PetscOptionsReal("-skin_factor", "Skin as a fraction of the largest bounding radius", "Sim", skin_factor_, &skin_factor_, NULL));
+  PetscCall(PetscOptionsReal("-material_density", "Particle density (kg/m^3)", "Sim", mat_.density, &mat_.density, NULL));
+  PetscCheck(mat_.density > 0 && std::isfinite(mat_.density), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-material_density must be positive (kg/m^3), got %g", mat_.density);
+  PetscCall(PetscOptionsReal("-material_E", "Particle Young's modulus (Pa; 0: the contact law's)", "Sim", mat_.E, &mat_.E, NULL));
+  PetscCall(PetscOptionsReal("-material_nu", "Particle Poisson's ratio", "Sim", mat_.nu, &mat_.nu, NULL));
+  PetscCall(PetscOptionsReal("-max_velocity", "A particle faster than this stops the run as unstable (m/s)", "Sim", max_velocity_, &max_velocity_, NULL));
+  PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
+  analytic_spheres_ = analytic;
+  PetscCall(PetscOptionsInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL));
+  PetscCall(PetscOptionsInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL));
+  PetscCall(PetscStrncpy(buf, "reef_output.h5", sizeof(buf)));
+  PetscCall(PetscOptionsString("-output_file", "HDF5 snapshot file (an .xmf sidecar is written beside it)", "Sim", buf, buf, sizeof(buf), NULL));
+  output_file_ = buf;
+  {
+    char    *names[16];
+    PetscInt nf = 16;
+    PetscCall(PetscOptionsStringArray("-output_fields", "Fields written besides positions: velocity,omega,quaternion,force,torque,shape,gid", "Sim", names, &nf, &set));
+    if (set) {
+      output_fields_.clear();
+      for (PetscInt i = 0; i < nf; ++i) {
+        output_fields_.emplace_back(names[i]);
+        PetscCall(PetscFree(names[i]));
+      }
+    }
+  }
+  buf[0] = 0;
+  PetscCall(PetscOptionsString("-checkpoint", "Checkpoint file written at the end (and every -checkpoint_interval steps)", "Sim", buf, buf, sizeof(buf), NULL));
+  checkpoint_file_ = buf;
+  PetscCall(PetscOptionsInt("-checkpoint_interval", "Checkpoint every this many steps (0: only at the end)", "Sim", checkpoint_interval_, &checkpoint_interval_, NULL));
+  buf[0] = 0;
+  PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint file", "Sim", buf, buf, sizeof(buf), NULL));
+  restart_file_ = buf;
+  PetscOptionsEnd();
+
+  PetscCall(ContactLawCreate(comm_, NULL, &law_));
+  PetscCall(law_->SetUp());
+  PetscCall(IntegratorCreate(comm_, NULL, &integ_));
+  PetscCall(DetectorCreate(comm_, NULL, &det_));
+  std::unique_ptr<Wall> w;
+  PetscCall(WallCreate(comm_, NULL, &w));
+  if (w) walls_.push_back(std::move(w));
+  planes_.clear();
+  for (auto &wall : walls_)
+    for (const WallPlane &p : wall->Planes()) planes_.push_back(p), plane_E_.push_back(wall->E()), plane_nu_.push_back(wall->Nu());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
+{
+  std::unique_ptr<Shape> s;
+  PetscBool              view = PETSC_FALSE;
+  PetscFunctionBegin;
+  PetscCall(ShapeCreate(comm_, prefix, &s));
+  PetscCall(s->SetUp());
+  PetscCall(PetscOptionsGetBool(NULL, prefix, "-shape_view", &view, NULL));
+  if (view) PetscCall(s->View(PETSC_VIEWER_STDOUT_(comm_)));
+  PetscCall(AddShape(s->Template(), index));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index)
+{
+  PetscFunctionBegin;
+  PetscCheck(t, comm_, PETSC_ERR_ARG_NULL, "No shape template given");
+  PetscCheck(t->volume > 0 && t->inertia.minCoeff() > 0 && t->bounding_radius > 0, comm_, PETSC_ERR_ARG_WRONG,
+             "Shape \"%s\" has no valid mass properties (volume %g, inertia %g %g %g, bounding radius %g)", t->name.c_str(), t->volume, t->inertia[0], t->inertia[1], t->inertia[2],
+             t->bounding_radius);
+  PetscCheck(NarrowPhaseGetKernel(t->kind), comm_, PETSC_ERR_ARG_WRONG, "Shape type %s has no narrow-phase kernel registered", t->type.c_str());
+  const PetscInt i = lib_.Add(std::move(t));
+  if (index) *index = i;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::AddParticles(const std::vector<ParticleRecord> &parts)
+{
+  PetscInt n = (PetscInt)parts.size(), off = 0, tot = 0;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Exscan(&n, &off, 1, MPIU_INT, MPI_SUM, comm_));
+  if (rank_ == 0) off = 0;
+  PetscCallMPI(MPI_Allreduce(&n, &tot, 1, MPIU_INT, MPI_SUM, comm_));
+  for (PetscInt i = 0; i < n; ++i) {
+    ParticleRecord p = parts[i];
+    PetscCheck(p.shape >= 0 && p.shape < lib_.Size(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Particle %" PetscInt_FMT " refers to shape %" PetscInt_FMT ", but the library holds %" PetscInt_FMT " shapes", i, p.shape, lib_.Size());
+    const double nq = std::sqrt(p.q[0] * p.q[0] + p.q[1] * p.q[1] + p.q[2] * p.q[2] + p.q[3] * p.q[3]);
+    PetscCheck(nq > 0 && std::isfinite(nq), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Particle %" PetscInt_FMT " has an invalid orientation quaternion", i);
+    for (int k = 0; k < 4; ++k) p.q[k] /= nq;
+    p.gid = next_gid_ + off + i;
+    pending_.push_back(p);
+  }
+  next_gid_ += tot;
+  PetscFunctionReturn(0);
+}
+
+PetscInt Sim::StepsToRun() const
+{
+  if (steps_ >= 0) return steps_;
+  if (t_final_ >= 0 && dt_ > 0) return (PetscInt)std::ceil((t_final_ - time_) / dt_ - 1e-9);
+  return -1;
+}
+
+// Fills the derived per-particle arrays (owned and ghost) from the shape index.
+void Sim::UpdateDerived()
+{
+  const PetscInt n = n_owned_ + n_ghost_;
+  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n);
+  for (PetscInt i = 0; i < n; ++i) {
+    const PetscInt s = fl_.shape[i];
+    mass_[i]         = tmass_[s];
+    imass_[i]        = (fl_.flags[i] & PARTICLE_FIXED) ? 0.0 : tmass_[s];
+    for (int k = 0; k < 3; ++k) inertia_[3 * i + k] = tinertia_[3 * s + k];
+    bradius_[i] = lib_[s].bounding_radius;
+  }
+}
+
+ParticleArrays Sim::Arrays()
+{
+  ParticleArrays a;
+  a.n = n_owned_, a.x = fl_.x, a.v = fl_.v, a.w = fl_.w, a.q = fl_.q, a.f = fl_.f, a.t = fl_.t;
+  a.mass = imass_.data(), a.inertia = inertia_.data();
+  return a;
+}
+
+PetscErrorCode Sim::CheckTimeStep()
+{
+  PetscFunctionBegin;
+  dt_crit_ = PETSC_MAX_REAL;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+    const ShapeTemplate &t = lib_[s];
+    const double         R = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
+    dt_crit_               = std::min(dt_crit_, law_->CriticalTimeStep(tmass_[s], R, mat_.E, mat_.nu, 0));
+  }
+  if (dt_ <= 0 && default_dt_fraction_ > 0) dt_ = default_dt_fraction_ * dt_crit_;
+  PetscCheck(dt_ > 0, comm_, PETSC_ERR_ARG_WRONG, "No time step: give -dt (s); the critical time step of this scene is %g s", dt_crit_);
+  PetscCall(PetscInfo(NULL, "critical time step %g s, dt %g s\n", dt_crit_, dt_));
+  PetscCheck(dt_ <= dt_safety_ * dt_crit_ || dt_force_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-dt %g s is above %g (-dt_safety) of the critical time step %g s of contact law %s: the run would be unstable. Lower -dt, or pass -dt_force to run anyway", dt_,
+             dt_safety_, dt_crit_, law_->Type().c_str());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::SetUp()
+{
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(REEF_Setup, 0, 0, 0, 0));
+  PetscCheck(law_, comm_, PETSC_ERR_ORDER, "Call Sim::SetFromOptions() before Sim::SetUp()");
+  PetscCheck(lib_.Size() > 0, comm_, PETSC_ERR_ORDER, "The simulation has no shapes: add one before SetUp()");
+  tmass_.resize(lib_.Size()), tinertia_.resize(3 * lib_.Size());
+  bool all_spheres = true;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+    tmass_[s] = mat_.density * lib_[s].volume;
+    for (int k = 0; k < 3; ++k) tinertia_[3 * s + k] = mat_.density * lib_[s].inertia[k];
+    all_spheres = all_spheres && lib_[s].kind == ShapeKind::Sphere;
+  }
+  // Spheres without friction feel no torque: no rotation is integrated.
+  rotate_      = !(all_spheres && law_->Friction() <= 0);
+  use_history_ = law_->NeedsHistory();
+  if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
+  PetscCall(CheckTimeStep());
+  if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
+  PetscCheck(StepsToRun() >= 0, comm_, PETSC_ERR_ARG_WRONG, "Give the length of the run: -steps N or -t_final T (s)");
+  PetscCall(CreateSwarm());
+  PetscCall(Rebuild());
+  if (!restarted_) PetscCall(ComputeForces()); // a checkpoint carries the forces of its state
+  setup_ = true;
+  PetscCall(PetscLogEventEnd(REEF_Setup, 0, 0, 0, 0));
+  if (output_interval_ > 0 && restart_file_.empty()) PetscCall(WriteSnapshot());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Step()
+{
+  PetscFunctionBegin;
+  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before stepping");
+  if (!held_) PetscCall(GetFields());
+  ParticleArrays a = Arrays();
+  PetscCall(PetscLogEventBegin(REEF_Integrate, 0, 0, 0, 0));
+  PetscCall(integ_->Predict(a, dt_, rotate_));
+  PetscCall(PetscLogEventEnd(REEF_Integrate, 0, 0, 0, 0));
+  time_ += dt_;
+  ++step_;
+  // Rebuild ghosts and neighbours only when some particle moved half the skin.
+  double dmax = 0, gmax;
+  for (PetscInt i = 0; i < n_owned_; ++i) {
+    const double d0 = fl_.x[3 * i] - fl_.xref[3 * i], d1 = fl_.x[3 * i + 1] - fl_.xref[3 * i + 1], d2 = fl_.x[3 * i + 2] - fl_.xref[3 * i + 2];
+    const double d  = d0 * d0 + d1 * d1 + d2 * d2;
+    if (!(d <= dmax)) dmax = d; // NaN propagates
+  }
+  PetscCall(CheckState());
+  PetscCallMPI(MPI_Allreduce(&dmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, comm_));
+  PetscInt npend = (PetscInt)pending_.size(), gpend;
+  PetscCallMPI(MPI_Allreduce(&npend, &gpend, 1, MPIU_INT, MPI_SUM, comm_));
+  if (std::sqrt(gmax) > 0.5 * skin_ || gpend) PetscCall(Rebuild());
+  else PetscCall(UpdateGhosts());
+  PetscCall(ComputeForces());
+  a = Arrays();
+  PetscCall(PetscLogEventBegin(REEF_Integrate, 0, 0, 0, 0));
+  integ_->DampForces(a);
+  PetscCall(integ_->Correct(a, dt_, rotate_));
+  PetscCall(PetscLogEventEnd(REEF_Integrate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// Stops the run, on every rank, at the first particle whose state is not finite or too fast.
+PetscErrorCode Sim::CheckState()
+{
+  double bad[6] = {-1, 0, 0, 0, 0, 0}; // gid, cause, value, x, y, z
+  PetscFunctionBegin;
+  for (PetscInt i = 0; i < n_owned_ && bad[0] < 0; ++i) {
+    const double *x = fl_.x + 3 * i, *v = fl_.v + 3 * i, *w = fl_.w + 3 * i;
+    const double  s = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    int           cause = 0;
+    if (!std::isfinite(x[0] + x[1] + x[2])) cause = 1;
+    else if (!std::isfinite(s + w[0] + w[1] + w[2])) cause = 2;
+    else if (s > max_velocity_) cause = 3;
+    if (cause) bad[0] = (double)fl_.gid[i], bad[1] = cause, bad[2] = s, bad[3] = x[0], bad[4] = x[1], bad[5] = x[2];
+  }
+  std::vector<double> all(6 * size_);
+  PetscCallMPI(MPI_Allgather(bad, 6, MPI_DOUBLE, all.data(), 6, MPI_DOUBLE, comm_));
+  for (PetscMPIInt r = 0; r < size_; ++r) {
+    const double *b = &all[6 * r];
+    if (b[0] < 0) continue;
+    const char *why = b[1] == 1 ? "its position is not finite" : b[1] == 2 ? "its velocity is not finite" : "its speed exceeds -max_velocity";
+    SETERRQ(comm_, PETSC_ERR_NOT_CONVERGED,
+            "Simulation unstable at step %" PetscInt_FMT " (t = %g s): particle %.0f %s (speed %g m/s, position %g %g %g). Likely causes: dt too large for the contact stiffness "
+            "(critical %g s, dt %g s) or particles released too deeply overlapping",
+            step_, time_, b[0], why, b[2], b[3], b[4], b[5], dt_crit_, dt_);
+  }
+  PetscFunctionReturn(0);
+}
+
+void Sim::FillBody(PetscInt i, BodyState &b) const
+{
+  const ShapeTemplate &t = lib_[fl_.shape[i]];
+  for (int k = 0; k < 3; ++k) b.x[k] = fl_.x[3 * i + k], b.v[k] = fl_.v[3 * i + k], b.w[k] = fl_.w[3 * i + k];
+  QuatToMatrix(fl_.q + 4 * i, b.R);
+  b.mass   = mass_[i];
+  b.radius = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
+  b.size   = t.equivalent_diameter;
+  b.E = mat_.E, b.nu = mat_.nu;
+  b.shape = &t;
+}
+
+PetscErrorCode Sim::ComputeForces()
+{
+  PetscFunctionBegin;
+  PetscCall(PetscLogEventBegin(REEF_NarrowPhase, 0, 0, 0, 0));
+  const size_t nc = cand_.size();
+  pairs_.clear();
+  bodies_.clear();
+  rec_.clear();
+  pair_of_cand_.assign(nc, -1);
+  std::vector<PetscInt> jobs[(int)ShapeKind::Count];
+  for (size_t c = 0; c < nc; ++c) {
+    const PetscInt i = cand_[c].first, j = cand_[c].second;
+    const double   d0 = fl_.x[3 * j] - fl_.x[3 * i], d1 = fl_.x[3 * j + 1] - fl_.x[3 * i + 1], d2 = fl_.x[3 * j + 2] - fl_.x[3 * i + 2];
+    const double   rr = bradius_[i] + bradius_[j], dd = d0 * d0 + d1 * d1 + d2 * d2;
+    if (dd >= rr * rr) continue; // bounding spheres apart
+    const PetscInt k = (PetscInt)pairs_.size();
+    ContactPair    pr;
+    pr.a = i, pr.b = j, pr.gid_a = fl_.gid[i], pr.gid_b = fl_.gid[j];
+    pairs_.push_back(pr);
+    bodies_.emplace_back();
+    bodies_.emplace_back();
+    FillBody(i, bodies_[2 * k]);
+    FillBody(j, bodies_[2 * k + 1]);
+    pair_of_cand_[c] = k;
+    const ShapeTemplate &ta = lib_[fl_.shape[i]], &tb = lib_[fl_.shape[j]];
+    if (analytic_spheres_ && ta.kind == ShapeKind::Sphere && tb.kind == ShapeKind::Sphere) {
+      const double d = std::sqrt(dd), delta = rr - d; // rr is the sum of radii for spheres
+      ContactPair &p = pairs_[k];
+      p.analytic     = true;
+      p.begin[0] = p.end[0] = p.begin[1] = p.end[1] = rec_.size();
+      if (delta > 0 && d > 0) {
+        const double n[3] = {d0 / d, d1 / d, d2 / d}, s = ta.bounding_radius - 0.5 * delta;
+        const double pt[3] = {fl_.x[3 * i] + s * n[0], fl_.x[3 * i + 1] + s * n[1], fl_.x[3 * i + 2] + s * n[2]};
+        rec_.push(0, delta, n, pt, 1.0);
+        p.end[0] = rec_.size();
+      }
+      continue;
+    }
+    jobs[(int)ta.kind].push_back(2 * k);
+    jobs[(int)tb.kind].push_back(2 * k + 1);
+  }
+  NarrowInput in{&pairs_, &bodies_};
+  for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
+    if (!jobs[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs[kind].data(), (PetscInt)jobs[kind].size(), rec_);
+  PetscCall(PetscLogEventEnd(REEF_NarrowPhase, 0, 0, 0, 0));
+
+  // Particle-wall contacts, only when the scene has walls.
+  const size_t npp = pairs_.size();
+  wall_ptr_.assign(n_owned_ + 1, (PetscInt)npp);
+  if (!planes_.empty()) {
+    PetscCall(PetscLogEventBegin(REEF_Walls, 0, 0, 0, 0));
+    for (PetscInt i = 0; i < n_owned_; ++i) {
+      wall_ptr_[i] = (PetscInt)pairs_.size();
+      for (size_t w = 0; w < planes_.size(); ++w) {
+        const WallPlane &pl = planes_[w];
+        if (!pl.Active(time_)) continue;
+        double p0[3], u[3];
+        pl.Point(time_, p0);
+        const double *x = fl_.x + 3 * i;
+        const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
+        if (h >= bradius_[i]) continue;
+        const PetscInt k = (PetscInt)pairs_.size();
+        ContactPair    pr;
+        pr.a = -1 - (PetscInt)w, pr.b = i, pr.gid_a = -1 - (int64_t)w, pr.gid_b = fl_.gid[i];
+        pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
+        bodies_.emplace_back();
+        bodies_.emplace_back();
+        BodyState &A = bodies_[2 * k];
+        pl.Velocity(time_, u);
+        for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
+        for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
+        A.mass = 0, A.radius = 0, A.size = 0, A.shape = nullptr;
+        A.E = plane_E_[w] > 0 ? plane_E_[w] : mat_.E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : mat_.nu;
+        FillBody(i, bodies_[2 * k + 1]);
+        const ShapeTemplate &t = lib_[fl_.shape[i]];
+        if (analytic_spheres_ && t.kind == ShapeKind::Sphere) {
+          const double delta = t.bounding_radius - h;
+          if (delta > 0) {
+            const double s     = t.bounding_radius - 0.5 * delta;
+            const double pt[3] = {x[0] - s * pl.n[0], x[1] - s * pl.n[1], x[2] - s * pl.n[2]};
+            rec_.push(0, delta, pl.n, pt, 1.0);
+            pr.analytic = true;
+          }
+        } else {
+          // Nodes behind the plane: Phi_wall = -(n . (x - p0)) > 0.
+          const BodyState &B = bodies_[2 * k + 1];
+          for (const NodeCluster &cl : t.nodes.clusters) {
+            double c[3];
+            MatVec(B.R, cl.c, c);
+            const double hc = pl.n[0] * (c[0] + x[0] - p0[0]) + pl.n[1] * (c[1] + x[1] - p0[1]) + pl.n[2] * (c[2] + x[2] - p0[2]);
+            if (hc >= cl.r) continue;
+            for (PetscInt nd = cl.begin; nd < cl.end; ++nd) {
+              const double q[3] = {t.nodes.x[nd], t.nodes.y[nd], t.nodes.z[nd]};
+              double       pw[3];
+              MatVec(B.R, q, pw);
+              for (int m = 0; m < 3; ++m) pw[m] += x[m];
+              const double phi = -(pl.n[0] * (pw[0] - p0[0]) + pl.n[1] * (pw[1] - p0[1]) + pl.n[2] * (pw[2] - p0[2]));
+              if (phi > 0) rec_.push(nd, phi, pl.n, pw, t.nodes.w[nd]);
+            }
+          }
+        }
+        pr.end[0] = rec_.size();
+        pairs_.push_back(pr);
+      }
+    }
+    wall_ptr_[n_owned_] = (PetscInt)pairs_.size();
+    PetscCall(PetscLogEventEnd(REEF_Walls, 0, 0, 0, 0));
+  }
+
+  // Contact law over every pair at once.
+  PetscCall(PetscLogEventBegin(REEF_ContactLaw, 0, 0, 0, 0));
+  ContactWork wk;
+  wk.pairs = &pairs_, wk.rec = &rec_, wk.state = &bodies_, wk.history = use_history_ ? &history_ : nullptr, wk.dt = dt_, wk.step = step_;
+  PetscCall(law_->ComputeForces(wk));
+  potential_contact_ = wk.potential_energy;
+  PetscCall(PetscLogEventEnd(REEF_ContactLaw, 0, 0, 0, 0));
+
+  // Sum into owned particles in an order fixed by global ids: gravity, the
+  // neighbours by increasing gid, then walls in their order.
+  n_contacts_local_ = 0;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const ContactPair &p = pairs_[k];
+    if (p.end[0] > p.begin[0] || p.end[1] > p.begin[1]) {
+      // A pair between two owned particles, or a wall pair, counts once; a pair with a ghost counts half on each rank.
+      const bool ghost = (p.a >= n_owned_) || (p.b >= n_owned_);
+      n_contacts_local_ += ghost ? 1 : 2;
+    }
+  }
+  for (PetscInt i = 0; i < n_owned_; ++i) {
+    double *f = fl_.f + 3 * i, *t = fl_.t + 3 * i;
+    for (int k = 0; k < 3; ++k) f[k] = mass_[i] * gravity_[k], t[k] = 0;
+    for (PetscInt a = adj_ptr_[i]; a < adj_ptr_[i + 1]; ++a) {
+      const PetscInt k = pair_of_cand_[adj_[a]];
+      if (k < 0) continue;
+      const ContactPair &p = pairs_[k];
+      if (p.a == i)
+        for (int c = 0; c < 3; ++c) f[c] -= p.f[c], t[c] += p.ta[c];
+      else
+        for (int c = 0; c < 3; ++c) f[c] += p.f[c], t[c] += p.tb[c];
+    }
+    if (!planes_.empty())
+      for (PetscInt k = wall_ptr_[i]; k < wall_ptr_[i + 1]; ++k)
+        for (int c = 0; c < 3; ++c) f[c] += pairs_[k].f[c], t[c] += pairs_[k].tb[c];
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Run()
+{
+  PetscLogStage stage;
+  PetscFunctionBegin;
+  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before Run()");
+  PetscCall(PetscLogStageRegister("ReefTimeLoop", &stage));
+  PetscCall(PetscLogStagePush(stage));
+  const PetscInt n  = StepsToRun();
+  const double   t0 = MPI_Wtime();
+  run_total_        = n;
+  monitor_t0_ = t0, monitor_step0_ = step_;
+  if (monitor_interval_ > 0) PetscCall(Monitor(true));
+  stop_ = false;
+  for (PetscInt s = 0; s < n && !stop_; ++s) {
+    PetscCall(Step());
+    if (hook_) PetscCall(hook_(*this));
+    if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor(false));
+    if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(WriteSnapshot());
+    if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0) PetscCall(WriteCheckpoint(checkpoint_file_));
+  }
+  wall_seconds_ = MPI_Wtime() - t0;
+  if (!checkpoint_file_.empty()) PetscCall(WriteCheckpoint(checkpoint_file_));
+  PetscCall(PetscLogStagePop());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Monitor(bool)
+{
+  SimStats s;
+  PetscFunctionBegin;
+  PetscCall(Stats(&s));
+  const double el = MPI_Wtime() - monitor_t0_, rate = el > 0 ? (step_ - monitor_step0_) / el : 0;
+  PetscCall(PetscPrintf(comm_, "step %8" PetscInt_FMT " / %" PetscInt_FMT "  t %.6e s  KE %.6e J  contacts %" PetscInt_FMT "  particles %" PetscInt_FMT "  %.1f steps/s\n", step_,
+                        monitor_step0_ + run_total_, time_, s.kinetic, s.n_contacts, s.n_particles,
+                        rate));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Stats(SimStats *s)
+{
+  double   loc[5] = {0, 0, 0, 0, 0}, glob[5];
+  PetscInt nl[2] = {n_owned_, n_contacts_local_}, ng[2];
+  PetscFunctionBegin;
+  if (!held_) PetscCall(GetFields());
+  for (PetscInt i = 0; i < n_owned_; ++i) {
+    const double *v = fl_.v + 3 * i, *w = fl_.w + 3 * i, *I = inertia_.data() + 3 * i;
+    double        R[9], wb[3];
+    QuatToMatrix(fl_.q + 4 * i, R);
+    MatTVec(R, w, wb);
+    loc[0] += 0.5 * mass_[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 0.5 * (I[0] * wb[0] * wb[0] + I[1] * wb[1] * wb[1] + I[2] * wb[2] * wb[2]);
+    loc[1] -= mass_[i] * (gravity_[0] * fl_.x[3 * i] + gravity_[1] * fl_.x[3 * i + 1] + gravity_[2] * fl_.x[3 * i + 2]);
+    loc[3] = std::max(loc[3], std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  }
+  loc[2] = potential_contact_;
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscCallMPI(MPI_Allreduce(&loc[3], &glob[3], 1, MPI_DOUBLE, MPI_MAX, comm_));
+  PetscCallMPI(MPI_Allreduce(nl, ng, 2, MPIU_INT, MPI_SUM, comm_));
+  s->kinetic = glob[0], s->potential_gravity = glob[1], s->potential_contact = glob[2], s->max_speed = glob[3];
+  s->n_particles = ng[0], s->n_contacts = ng[1] / 2;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
+{
+  PetscFunctionBegin;
+  if (!held_) PetscCall(GetFields());
+  std::vector<ParticleRecord> mine(n_owned_);
+  for (PetscInt i = 0; i < n_owned_; ++i) {
+    ParticleRecord &p = mine[i];
+    p.gid = fl_.gid[i], p.shape = fl_.shape[i], p.flags = fl_.flags[i];
+    for (int k = 0; k < 3; ++k) {
+      p.x[k] = fl_.x[3 * i + k], p.v[k] = fl_.v[3 * i + k], p.w[k] = fl_.w[3 * i + k], p.t[k] = fl_.t[3 * i + k];
+      p.f[k] = fl_.f[3 * i + k] - mass_[i] * gravity_[k];
+    }
+    for (int k = 0; k < 4; ++k) p.q[k] = fl_.q[4 * i + k];
+  }
+  int              nb = (int)(mine.size() * sizeof(ParticleRecord));
+  std::vector<int> counts(size_), displs(size_ + 1, 0);
+  PetscCallMPI(MPI_Allgather(&nb, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_));
+  for (int r = 0; r < size_; ++r) displs[r + 1] = displs[r] + counts[r];
+  parts.resize(displs[size_] / sizeof(ParticleRecord));
+  PetscCallMPI(MPI_Allgatherv(mine.data(), nb, MPI_BYTE, parts.data(), counts.data(), displs.data(), MPI_BYTE, comm_));
+  std::sort(parts.begin(), parts.end(), [](const ParticleRecord &a, const ParticleRecord &b) { return a.gid < b.gid; });
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
+{
+  std::vector<PairReport> mine;
+  PetscFunctionBegin;
+  for (const ContactPair &p : pairs_) {
+    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1]) continue;
+    const bool mineA = p.a >= 0 ? p.a < n_owned_ : p.b < n_owned_; // a pair with a ghost is reported by A's owner
+    if (!mineA) continue;
+    PairReport   r;
+    PointContact pc;
+    r.gid_a = p.gid_a, r.gid_b = p.gid_b, r.nodes = (p.end[0] - p.begin[0]) + (p.end[1] - p.begin[1]);
+    if (ReducePairToPoint(p, rec_, &pc)) r.depth = pc.d, r.n[0] = pc.n[0], r.n[1] = pc.n[1], r.n[2] = pc.n[2];
+    else r.depth = 0, r.n[0] = r.n[1] = r.n[2] = 0;
+    for (int k = 0; k < 3; ++k) r.f[k] = p.f[k];
+    mine.push_back(r);
+  }
+  int              nb = (int)(mine.size() * sizeof(PairReport));
+  std::vector<int> counts(size_), displs(size_ + 1, 0);
+  PetscCallMPI(MPI_Allgather(&nb, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_));
+  for (int r = 0; r < size_; ++r) displs[r + 1] = displs[r] + counts[r];
+  out.resize(displs[size_] / sizeof(PairReport));
+  PetscCallMPI(MPI_Allgatherv(mine.data(), nb, MPI_BYTE, out.data(), counts.data(), displs.data(), MPI_BYTE, comm_));
+  std::sort(out.begin(), out.end(), [](const PairReport &a, const PairReport &b) { return a.gid_a != b.gid_a ? a.gid_a < b.gid_a : a.gid_b < b.gid_b; });
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::SetParticleVelocity(int64_t gid, const double v[3], const double w[3])
+{
+  PetscFunctionBegin;
+  if (!held_) PetscCall(GetFields());
+  for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
+    if (fl_.gid[i] == gid)
+      for (int k = 0; k < 3; ++k) fl_.v[3 * i + k] = v[k], fl_.w[3 * i + k] = w[k];
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::View(PetscViewer v) const
+{
+  PetscFunctionBegin;
+  PetscCall(PetscViewerASCIIPrintf(v, "ReefDEM simulation: %" PetscInt_FMT " shapes, dt %g s (critical %g s), domain [%g, %g] x [%g, %g] x [%g, %g], skin %g m\n", lib_.Size(), dt_,
+                                   dt_crit_, lo_[0], hi_[0], lo_[1], hi_[1], lo_[2], hi_[2], skin_));
+  PetscCall(PetscViewerASCIIPushTab(v));
+  if (law_) PetscCall(law_->View(v));
+  if (integ_) PetscCall(integ_->View(v));
+  if (det_) PetscCall(det_->View(v));
+  for (auto &w : walls_) PetscCall(w->View(v));
+  PetscCall(PetscViewerASCIIPrintf(v, "tangential history %s, rotations %s\n", use_history_ ? "kept" : "not allocated (frictionless)", rotate_ ? "integrated" : "skipped (no torque can arise)"));
+  PetscCall(PetscViewerASCIIPopTab(v));
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef

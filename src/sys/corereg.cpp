@@ -1,0 +1,29 @@
+// Registration of the core's types (explicit, not by static initialisers).
+#include <reef/contact.hpp>
+#include <reef/detector.hpp>
+#include <reef/generator.hpp>
+#include <reef/integrator.hpp>
+#include <reef/private/narrowphase.hpp>
+#include <reef/shape.hpp>
+#include <reef/wall.hpp>
+
+namespace reef {
+
+PetscErrorCode ReefCoreRegisterAll()
+{
+  PetscFunctionBegin;
+  PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
+  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Sphere, IntrudeKernel<SphereEval>));
+  PetscCall(ContactLawRegister(CONTACT_LINEAR, ContactLawCreate_Linear));
+  PetscCall(ContactLawRegister(CONTACT_HERTZ, ContactLawCreate_Hertz));
+  PetscCall(IntegratorRegister(INTEGRATOR_VERLET, IntegratorCreate_Verlet));
+  PetscCall(IntegratorRegister(INTEGRATOR_EULER, IntegratorCreate_Euler));
+  PetscCall(DetectorRegister(DETECTOR_CELLS, DetectorCreate_Cells));
+  PetscCall(WallRegister(WALL_PLANE, WallCreate_Plane));
+  PetscCall(WallRegister(WALL_BOX, WallCreate_Box));
+  PetscCall(GeneratorRegister(GENERATOR_LATTICE, GeneratorCreate_Lattice));
+  PetscCall(GeneratorRegister(GENERATOR_RANDOM, GeneratorCreate_Random));
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef
