@@ -74,6 +74,7 @@ struct SHGeometry {
   double rbound = 0, lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   double rmax_fit = 0;  // bound of r in fit space
   double lip = 0;       // bound of |grad_s r| on the unit sphere (fit space)
+  double anorm = 1;     // bound of the norm of A (Frobenius)
   // Optional table of r(theta, phi) (fit space), bicubic Hermite.
   bool                use_table = false;
   int                 nt = 0, np = 0;  // cells in theta, phi
@@ -236,8 +237,11 @@ struct SHEval {
   const SHGeometry *G;
   explicit SHEval(const ShapeTemplate &t) : G(static_cast<const SHGeometry *>(t.geometry.get())) {}
   double Sdf(const double p[3], double g[3]) const { return SHSdf(*G, p, g); }
-  // Certainly outside when the ball misses the bounding sphere or the bounding box;
-  // both bounds hold for every direction (SHGeometryCreate), so the cull never drops a node inside.
+  // Certainly outside when the ball misses the bounding sphere or the bounding box
+  // (both hold for every direction, SHGeometryCreate), or when, seen from o in the
+  // fit space, the ball (centre y_c, radius |A| r) lies beyond the surface over the
+  // whole cone of directions it subtends: |y_c| - |A| r > r(y_c/|y_c|) + lip * asin(|A| r / |y_c|),
+  // since r varies by at most lip per radian on the sphere. None of them drops a node inside.
   bool BallOutside(const double c[3], double r) const
   {
     if (std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > G->rbound) return true;
@@ -246,7 +250,15 @@ struct SHEval {
       const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
       d2 += e * e;
     }
-    return d2 > r * r;
+    if (d2 > r * r) return true;
+    const double q[3] = {c[0] - G->o[0], c[1] - G->o[1], c[2] - G->o[2]};
+    double       y[3];
+    for (int a = 0; a < 3; ++a) y[a] = G->affine ? G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2] : q[a];
+    const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]), rr = r * G->anorm;
+    if (!(ry > rr)) return false;
+    const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+    double       gs[3];
+    return ry - rr > SHRadial(*G, u, gs) + G->lip * std::asin(rr / ry);
   }
 };
 

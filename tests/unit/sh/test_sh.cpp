@@ -394,7 +394,7 @@ TEST(SHTemplate, PrincipalFrameNodesAndMass)
   const double th = 0.4, cth = std::cos(th), sth = std::sin(th), sh[3] = {0.3, -0.1, 0.2};
   auto         phi = [&](const double p[3]) { // R_z(th) applied to the ellipsoid, then shifted
     const double q[3] = {cth * (p[0] - sh[0]) + sth * (p[1] - sh[1]), -sth * (p[0] - sh[0]) + cth * (p[1] - sh[1]), p[2] - sh[2]};
-    return 1 - std::sqrt(q[0] * q[0] / 1.0 + q[1] * q[1] / 0.36 + q[2] * q[2] / 0.64);
+    return 1 - std::sqrt(q[0] * q[0] / (ax[0] * ax[0]) + q[1] * q[1] / (ax[1] * ax[1]) + q[2] * q[2] / (ax[2] * ax[2]));
   };
   SHSource src;
   src.what = "rotated ellipsoid";

@@ -185,6 +185,7 @@ PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const doub
   Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Am(G->A);
   const double det = Am.determinant();
   PetscCheck(std::isfinite(det) && std::fabs(det) > 1e-300, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SH affine map is singular (det %g)", det);
+  G->anorm = Am.norm();
   Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Mi = Am.inverse();
   for (int k = 0; k < 9; ++k) G->Minv[k] = Mi.data()[k];
 

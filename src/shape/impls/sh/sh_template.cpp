@@ -269,6 +269,7 @@ PetscErrorCode SHTemplateCreateFromSource(const SHSource &src, const SHTemplateO
     PetscCall(SHFitRadial(shrunk, opt.degree, opt.nq, &c, &r0));
     std::copy(o, o + 3, r0.centre);
   }
+  std::copy(A, A + 9, r0.A);
   if (rep) *rep = r0;
   PetscCall(SHTemplateCreate(c, A, o, opt, false, t));
   PetscFunctionReturn(0);
