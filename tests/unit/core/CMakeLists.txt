@@ -1,0 +1,1 @@
+reef_gtest(test_core SOURCES test_registry.cpp test_integrator.cpp test_sim.cpp LIBS reef_core)
