@@ -1,0 +1,34 @@
+"""Bad input stops with a message that names the cause; -help lists the types."""
+import os
+import sys
+
+from reeftest import run, check, finish
+
+bindir = sys.argv[1]
+ex2, ex3 = os.path.join(bindir, "ex2"), os.path.join(bindir, "ex3")
+
+
+def fails_with(name, exe, args, *needles):
+    rc, out = run(exe, args, check=False)
+    ok = rc != 0 and all(n in out for n in needles)
+    check(name, ok, "" if ok else f"(rc {rc}) output:\n{out[-1500:]}")
+
+
+fails_with("unknown type lists the valid ones", ex2, ["-contact_type", "nosuch"], "nosuch", "-contact_type", "linear, hertz")
+fails_with("unknown shape type", ex2, ["-shape_type", "cube"], "cube", "-shape_type", "sphere")
+fails_with("negative dt", ex2, ["-dt", "-1e-6"], "-dt must be a positive")
+fails_with("dt above the critical step", ex2, ["-dt", "1e-2"], "critical time step", "-dt_force")
+fails_with("missing run length", ex3, ["-t_final", "-1", "-steps", "-1"], "-steps")
+fails_with("unreadable options file", ex2, ["-options_file", "/nonexistent/case.opts"], "/nonexistent/case.opts")
+fails_with("particle outside the domain", ex2, ["-domain_lo", "1,1,1", "-domain_hi", "2,2,2"], "outside the domain", "Particle 0")
+fails_with("non-finite state names step and particle", ex3, ["-n_particles", "8", "-generator_velocity", "nan,0,0", "-steps", "5"], "step 1", "not finite")
+fails_with("blow-up is reported", ex2, ["-impact_speed", "500", "-max_velocity", "100"], "unstable", "-max_velocity")
+fails_with("bad wall face", ex3, ["-n_particles", "8", "-wall_box_open", "top"], "top", "xmin, xmax")
+rc, out = run(ex2, ["-contact_mu", "0.3", "-contact_muu", "0.1", "-options_left_error"], check=False)
+check("misspelt option is reported", rc != 0 and "-contact_muu" in out and "never used" in out, out[-800:])
+rc, out = run(ex2, ["-help", "-contact_type", "hertz"], check=False)
+check("-help lists contact laws", "-contact_type" in out and "hertz" in out and "linear" in out, out[:500])
+check("-help shows the chosen law's options with defaults", "-contact_E <" in out and "-contact_nu <" in out)
+check("-help lists shapes", "-shape_type" in out and "sphere" in out)
+check("-help lists integrators", "-integrator_type" in out and "verlet" in out and "euler" in out)
+finish()
