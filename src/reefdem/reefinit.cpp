@@ -5,8 +5,12 @@
 #if HAVE_REEF_SH
   #include <reef/sh.hpp>
 #endif
+#if HAVE_REEF_LS
+  #include <reef/ls.hpp>
+#endif
 
 namespace reef {
+PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
 
 PetscErrorCode ReefInitializePackage()
 {
@@ -15,6 +19,11 @@ PetscErrorCode ReefInitializePackage()
   if (done) PetscFunctionReturn(0);
   done = true;
   PetscCall(ReefCoreInitialize());
+  PetscCall(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng));
+#if HAVE_REEF_LS
+  PetscCall(ShapeRegister(SHAPE_LS, ShapeCreate_LS));
+  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::LevelSet, LSIntrudeKernel)); // IntrudeKernel<LSEval<double|float|int8>> by storage
+#endif
 #if HAVE_REEF_SH
   PetscCall(ShapeRegister(SHAPE_SH, ShapeCreate_SH));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Harmonic, IntrudeKernel<SHEval>));

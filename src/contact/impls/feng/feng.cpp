@@ -1,0 +1,205 @@
+// ContactLaw "feng": the energy-conserving node-based potential of the paper
+// (eq. 6-9) for the normal force and moment, and per-node incremental
+// tangential springs capped by Coulomb friction (eq. 10-14).
+//
+// Potential of a pair (docs/levelset.md derives the normalisation):
+//   w = sum_dir lambda sum_{i in dir} 2 kn S(d_i) w_i d_i / (pi d_i^own),
+//   S(d) = x / sqrt(1 + x^2), x = cs d / d_own,
+// with w_i the area of node i (in place of S_B / N_B), d_own the equivalent
+// size of the particle the node belongs to, and lambda = 1/2 for the two
+// directions of a particle pair (nodes of B in A, nodes of A in B), 1 for a
+// wall (only the particle has nodes). Each node gets the force
+//   f_i = dw_i/dd_i = lambda (2 kn w_i / (pi d_own)) (S + x (1 + x^2)^(-3/2))
+// along the contact normal, at the node: this is -dw/dx and -dw/dtheta of
+// eq. 6-7 for both bodies. For two equal spheres the sum is F = kn delta S(delta)
+// (slope -> kn); for a sphere on a plane F = 2 kn delta S(delta).
+//
+// Damping (a documented choice): a pair dashpot c = 2 zeta sqrt(kn m*) acting
+// on the normal relative velocity of every intruding node, shared among the
+// nodes in proportion to their normal force, so zeta means what it means for
+// the linear law. Tangential: node i has stiffness kt w_i / W_dir lambda, W_dir the
+// intruding area of its direction (the pair's tangential stiffness is kt
+// whatever the node count), and is capped by mu f_i.
+#include <reef/contact.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace reef {
+namespace {
+
+class ContactFeng : public ContactLaw {
+public:
+  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
+  {
+    PetscFunctionBegin;
+    PetscOptionsHeadBegin(PetscOptionsObject, "Feng energy-conserving contact options");
+    PetscCall(PetscOptionsReal("-contact_kn", "Equivalent normal stiffness (N/m)", "ContactFeng", kn_, &kn_, NULL));
+    kt_ = 2.0 / 7.0 * kn_;
+    PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness of a contact (N/m), default 2/7 kn", "ContactFeng", kt_, &kt_, NULL));
+    PetscCall(PetscOptionsReal("-contact_cs", "Sigmoid constant c_s of eq. 9", "ContactFeng", cs_, &cs_, NULL));
+    PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactFeng", mu_, &mu_, NULL));
+    PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta of the pair dashpot (0 <= zeta < 1)", "ContactFeng", zeta_, &zeta_, NULL));
+    PetscCall(PetscOptionsReal("-contact_feng_max_depth", "Largest node depth, as a fraction of the particle size, before the step is refused", "ContactFeng", dmax_,
+                               &dmax_, NULL));
+    PetscOptionsHeadEnd();
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode SetUp() override
+  {
+    PetscFunctionBegin;
+    PetscCheck(kn_ > 0 && std::isfinite(kn_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kn must be a positive stiffness in N/m, got %g", prefix_.c_str(), kn_);
+    PetscCheck(kt_ >= 0 && std::isfinite(kt_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kt must be >= 0 N/m, got %g", prefix_.c_str(), kt_);
+    PetscCheck(cs_ > 0 && std::isfinite(cs_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_cs must be positive, got %g", prefix_.c_str(), cs_);
+    PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
+    PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
+    PetscCheck(dmax_ > 0 && dmax_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_feng_max_depth must be in (0, 1], got %g", prefix_.c_str(), dmax_);
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode View(PetscViewer v) const override
+  {
+    PetscFunctionBegin;
+    PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw feng: kn %g N/m, kt %g N/m, cs %g, mu %g, damping ratio %g (pair dashpot), max node depth %g of the size\n", kn_, kt_, cs_,
+                                     mu_, zeta_, dmax_));
+    PetscFunctionReturn(0);
+  }
+  bool   NeedsHistory() const override { return mu_ > 0 && kt_ > 0; }
+  bool   PerNode() const override { return true; }
+  double Friction() const override { return mu_; }
+  // Stiffest curved contact: d/d delta [kn delta S(delta)] <= 1.1 kn for a pair of
+  // equal spheres (reduced mass m/2), 2.2 kn on a plane (mass m); both give
+  // 2 sqrt(m / (2.2 kn)). The tangential spring adds kt.
+  double CriticalTimeStep(double mass, double, double, double, double) const override
+  {
+    const double k = 2.2 * kn_ + 2 * kt_;
+    return 2.0 * std::sqrt(mass / k) * (std::sqrt(1 + zeta_ * zeta_) - zeta_);
+  }
+  PetscErrorCode ComputeForces(ContactWork &wk) const override;
+
+private:
+  PetscErrorCode AnalyticPair(ContactPair &pr, const BodyState &A, const BodyState &B, const Intrusions &rec, PetscInt r, ContactWork &wk, double *pe) const;
+
+private:
+  double kn_ = 1e5, kt_ = 2.0 / 7.0 * 1e5, cs_ = 100, mu_ = 0.5, zeta_ = 0, dmax_ = 0.45;
+};
+
+PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
+{
+  PetscFunctionBegin;
+  const bool        hist = wk.history && NeedsHistory();
+  const Intrusions &rec  = *wk.rec;
+  double            pe   = 0;
+  std::vector<TangentialSpring> fresh;
+  std::vector<double>           fi;
+  for (size_t k = 0; k < wk.pairs->size(); ++k) {
+    ContactPair     &pr = (*wk.pairs)[k];
+    const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
+    const PetscInt   nrec = (pr.end[0] - pr.begin[0]) + (pr.end[1] - pr.begin[1]);
+    if (nrec == 0) continue;
+    if (pr.analytic) { // exact sphere-sphere / sphere-plane point: the node sum in closed form
+      PetscCall(AnalyticPair(pr, A, B, rec, pr.begin[0], wk, &pe));
+      continue;
+    }
+    const bool   wall   = A.shape == nullptr;
+    const double lambda = wall ? 1.0 : 0.5;
+    const double mstar  = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
+    const double cdamp  = 2 * zeta_ * std::sqrt(kn_ * mstar);
+    // Normal forces of the nodes, and their sum (for the damping and tangential shares).
+    fi.resize(nrec);
+    double   fsum = 0, wdir[2] = {0, 0};
+    PetscInt m    = 0;
+    for (int dir = 0; dir < 2; ++dir) {
+      const double dn = dir == 0 ? B.size : A.size; // size of the particle owning the nodes
+      for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
+        const double d = rec.d[r];
+        if (!(d <= dmax_ * dn))
+          SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+                  "Contact law feng: a node of particle %" PetscInt64_FMT " is %g deep in %s %" PetscInt64_FMT ", %g of its size (limit -contact_feng_max_depth %g): the time step is too large for "
+                  "this impact, or the particles were placed overlapping; lower -dt",
+                  (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_);
+        const double x = cs_ * d / dn, q = 1 / std::sqrt(1 + x * x), S = x * q;
+        const double c = lambda * 2 * kn_ * rec.w[r] / (M_PI * dn);
+        fi[m]          = c * (S + x * q * q * q);
+        pe += c * S * d;
+        fsum += fi[m];
+        wdir[dir] += rec.w[r];
+      }
+    }
+    ContactHistoryEntry *he = hist ? &wk.history->Get(pr.gid_a, pr.gid_b, wk.step) : nullptr;
+    if (he) {
+      std::sort(he->springs.begin(), he->springs.end(), [](const TangentialSpring &a, const TangentialSpring &b) { return a.node < b.node; });
+      fresh.clear();
+    }
+    m = 0;
+    for (int dir = 0; dir < 2; ++dir)
+      for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
+        const double *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+        double        f = fi[m];
+        double        vr[3];
+        if (cdamp > 0 || he) RelativeVelocity(A, B, p, vr);
+        if (cdamp > 0 && fsum > 0) f -= cdamp * (fi[m] / fsum) * (vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+        double F[3] = {f * n[0], f * n[1], f * n[2]};
+        if (he) {
+          const PetscInt   node = rec.node[r];
+          TangentialSpring sp{node, {0, 0, 0}};
+          auto it = std::lower_bound(he->springs.begin(), he->springs.end(), node, [](const TangentialSpring &a, PetscInt b) { return a.node < b; });
+          if (it != he->springs.end() && it->node == node) sp = *it;
+          const double kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
+          double       ft[3];
+          TangentialUpdate(sp.s, n, vr, wk.dt, kti, fi[m], mu_, ft);
+          for (int c = 0; c < 3; ++c) F[c] += ft[c];
+          fresh.push_back(sp);
+        }
+        PairAddForce(pr, A, B, p, F);
+      }
+    if (he) he->springs.swap(fresh);
+  }
+  wk.potential_energy = pe;
+  PetscFunctionReturn(0);
+}
+
+// Two spheres (or a sphere and a plane) with overlap delta: in the paraboloid
+// limit the node sum of each direction is (4 R*/d_own) kn delta S(delta), R* the
+// reduced radius, and its potential (4 R*/d_own) kn (d_own/cs)^2 (X sqrt(1+X^2) - asinh X)/2.
+PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, const BodyState &B, const Intrusions &rec, PetscInt r, ContactWork &wk, double *pe) const
+{
+  PetscFunctionBegin;
+  const bool   wall = A.shape == nullptr;
+  const double d = rec.d[r], *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+  const double Rs = wall ? B.radius : A.radius * B.radius / (A.radius + B.radius);
+  double       f = 0;
+  for (int dir = 0; dir < (wall ? 1 : 2); ++dir) {
+    const double dn = dir == 0 ? B.size : A.size, lam = wall ? 1.0 : 0.5;
+    PetscCheck(d <= dmax_ * dn, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+               "Contact law feng: overlap %g is %g of the particle size (limit -contact_feng_max_depth %g): the time step is too large for this impact, or the particles were placed overlapping; lower -dt", d,
+               d / dn, dmax_);
+    const double g = lam * 4 * Rs / dn * kn_, X = cs_ * d / dn;
+    f += g * d * X / std::sqrt(1 + X * X);
+    *pe += g * (dn / cs_) * (dn / cs_) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
+  }
+  double vr[3];
+  RelativeVelocity(A, B, p, vr);
+  const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
+  const double fn    = f - 2 * zeta_ * std::sqrt(kn_ * mstar) * (vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+  double       F[3]  = {fn * n[0], fn * n[1], fn * n[2]};
+  if (wk.history && NeedsHistory()) {
+    ContactHistoryEntry &e = wk.history->Get(pr.gid_a, pr.gid_b, wk.step);
+    if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+    double ft[3];
+    TangentialUpdate(e.springs[0].s, n, vr, wk.dt, kt_, f, mu_, ft);
+    for (int c = 0; c < 3; ++c) F[c] += ft[c];
+  }
+  PairAddForce(pr, A, B, p, F);
+  PetscFunctionReturn(0);
+}
+
+} // namespace
+
+PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *law)
+{
+  PetscFunctionBegin;
+  PetscCallCXX(*law = std::make_unique<ContactFeng>());
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef
