@@ -43,7 +43,7 @@ public:
     PetscCall(PetscOptionsString("-shape_sh_name", "Template name (group of an HDF5 shape library)", "ShapeSH", buf, buf, sizeof(buf), NULL));
     name_ = buf;
     PetscCall(PetscOptionsReal("-shape_sh_scale", "Length scale applied to mesh coordinates (e.g. 1e-3 for mm)", "ShapeSH", scale_, &scale_, NULL));
-    PetscCall(PetscOptionsInt("-shape_sh_degree", "SH degree N", "ShapeSH", opt_.degree, &opt_.degree, NULL));
+    PetscCall(PetscOptionsInt("-shape_sh_degree", "SH degree N (with -shape_sh_from file: truncates the stored degree)", "ShapeSH", opt_.degree, &opt_.degree, &degree_set_));
     PetscCall(PetscOptionsInt("-shape_sh_quadrature", "Gauss points in cos(theta) of the fit (0: automatic)", "ShapeSH", opt_.nq, &opt_.nq, NULL));
     PetscCall(PetscOptionsInt("-shape_sh_nodes", "Surface nodes", "ShapeSH", opt_.nodes, &opt_.nodes, NULL));
     PetscCall(PetscOptionsInt("-shape_sh_nodes_per_cluster", "Nodes per culling cluster", "ShapeSH", opt_.per_cluster, &opt_.per_cluster, NULL));
@@ -136,8 +136,8 @@ public:
       const bool csv = file_.size() > 4 && file_.substr(file_.size() - 4) == ".csv";
       if (csv) PetscCall(SHReadCSV(file_, &c, A, o));
       else PetscCall(SHReadHDF5(file_, name_, &c, A, o));
-      // The stored degree is the file's; -shape_sh_degree lower truncates.
-      if (opt_.degree < c.degree) c = c.truncated(opt_.degree);
+      // The stored degree is the file's; an explicit lower -shape_sh_degree truncates.
+      if (degree_set_ && opt_.degree < c.degree) c = c.truncated(opt_.degree);
       PetscCall(SHTemplateCreate(c, A, o, opt_, false, &template_));
       PetscFunctionReturn(0);
     }
@@ -169,6 +169,7 @@ private:
   std::string       file_, name_ = "sh";
   SHTemplateOptions opt_;
   SHFitReport       report_;
+  PetscBool         degree_set_ = PETSC_FALSE;
 };
 
 } // namespace
