@@ -26,6 +26,7 @@ struct PipelineOptions {
   PetscInt    median_radius = 1;  // -ct_median_radius
   double      threshold = -1;     // -ct_threshold (grey units of the file; unset: Otsu)
   bool        threshold_set = false;
+  std::string threshold_method = "otsu"; // -ct_threshold_method otsu|midpoint (half-way between the grey modes either side of Otsu's)
   PetscInt    connectivity = 26;  // -ct_connectivity 6|18|26
   double      min_volume = 0.5e-9; // -ct_min_volume: components smaller than this (m^3) are specks
   double      close_radius = 0.3e-3; // -ct_close_radius: ball radius (m) of the closing that fills voids

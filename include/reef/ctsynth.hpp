@@ -41,8 +41,9 @@ struct SynthParticle {
   double        centroid[3] = {0, 0, 0}; // apparent centroid, m from the first voxel corner
   double        quat[4] = {0, 0, 0, 1};  // body -> world, x y z w
   double        solid_volume = 0, apparent_volume = 0, porosity = 0, equivalent_diameter = 0;
-  // Descriptors of the envelope, measured on a 2.5x finer check grid when check_ranges is on.
+  // Descriptors of the envelope, measured on a check grid of about 100 voxels across when check_ranges is on.
   double        a_yx = 0, a_zx = 0, sphericity = 0, roundness = 0;
+  int           attempts = 0; // shapes drawn until one fell in range
   std::int64_t  chambers = 0, throats = 0, open_throats = 0, pores = 0;
 };
 

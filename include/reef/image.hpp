@@ -76,6 +76,9 @@ PetscErrorCode VolumeWiener(Volume *vol, int radius, double noise_var, double *n
 PetscErrorCode VolumeMedian(Volume *vol, int radius, bool three_d);
 // Otsu's threshold on the 65536-bin histogram; a voxel is solid when v > *t.
 PetscErrorCode VolumeOtsu(const Volume &vol, double *t);
+// Half-way level between the grey modes either side of t (histogram smoothed over 1/256 of
+// the range): the 50 % iso-level of the blurred solid/background edge, unbiased by partial volume.
+PetscErrorCode VolumeMidpointThreshold(const Volume &vol, double t, double *tmid);
 // Solid mask: 1 where v > t. *nsolid counts them.
 PetscErrorCode VolumeBinarize(const Volume &vol, double t, Mask *mask, std::int64_t *nsolid);
 

@@ -12,7 +12,8 @@ struct MorphOptions {
   int    smooth_iters = 40;    // constrained-smoothing sweeps of the surface (0: raw signed distance)
   double band         = 3;     // half-width (voxels) of the band that is smoothed
   double slack        = 0.25;   // how far (voxels) the smoothed distance may leave the raw one
-  double curv_sigma   = 2.5;   // Gaussian (voxels) applied before curvature is estimated
+  double curv_sigma   = 2.5;   // Gaussian (voxels) applied before curvature is estimated ...
+  double curv_rel     = 0.125; // ... or this fraction of r_ins if larger, so roundness does not depend on the resolution
   bool   roundness    = true;  // Wadell roundness (needs curvature at every surface vertex)
   bool   pores        = true;  // local-thickness pore sizes (needs the solid mask)
   double corner_tol   = 0.1;   // a corner needs 1/k < (1 - corner_tol) r_ins (eq. 5 with a margin for noise)
