@@ -41,11 +41,12 @@ struct Intrusions {
   std::vector<double>   n;   // 3 per record: unit normal from A to B (world)
   std::vector<double>   p;   // 3 per record: contact point (world)
   std::vector<double>   w;   // area weight of the node (m^2); 1 for analytic point contacts
+  std::vector<double>   g;   // |grad Phi| at the node (1 for exact distances): d(depth)/d(position) = g n
   PetscInt size() const { return (PetscInt)d.size(); }
-  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); }
-  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww)
+  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); }
+  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0)
   {
-    node.push_back(nd); d.push_back(depth); w.push_back(ww);
+    node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg);
     n.insert(n.end(), nn, nn + 3); p.insert(p.end(), pp, pp + 3);
   }
 };
@@ -59,6 +60,7 @@ struct ContactPair {
   // [begin[1], end[1]) nodes of A inside B.
   PetscInt begin[2] = {0, 0}, end[2] = {0, 0};
   bool     analytic = false;      // one exact point record (sphere-sphere, sphere-wall)
+  struct ContactHistoryEntry *history = nullptr; // this pair's springs, when the caller has looked them up
   double   f[3]  = {0, 0, 0};     // out: force on B (A gets -f)
   double   ta[3] = {0, 0, 0};     // out: torque on A about its centroid
   double   tb[3] = {0, 0, 0};     // out: torque on B about its centroid
@@ -90,6 +92,17 @@ public:
 private:
   std::unordered_map<uint64_t, ContactHistoryEntry> map_;
 };
+
+// The springs of a pair at this step: through the pair's cached entry when
+// the caller set one (no hash lookup per contact), else from the table.
+inline ContactHistoryEntry &PairHistory(ContactPair &pr, ContactHistory &h, PetscInt step)
+{
+  if (!pr.history) return h.Get(pr.gid_a, pr.gid_b, step);
+  ContactHistoryEntry &e = *pr.history;
+  if (e.stamp < step - 1) e.springs.clear();
+  e.stamp = step;
+  return e;
+}
 
 // Everything a law needs for one step.
 struct ContactWork {
@@ -125,6 +138,7 @@ PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_
 
 PetscErrorCode ContactLawCreate_Linear(std::unique_ptr<ContactLaw> *);
 PetscErrorCode ContactLawCreate_Hertz(std::unique_ptr<ContactLaw> *);
+PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
 
 // Reduces a pair's node records to one contact point: depth (mean of the
 // deepest node of each direction), area-weighted normal and point. Used by

@@ -10,7 +10,6 @@
 #endif
 
 namespace reef {
-PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
 
 PetscErrorCode ReefInitializePackage()
 {

@@ -64,7 +64,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
                               s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
         const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
                               I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
-        out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i]);
+        out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
       }
     }
     pairs[k].end[dir] = out.size();

@@ -7,10 +7,6 @@
 
 using namespace reef;
 
-namespace reef {
-PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
-}
-
 namespace {
 
 std::unique_ptr<ContactLaw> Feng(const char *prefix, double kn, double mu, double zeta)
@@ -215,31 +211,37 @@ TEST(Feng, NodeConvergence)
 }
 
 // Frictionless, undamped, slightly off-centre collision of two LS grains at dt = 1e-5 s:
-// total energy (kinetic + rotational + contact potential) within 1e-3 throughout.
+// total energy (kinetic + rotational + contact potential) within 1e-3 throughout, on
+// coarse and fine grids alike. The node force carries |grad Phi_I| (Intrusions::g), so
+// it is the exact derivative of the reported potential whatever the spacing; without
+// it the error was 3.2e-3 at 16 cells and 8.7e-4 at 32 (it fell as h^2). What remains
+// is velocity Verlet's O((omega dt)^2) oscillation and the kinks of the trilinear
+// interpolant at cell faces.
 TEST(Feng, EnergyConservation)
 {
   auto law = Feng("s4_", 2e3, 0, 0);
-  // 32 cells across, about the paper's 35 (7 mm at 200 um). The error comes from
-  // |grad Phi_I| != 1 (the force is along the unit normal) and falls as h^2:
-  // 3.2e-3 at 16 cells, 8.7e-4 at 32, 2.7e-4 at 48.
-  auto t   = Template("sphere", 0.005, 4000, Vec3::Zero(), 32);
-  TwoBody s;
-  s.law = law.get(), s.dt = 1e-5;
-  for (int i = 0; i < 2; ++i) s.b[i].t = t.get(), s.b[i].m = kRho * t->volume, s.b[i].I = kRho * t->inertia;
-  s.b[1].R = Rodrigues(Vec3(0.2, 0.4, -0.3));
-  s.b[1].x = Vec3(0.0115, 0.0007, 0);
-  s.b[0].v = Vec3(0.1, 0, 0), s.b[1].v = Vec3(-0.1, 0, 0);
-  ASSERT_EQ(s.Forces(), 0);
-  const double E0 = s.Energy();
-  double       err = 0, pemax = 0;
-  for (int k = 0; k < 6000; ++k) {
-    ASSERT_EQ(s.Step(), 0);
-    err   = std::max(err, std::fabs(s.Energy() - E0) / E0);
-    pemax = std::max(pemax, s.o.pe);
+  for (PetscInt cells : {8, 16, 32}) {
+    auto    t = Template("sphere", 0.005, 4000, Vec3::Zero(), cells);
+    TwoBody s;
+    s.law = law.get(), s.dt = 1e-5;
+    for (int i = 0; i < 2; ++i) s.b[i].t = t.get(), s.b[i].m = kRho * t->volume, s.b[i].I = kRho * t->inertia;
+    s.b[1].R = Rodrigues(Vec3(0.2, 0.4, -0.3));
+    s.b[1].x = Vec3(0.0115, 0.0007, 0);
+    s.b[0].v = Vec3(0.1, 0, 0), s.b[1].v = Vec3(-0.1, 0, 0);
+    ASSERT_EQ(s.Forces(), 0);
+    const double E0 = s.Energy();
+    double       err = 0, pemax = 0;
+    for (int k = 0; k < 6000; ++k) {
+      ASSERT_EQ(s.Step(), 0);
+      err   = std::max(err, std::fabs(s.Energy() - E0) / E0);
+      pemax = std::max(pemax, s.o.pe);
+    }
+    printf("energy, %d cells: max relative error %.3g through the collision; peak contact energy %.3g of the total\n", (int)cells, err, pemax / E0);
+    EXPECT_GT(pemax, 0.2 * E0) << cells << " cells"; // the collision did happen
+    EXPECT_LT(err, 1e-3) << cells << " cells";
+    // the bodies separate with the energy they came in with
+    EXPECT_GT(s.b[1].v[0] - s.b[0].v[0], 0) << cells << " cells";
   }
-  printf("energy: max relative error %.3g through the collision; peak contact energy %.3g of the total\n", err, pemax / E0);
-  EXPECT_GT(pemax, 0.2 * E0); // the collision did happen
-  EXPECT_LT(err, 1e-3);
 }
 
 // Head-on impacts from 0.1 to 10 m/s, and grains released overlapping by 20 %:

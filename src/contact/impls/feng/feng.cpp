@@ -10,8 +10,8 @@
 // directions of a particle pair (nodes of B in A, nodes of A in B), 1 for a
 // wall (only the particle has nodes). Each node gets the force
 //   f_i = dw_i/dd_i = lambda (2 kn w_i / (pi d_own)) (S + x (1 + x^2)^(-3/2))
-// along the contact normal, at the node: this is -dw/dx and -dw/dtheta of
-// eq. 6-7 for both bodies. For two equal spheres the sum is F = kn delta S(delta)
+// times |grad Phi| at the node, along the contact normal, at the node: this is
+// -dw/dx and -dw/dtheta of eq. 6-7 for both bodies (exactly, on any grid). For two equal spheres the sum is F = kn delta S(delta)
 // (slope -> kn); for a sphere on a plane F = 2 kn delta S(delta).
 //
 // Damping (a documented choice): a pair dashpot c = 2 zeta sqrt(kn m*) acting
@@ -119,7 +119,10 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
                   (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_);
         const double x = cs_ * d / dn, q = 1 / std::sqrt(1 + x * x), S = x * q;
         const double c = lambda * 2 * kn_ * rec.w[r] / (M_PI * dn);
-        fi[m]          = c * (S + x * q * q * q);
+        // dw/dd times |grad Phi|: the depth is Phi at the node, so the exact force of the
+        // node potential is dw/dd grad Phi, whose length differs from dw/dd where Phi is
+        // not a unit-gradient distance (a trilinear interpolant between grid nodes).
+        fi[m] = c * (S + x * q * q * q) * rec.g[r];
         pe += c * S * d;
         fsum += fi[m];
         wdir[dir] += rec.w[r];
