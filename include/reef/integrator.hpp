@@ -16,6 +16,9 @@ struct ParticleArrays {
   PetscReal *f = nullptr, *t = nullptr; // 3 each: force and torque (world), gravity included
   const double *mass = nullptr;      // kg
   const double *inertia = nullptr;   // 3 each: principal moments (kg m^2), body frame
+  // 1 where the body is a sphere: isotropic inertia and an orientation that no
+  // force depends on, so only the angular velocity is integrated.
+  const unsigned char *round = nullptr;
 };
 
 class Integrator : public Object {

@@ -183,10 +183,12 @@ private:
   // owned particle, its candidate pairs sorted by the other's gid.
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<PetscInt> adj_ptr_, adj_;
+  std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
   std::vector<PetscInt> pair_of_cand_;  // candidate -> pair index this step (-1: apart)
   std::vector<PetscInt> wall_ptr_;      // per owned particle: its wall pairs [wall_ptr_[i], wall_ptr_[i+1])
   std::vector<double>   plane_E_, plane_nu_;
-  std::vector<double>   imass_;         // mass seen by the integrator (0: velocity prescribed)
+  std::vector<double>   imass_;
+  std::vector<unsigned char> round_;    // 1: sphere (orientation not integrated)         // mass seen by the integrator (0: velocity prescribed)
   int64_t  next_gid_ = 0;
   bool     domain_set_ = false;
   double   default_dt_fraction_ = 0;

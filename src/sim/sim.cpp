@@ -160,13 +160,14 @@ PetscInt Sim::StepsToRun() const
 void Sim::UpdateDerived()
 {
   const PetscInt n = n_owned_ + n_ghost_;
-  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n);
+  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n);
   for (PetscInt i = 0; i < n; ++i) {
     const PetscInt s = fl_.shape[i];
     mass_[i]         = tmass_[s];
     imass_[i]        = (fl_.flags[i] & PARTICLE_FIXED) ? 0.0 : tmass_[s];
     for (int k = 0; k < 3; ++k) inertia_[3 * i + k] = tinertia_[3 * s + k];
     bradius_[i] = lib_[s].bounding_radius;
+    round_[i]   = lib_[s].kind == ShapeKind::Sphere;
   }
 }
 
@@ -174,7 +175,7 @@ ParticleArrays Sim::Arrays()
 {
   ParticleArrays a;
   a.n = n_owned_, a.x = fl_.x, a.v = fl_.v, a.w = fl_.w, a.q = fl_.q, a.f = fl_.f, a.t = fl_.t;
-  a.mass = imass_.data(), a.inertia = inertia_.data();
+  a.mass = imass_.data(), a.inertia = inertia_.data(), a.round = round_.data();
   return a;
 }
 
@@ -290,7 +291,9 @@ void Sim::FillBody(PetscInt i, BodyState &b) const
 {
   const ShapeTemplate &t = lib_[fl_.shape[i]];
   for (int k = 0; k < 3; ++k) b.x[k] = fl_.x[3 * i + k], b.v[k] = fl_.v[3 * i + k], b.w[k] = fl_.w[3 * i + k];
-  QuatToMatrix(fl_.q + 4 * i, b.R);
+  if (t.kind == ShapeKind::Sphere && analytic_spheres_) // no kernel reads a sphere's orientation
+    for (int k = 0; k < 9; ++k) b.R[k] = (k % 4 == 0) ? 1 : 0;
+  else QuatToMatrix(fl_.q + 4 * i, b.R);
   b.mass   = mass_[i];
   b.radius = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
   b.size   = t.equivalent_diameter;
@@ -316,6 +319,10 @@ PetscErrorCode Sim::ComputeForces()
     const PetscInt k = (PetscInt)pairs_.size();
     ContactPair    pr;
     pr.a = i, pr.b = j, pr.gid_a = fl_.gid[i], pr.gid_b = fl_.gid[j];
+    if (use_history_) {
+      if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
+      pr.history = cand_hist_[c];
+    }
     pairs_.push_back(pr);
     bodies_.emplace_back();
     bodies_.emplace_back();
@@ -349,19 +356,26 @@ PetscErrorCode Sim::ComputeForces()
   wall_ptr_.assign(n_owned_ + 1, (PetscInt)npp);
   if (!planes_.empty()) {
     PetscCall(PetscLogEventBegin(REEF_Walls, 0, 0, 0, 0));
+    std::vector<std::array<double, 3>> pts(planes_.size());
+    for (size_t w = 0; w < planes_.size(); ++w) planes_[w].Point(time_, pts[w].data());
     for (PetscInt i = 0; i < n_owned_; ++i) {
       wall_ptr_[i] = (PetscInt)pairs_.size();
       for (size_t w = 0; w < planes_.size(); ++w) {
         const WallPlane &pl = planes_[w];
         if (!pl.Active(time_)) continue;
-        double p0[3], u[3];
-        pl.Point(time_, p0);
+        const double *p0 = pts[w].data();
+        double        u[3];
         const double *x = fl_.x + 3 * i;
         const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
         if (h >= bradius_[i]) continue;
         const PetscInt k = (PetscInt)pairs_.size();
         ContactPair    pr;
         pr.a = -1 - (PetscInt)w, pr.b = i, pr.gid_a = -1 - (int64_t)w, pr.gid_b = fl_.gid[i];
+        if (use_history_) {
+          ContactHistoryEntry *&hc = wall_hist_[(size_t)i * planes_.size() + w];
+          if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
+          pr.history = hc;
+        }
         pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
         bodies_.emplace_back();
         bodies_.emplace_back();

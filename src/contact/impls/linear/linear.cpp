@@ -57,7 +57,12 @@ public:
       ContactPair     &pr = (*wk.pairs)[k];
       const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
       PointContact     pc;
-      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+      if (pr.analytic) { // one exact record
+        if (pr.end[0] == pr.begin[0]) continue;
+        const PetscInt r = pr.begin[0];
+        pc.d = wk.rec->d[r];
+        for (int c = 0; c < 3; ++c) pc.n[c] = wk.rec->n[3 * r + c], pc.p[c] = wk.rec->p[3 * r + c];
+      } else if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
       const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
       double       vr[3];
       RelativeVelocity(A, B, pc.p, vr);
@@ -65,7 +70,7 @@ public:
       const double fn = kn_ * pc.d - 2 * zeta_ * std::sqrt(kn_ * mstar) * vn;
       double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
       if (hist) {
-        ContactHistoryEntry &e = wk.history->Get(pr.gid_a, pr.gid_b, wk.step);
+        ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
         if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
         double ft[3];
         TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, kt_, fn, mu_, ft);

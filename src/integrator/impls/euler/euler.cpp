@@ -35,6 +35,11 @@ public:
       if (m > 0)
         for (int k = 0; k < 3; ++k) v[k] += dt * p.f[3 * i + k] / m;
       if (!rotate) continue;
+      if (p.round && p.round[i]) {
+        if (m > 0)
+          for (int k = 0; k < 3; ++k) w[k] += dt * p.t[3 * i + k] / p.inertia[3 * i];
+        continue;
+      }
       const double w0[3] = {w[0], w[1], w[2]};
       if (m > 0) {
         const double *I = p.inertia + 3 * i;

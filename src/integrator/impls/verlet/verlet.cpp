@@ -37,11 +37,16 @@ public:
         for (int k = 0; k < 3; ++k) v[k] += 0.5 * dt * p.f[3 * i + k] / m;
       for (int k = 0; k < 3; ++k) x[k] += dt * v[k];
       if (!rotate) continue;
+      const double *I = p.inertia + 3 * i;
+      if (p.round && p.round[i]) {
+        if (m > 0)
+          for (int k = 0; k < 3; ++k) w[k] += 0.5 * dt * p.t[3 * i + k] / I[0];
+        continue;
+      }
       if (!(m > 0)) {
         QuatRotateWorld(q, w, dt);
         continue;
       }
-      const double *I = p.inertia + 3 * i;
       double        R[9], pi[3], tb[3];
       QuatToMatrix(q, R);
       MatTVec(R, w, pi);
@@ -64,7 +69,11 @@ public:
       for (int k = 0; k < 3; ++k) v[k] += 0.5 * dt * p.f[3 * i + k] / m;
       if (!rotate) continue;
       const double *I = p.inertia + 3 * i;
-      double        R[9], pi[3], tb[3];
+      if (p.round && p.round[i]) {
+        for (int k = 0; k < 3; ++k) w[k] += 0.5 * dt * p.t[3 * i + k] / I[0];
+        continue;
+      }
+      double R[9], pi[3], tb[3];
       QuatToMatrix(p.q + 4 * i, R);
       MatTVec(R, w, pi);
       MatTVec(R, p.t + 3 * i, tb);
