@@ -1,11 +1,56 @@
 // reef-ct: CT volume -> labelled particles -> morphology, meshes, LS shape library.
 //   reef-ct -input HEADER.json -scheme voids|filled -summary OUT.json
 //           [-ct_library LIB.h5] [-ct_csv OUT.csv] [-ct_morph OUT_full.json] [-ct_mesh stl|ply -ct_output_dir DIR]
-//           [-ct_wiener 0] [-ct_median none|2d|3d] [-ct_threshold T] [-ct_close_radius m] [-ct_ls_spacing 2e-4,0]
+//           [-ct_sh_degree 10] [-ct_wiener 0] [-ct_median none|2d|3d] [-ct_threshold T] [-ct_close_radius m] [-ct_ls_spacing 2e-4,0]
 static const char help[] = "CT image pipeline: filters, binarisation, labelling, void filling, morphology, meshes, level sets.\n"
                            "  -input HEADER.json|FILE.tif|FILE.h5[:/dataset]  -scheme voids|filled  -summary OUT.json\n";
 
 #include <reef/ctpipeline.hpp>
+#include <reef/sh.hpp>
+
+#include <hdf5.h>
+
+// Spherical-harmonic fit of the void-filled surface (-ct_sh_degree N): coefficients a_n^m of
+// eq. 15 about the apparent centroid, into the library group as dataset "sh_coeffs".
+static PetscErrorCode FitSH(PetscInt N, reef::ParticleResult &r, const reef::Mesh &surf, std::int64_t g)
+{
+  PetscFunctionBeginUser;
+  if (N <= 0 || surf.nv() == 0) PetscFunctionReturn(0);
+  reef::SHCoeffs    c;
+  reef::SHFitReport rep;
+  PetscPushErrorHandler(PetscReturnErrorHandler, NULL); // a surface that is not star-shaped is reported, not fatal
+  PetscErrorCode ierr = reef::SHFitPoints(surf.x, r.m.centroid, (int)N, &c, &rep);
+  PetscPopErrorHandler();
+  if (ierr) {
+    r.extra["sh_fit"] = "failed: the surface is not star-shaped about its centroid";
+    PetscFunctionReturn(0);
+  }
+  r.extra["sh_degree"]       = N;
+  r.extra["sh_rms_residual"] = rep.rms_residual;
+  r.extra["sh_max_residual"] = rep.max_residual;
+  if (g >= 0) {
+    hsize_t n  = c.a.size();
+    hid_t   sp = H5Screate_simple(1, &n, nullptr);
+    hid_t   d  = H5Dcreate2((hid_t)g, "sh_coeffs", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t  e  = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.a.data());
+    long long deg = N;
+    hid_t     as  = H5Screate(H5S_SCALAR);
+    hid_t     a   = H5Acreate2(d, "degree", H5T_NATIVE_LLONG, as, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_LLONG, &deg);
+    hsize_t three = 3;
+    hid_t   s3    = H5Screate_simple(1, &three, nullptr);
+    hid_t   a2    = H5Acreate2(d, "centre", H5T_NATIVE_DOUBLE, s3, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a2, H5T_NATIVE_DOUBLE, rep.centre);
+    H5Aclose(a2);
+    H5Sclose(s3);
+    H5Aclose(a);
+    H5Sclose(as);
+    H5Dclose(d);
+    H5Sclose(sp);
+    PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing SH coefficients of particle %u failed", r.label);
+  }
+  PetscFunctionReturn(0);
+}
 
 static PetscErrorCode Run()
 {
@@ -13,10 +58,15 @@ static PetscErrorCode Run()
   std::vector<reef::ParticleResult> res;
   reef::PipelineStats         st;
   PetscFunctionBeginUser;
+  PetscInt shdeg = 0;
   PetscCall(reef::PipelineOptionsFromOptions(NULL, &opt));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-ct_sh_degree", &shdeg, NULL));
+  PetscCheck(shdeg >= 0 && shdeg <= 40, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_sh_degree %d; valid degrees are 0 (no fit) .. 40", (int)shdeg);
   PetscCheck(!opt.input.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
              "reef-ct needs -input HEADER.json | FILE.tif | FILE.h5[:/dataset] (see -help)");
-  PetscCall(reef::PipelineRun(opt, &res, &st));
+  reef::PipelineParticleHook hook = nullptr;
+  if (shdeg > 0) hook = [shdeg](reef::ParticleResult &r, const reef::Mesh &m, std::int64_t g) { return FitSH(shdeg, r, m, g); };
+  PetscCall(reef::PipelineRun(opt, &res, &st, hook));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "reef-ct: %zu particles (%lld components, %lld specks removed), threshold %g, scheme %s\n", res.size(),
                         (long long)st.components, (long long)st.specks, st.threshold, opt.scheme.c_str()));
   for (const auto &r : res)

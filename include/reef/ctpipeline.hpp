@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
+
 namespace reef {
 
 struct PipelineOptions {
@@ -37,12 +39,19 @@ struct PipelineOptions {
   MorphOptions morph_opt;         // -morph_*
 };
 
+struct ParticleResult;
+// Called once per particle with its void-filled surface mesh and, when a library is written,
+// its HDF5 group id (else -1); extra values go into ParticleResult::extra. Lets tools add
+// fits from other modules (e.g. spherical harmonics) without the image module linking them.
+using PipelineParticleHook = std::function<PetscErrorCode(ParticleResult &, const Mesh &surface, std::int64_t h5group)>;
+
 struct ParticleResult {
   std::uint32_t label = 0;        // 1..N in raster order of the particle's first voxel
   std::int64_t  voxels = 0;       // voxels of the scheme's mask (solid for voids, void-filled for filled)
   Morphology    m;
   std::vector<std::array<double, 3>> porosity_curve; // (spacing m, solid volume m^3, porosity)
   std::vector<std::array<double, 2>> ls_volume;      // (spacing m, volume of phi > 0 m^3)
+  nlohmann::json extra;                              // values added by a PipelineParticleHook
 };
 
 struct PipelineStats {
@@ -54,9 +63,10 @@ struct PipelineStats {
 
 PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *opt);
 // Runs every selected stage; writes the library, meshes, CSV, morphology JSON and summary that are asked for.
-PetscErrorCode PipelineRun(const PipelineOptions &opt, std::vector<ParticleResult> *res, PipelineStats *stats);
+PetscErrorCode PipelineRun(const PipelineOptions &opt, std::vector<ParticleResult> *res, PipelineStats *stats, const PipelineParticleHook &hook = nullptr);
 // The same, on a volume already in memory (consumed: its memory is released after binarisation).
-PetscErrorCode PipelineRunVolume(const PipelineOptions &opt, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *stats);
+PetscErrorCode PipelineRunVolume(const PipelineOptions &opt, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *stats,
+                                 const PipelineParticleHook &hook = nullptr);
 // The summary object of the -summary contract (and the fuller morphology report).
 nlohmann::json PipelineSummary(const PipelineOptions &opt, const std::vector<ParticleResult> &res, const PipelineStats &stats, bool full);
 

@@ -159,18 +159,18 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PipelineRun(const PipelineOptions &o, std::vector<ParticleResult> *res, PipelineStats *st)
+PetscErrorCode PipelineRun(const PipelineOptions &o, std::vector<ParticleResult> *res, PipelineStats *st, const PipelineParticleHook &hook)
 {
   Volume vol;
   PetscFunctionBegin;
   double t0 = Now();
   PetscCall(VolumeRead(o.input, o.voxel_size, &vol));
   st->timing["read"] = Now() - t0;
-  PetscCall(PipelineRunVolume(o, &vol, res, st));
+  PetscCall(PipelineRunVolume(o, &vol, res, st, hook));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *st)
+PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *st, const PipelineParticleHook &hook)
 {
   PetscFunctionBegin;
   const std::string src = vol->source.empty() ? std::string("(volume)") : vol->source;
@@ -293,7 +293,7 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
         Field phi;
         PetscCall(MaskSmoothSurface(use, o.morph_opt.smooth_iters, o.morph_opt.band, o.morph_opt.slack, &phi));
         PetscCall(MeshIsosurface(phi, 0.0, &mv));
-      } else mv = std::move(surf);
+      } else mv = surf;
       char name[64];
       std::snprintf(name, sizeof(name), "particle_%04u_%s.%s", r.label, o.scheme.c_str(), o.mesh.c_str());
       if (o.mesh == "stl") PetscCall(MeshWriteSTL(Join(o.outdir, name), mv));
@@ -348,8 +348,9 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
           PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "-ct_library %s: writing particle %u failed (disk full?)", o.library.c_str(), r.label);
         }
       }
+      if (hook) PetscCall(hook(r, surf, (std::int64_t)g));
       if (g >= 0) H5Gclose(g);
-    }
+    } else if (hook) PetscCall(hook(r, surf, -1));
     tls += Now() - t;
     res->push_back(std::move(r));
   }
@@ -415,6 +416,7 @@ nlohmann::json PipelineSummary(const PipelineOptions &o, const std::vector<Parti
       nlohmann::json lv   = nlohmann::json::array();
       for (const auto &c : r.ls_volume) lv.push_back({{"spacing", c[0]}, {"volume", c[1]}});
       p["ls_volume"] = lv;
+      if (!r.extra.is_null()) p["extra"] = r.extra;
     }
     arr.push_back(p);
   }
