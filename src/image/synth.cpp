@@ -292,7 +292,6 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
     p.info.quat[2] = q.z();
     p.info.quat[3] = q.w();
     p.phi_target   = std::clamp(o.porosity + U(g, -0.04, 0.04), 0.0, 0.6);
-    DrawPores(o, g, &p);
   }
   // Container: auto size is one column of particles; otherwise random sequential placement.
   double rbmax = 0;
@@ -313,6 +312,13 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
     }
     H = z;
   } else {
+    // Largest first, so that the small ones fill the gaps.
+    std::vector<size_t> ord(P.size());
+    for (size_t i = 0; i < ord.size(); ++i) ord[i] = i;
+    std::stable_sort(ord.begin(), ord.end(), [&](size_t a, size_t b) { return P[a].env.rmax > P[b].env.rmax; });
+    std::vector<Particle> S;
+    for (size_t i : ord) S.push_back(std::move(P[i]));
+    P.swap(S);
     for (size_t i = 0; i < P.size(); ++i) {
       bool ok = false;
       for (int t = 0; t < 20000 && !ok; ++t) {
@@ -326,7 +332,9 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
                  "Particle %d of %d does not fit in a cylinder of diameter %g m and height %g m; raise -ctgen_cylinder_diameter/-ctgen_height or lower -ctgen_nlump/-ctgen_nstick",
                  (int)i + 1, (int)N, D, H);
     }
+    std::sort(P.begin(), P.end(), [](const Particle &a, const Particle &b) { return a.info.label < b.info.label; });
   }
+  for (auto &p : P) DrawPores(o, g, &p);
   // Background: gel inside the wall, the wall, air outside (partial-volume ramps of one voxel).
   grey->n      = {(std::int64_t)std::ceil(D / h), (std::int64_t)std::ceil(D / h), (std::int64_t)std::ceil(H / h)};
   grey->origin = {0, 0, 0};

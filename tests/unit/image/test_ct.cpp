@@ -335,27 +335,27 @@ TEST_F(SyntheticCT, VolumesPorosityAndDescriptors)
     EXPECT_GT(in, all / 2);
   }
   for (int s : seen) EXPECT_EQ(s, 1);
-}
 
-TEST_F(SyntheticCT, DefaultStagesFindTheParticlesAndFillTheVoids)
-{
-  // Default stages (Wiener, 2-D median, Otsu), scheme "filled".
-  PipelineOptions o;
-  o.scheme         = "filled";
-  o.morph          = false;
-  o.porosity_curve = {};
-  o.ls_spacing     = {};
-  Volume                      v = grey;
-  std::vector<ParticleResult> res;
-  PipelineStats               st;
-  ASSERT_EQ(PipelineRunVolume(o, &v, &res, &st), 0);
-  ASSERT_EQ(res.size(), truth.size());
-  for (const auto &r : res) {
-    const SynthParticle *t = Match(r);
-    ASSERT_TRUE(t);
-    std::printf("default stages, %s: solid %+.4f apparent %+.4f porosity %.4f (truth %.4f)\n", t->type.c_str(), r.m.solid_volume / t->solid_volume - 1,
-                r.m.apparent_volume / t->apparent_volume - 1, r.m.porosity, t->porosity);
-    EXPECT_NEAR(r.m.apparent_volume / t->apparent_volume, 1, 0.02);
-    EXPECT_EQ(r.voxels, r.m.apparent_voxels);
+  // The same scan with the default stages (Wiener, 2-D median, Otsu), scheme "filled": every
+  // particle is found and the void-filled volume holds (one test, so the scan is made once).
+  {
+    PipelineOptions d;
+    d.scheme         = "filled";
+    d.morph          = false;
+    d.porosity_curve = {};
+    d.ls_spacing     = {};
+    Volume                      w = grey;
+    std::vector<ParticleResult> res2;
+    PipelineStats               st2;
+    ASSERT_EQ(PipelineRunVolume(d, &w, &res2, &st2), 0);
+    ASSERT_EQ(res2.size(), truth.size());
+    for (const auto &r : res2) {
+      const SynthParticle *t = Match(r);
+      ASSERT_TRUE(t);
+      std::printf("default stages, %s: solid %+.4f apparent %+.4f porosity %.4f (truth %.4f)\n", t->type.c_str(), r.m.solid_volume / t->solid_volume - 1,
+                  r.m.apparent_volume / t->apparent_volume - 1, r.m.porosity, t->porosity);
+      EXPECT_NEAR(r.m.apparent_volume / t->apparent_volume, 1, 0.02);
+      EXPECT_EQ(r.voxels, r.m.apparent_voxels);
+    }
   }
 }
