@@ -88,6 +88,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   PetscCall(sim.AddParticles(parts));
   sim.SetDefaultTimeStepFraction(0.05);
   sim.SetDefaultSteps(100000000);
+  sim.SetRecordContacts(true); // the step hook reads every contact
   PetscCall(sim.SetUp());
 
   // Overlap = displacement since first contact (interpolated within the step).

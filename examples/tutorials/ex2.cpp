@@ -78,6 +78,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   // Default dt: 1 % of the critical step; default length: until the bodies separate.
   sim.SetDefaultTimeStepFraction(0.01);
   sim.SetDefaultSteps(100000000);
+  sim.SetRecordContacts(true); // the step hook reads every contact
   PetscCall(sim.SetUp());
 
   // Contact start and end to a fraction of a step: extrapolate the overlap of

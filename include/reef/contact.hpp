@@ -47,7 +47,8 @@ struct Intrusions {
   void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0)
   {
     node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg);
-    n.insert(n.end(), nn, nn + 3); p.insert(p.end(), pp, pp + 3);
+    n.push_back(nn[0]); n.push_back(nn[1]); n.push_back(nn[2]);
+    p.push_back(pp[0]); p.push_back(pp[1]); p.push_back(pp[2]);
   }
 };
 
@@ -130,6 +131,10 @@ public:
   virtual double CriticalTimeStep(double mass, double radius, double E, double nu, double speed) const = 0;
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
   virtual double Friction() const = 0;
+  // The fused sphere path (include/reef/private/spherebatch.hpp): laws that
+  // support it return true and fill the batch's outputs.
+  virtual bool           HasSphereBatch() const { return false; }
+  virtual PetscErrorCode ComputeSphereBatch(struct SphereBatch &) const { return PETSC_ERR_SUP; }
 };
 
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);

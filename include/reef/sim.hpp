@@ -111,6 +111,8 @@ public:
   PetscErrorCode   Gather(std::vector<ParticleRecord> &parts);
   // Every contact of the last step, on every rank, sorted by (gid_a, gid_b) (small scenes only).
   PetscErrorCode   Contacts(std::vector<PairReport> &pairs);
+  // Keep per-contact results of the fused sphere kernel so that Contacts() can report them (small scenes).
+  void             SetRecordContacts(bool on) { record_contacts_ = on; }
   // Ends Run() after the current step (from a step hook).
   void             RequestStop() { stop_ = true; }
   // Sets velocities of one particle (by global id) on its owner; no-op elsewhere.
@@ -179,13 +181,22 @@ private:
   // Per-particle derived values (owned + ghost), rebuilt when fields move.
   std::vector<double> mass_, inertia_, bradius_;
   std::vector<double> tmass_, tinertia_; // per template: mass and principal moments
-  // Neighbour list between rebuilds: candidate pairs (A = smaller gid) and, per
-  // owned particle, its candidate pairs sorted by the other's gid.
+  // Neighbour list between rebuilds: candidate pairs (A = smaller gid), sorted by (gid A, gid B).
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
-  std::vector<PetscInt> adj_ptr_, adj_;
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
-  std::vector<PetscInt> pair_of_cand_;  // candidate -> pair index this step (-1: apart)
-  std::vector<PetscInt> wall_ptr_;      // per owned particle: its wall pairs [wall_ptr_[i], wall_ptr_[i+1])
+  // The fused sphere path: sphere-sphere candidates (slot s of candidate c: cand_slot_[c]) and sphere-wall pairs.
+  bool batch_ = false;
+  std::vector<std::pair<PetscInt, PetscInt>> scand_;
+  std::vector<PetscInt> cand_slot_, scand_of_;
+  std::vector<double>   bf_, bdepth_, bnormal_; // per sphere pair, kept only with SetRecordContacts
+  std::vector<PetscInt> bw_particle_, bw_slot_;
+  std::vector<std::pair<PetscInt, PetscInt>> wcand_; // (owned particle, plane) near each other at the last rebuild
+  std::vector<double>   plane_pts_, plane_vel_;
+  double   t_rebuild_ = 0;
+  bool     record_contacts_ = false;
+  std::vector<PetscInt> jobs_[(int)ShapeKind::Count], generic_cand_;
+  std::vector<int64_t>  bw_gid_;
+  std::vector<double>   bw_point_, bw_normal_, bw_vel_, bw_E_, bw_nu_, bw_f_, bw_depth_;
   std::vector<double>   plane_E_, plane_nu_;
   std::vector<double>   imass_;
   std::vector<unsigned char> round_;    // 1: sphere (orientation not integrated)         // mass seen by the integrator (0: velocity prescribed)

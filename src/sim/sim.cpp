@@ -1,6 +1,7 @@
 // Sim: options, set-up, the time step and the force pipeline.
 #include <reef/private/narrowphase.hpp>
 #include <reef/private/rigid.hpp>
+#include <reef/private/spherebatch.hpp>
 #include <reef/sim.hpp>
 
 #include <algorithm>
@@ -213,6 +214,7 @@ PetscErrorCode Sim::SetUp()
   // Spheres without friction feel no torque: no rotation is integrated.
   rotate_      = !(all_spheres && law_->Friction() <= 0);
   use_history_ = law_->NeedsHistory();
+  batch_       = analytic_spheres_ && law_->HasSphereBatch();
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
   if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
@@ -237,18 +239,26 @@ PetscErrorCode Sim::Step()
   PetscCall(PetscLogEventEnd(REEF_Integrate, 0, 0, 0, 0));
   time_ += dt_;
   ++step_;
-  // Rebuild ghosts and neighbours only when some particle moved half the skin.
-  double dmax = 0, gmax;
+  // Rebuild ghosts and neighbours only when some particle moved half the skin;
+  // one reduction carries that, the particles still to insert and a bad-state flag.
+  double dmax = 0, bad = 0;
   for (PetscInt i = 0; i < n_owned_; ++i) {
     const double d0 = fl_.x[3 * i] - fl_.xref[3 * i], d1 = fl_.x[3 * i + 1] - fl_.xref[3 * i + 1], d2 = fl_.x[3 * i + 2] - fl_.xref[3 * i + 2];
-    const double d  = d0 * d0 + d1 * d1 + d2 * d2;
-    if (!(d <= dmax)) dmax = d; // NaN propagates
+    const double *v = fl_.v + 3 * i, *w = fl_.w + 3 * i;
+    const double  d = d0 * d0 + d1 * d1 + d2 * d2, s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    dmax = d > dmax ? d : dmax;
+    if (!(d <= PETSC_MAX_REAL && s2 <= max_velocity_ * max_velocity_ && std::isfinite(w[0] + w[1] + w[2]))) bad = 1; // NaN fails too
   }
-  PetscCall(CheckState());
-  PetscCallMPI(MPI_Allreduce(&dmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, comm_));
-  PetscInt npend = (PetscInt)pending_.size(), gpend;
-  PetscCallMPI(MPI_Allreduce(&npend, &gpend, 1, MPIU_INT, MPI_SUM, comm_));
-  if (std::sqrt(gmax) > 0.5 * skin_ || gpend) PetscCall(Rebuild());
+  double loc[3] = {dmax, bad, (double)pending_.size()}, glob[3];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_MAX, comm_));
+  if (glob[1] > 0) PetscCall(CheckState()); // collective: names the step, the particle and the cause
+  const double gmax = glob[0], gpend = glob[2];
+  double       wmove = 0; // how far a moving wall went since the wall candidates were found
+  for (const WallPlane &pl : planes_) {
+    const double t0 = std::max(t_rebuild_, pl.t_move), sp = std::sqrt(pl.v[0] * pl.v[0] + pl.v[1] * pl.v[1] + pl.v[2] * pl.v[2]);
+    if (time_ > t0) wmove = std::max(wmove, sp * (time_ - t0));
+  }
+  if (std::sqrt(gmax) > 0.5 * skin_ || wmove > 0.5 * skin_ || gpend) PetscCall(Rebuild());
   else PetscCall(UpdateGhosts());
   PetscCall(ComputeForces());
   a = Arrays();
@@ -304,158 +314,163 @@ void Sim::FillBody(PetscInt i, BodyState &b) const
 PetscErrorCode Sim::ComputeForces()
 {
   PetscFunctionBegin;
+  // Gravity first; then, for every particle in an order that does not depend
+  // on the rank count: sphere pairs (fused kernel, by gid), sphere walls,
+  // other pairs (by gid), other walls.
+  for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
+    for (int k = 0; k < 3; ++k) fl_.f[3 * i + k] = mass_[i] * gravity_[k], fl_.t[3 * i + k] = 0;
+  n_contacts_local_ = 0;
+
   PetscCall(PetscLogEventBegin(REEF_NarrowPhase, 0, 0, 0, 0));
   const size_t nc = cand_.size();
   pairs_.clear();
   bodies_.clear();
   rec_.clear();
-  pair_of_cand_.assign(nc, -1);
-  std::vector<PetscInt> jobs[(int)ShapeKind::Count];
+  for (auto &j : jobs_) j.clear();
+  generic_cand_.clear();
   for (size_t c = 0; c < nc; ++c) {
+    if (cand_slot_[c] >= 0) continue; // sphere pair: the fused kernel below
     const PetscInt i = cand_[c].first, j = cand_[c].second;
     const double   d0 = fl_.x[3 * j] - fl_.x[3 * i], d1 = fl_.x[3 * j + 1] - fl_.x[3 * i + 1], d2 = fl_.x[3 * j + 2] - fl_.x[3 * i + 2];
     const double   rr = bradius_[i] + bradius_[j], dd = d0 * d0 + d1 * d1 + d2 * d2;
     if (dd >= rr * rr) continue; // bounding spheres apart
     const PetscInt k = (PetscInt)pairs_.size();
-    ContactPair    pr;
+    pairs_.emplace_back();
+    ContactPair &pr = pairs_.back();
     pr.a = i, pr.b = j, pr.gid_a = fl_.gid[i], pr.gid_b = fl_.gid[j];
     if (use_history_) {
       if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
       pr.history = cand_hist_[c];
     }
-    pairs_.push_back(pr);
     bodies_.emplace_back();
     bodies_.emplace_back();
     FillBody(i, bodies_[2 * k]);
     FillBody(j, bodies_[2 * k + 1]);
-    pair_of_cand_[c] = k;
     const ShapeTemplate &ta = lib_[fl_.shape[i]], &tb = lib_[fl_.shape[j]];
     if (analytic_spheres_ && ta.kind == ShapeKind::Sphere && tb.kind == ShapeKind::Sphere) {
-      const double d = std::sqrt(dd), delta = rr - d; // rr is the sum of radii for spheres
-      ContactPair &p = pairs_[k];
-      p.analytic     = true;
-      p.begin[0] = p.end[0] = p.begin[1] = p.end[1] = rec_.size();
+      // Spheres under a law without the fused kernel: one exact record.
+      const double d = std::sqrt(dd), delta = rr - d;
+      pr.analytic = true;
+      pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
       if (delta > 0 && d > 0) {
         const double n[3] = {d0 / d, d1 / d, d2 / d}, s = ta.bounding_radius - 0.5 * delta;
         const double pt[3] = {fl_.x[3 * i] + s * n[0], fl_.x[3 * i + 1] + s * n[1], fl_.x[3 * i + 2] + s * n[2]};
         rec_.push(0, delta, n, pt, 1.0);
-        p.end[0] = rec_.size();
+        pr.end[0] = rec_.size();
       }
       continue;
     }
-    jobs[(int)ta.kind].push_back(2 * k);
-    jobs[(int)tb.kind].push_back(2 * k + 1);
+    jobs_[(int)ta.kind].push_back(2 * k);
+    jobs_[(int)tb.kind].push_back(2 * k + 1);
   }
   NarrowInput in{&pairs_, &bodies_};
   for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
-    if (!jobs[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs[kind].data(), (PetscInt)jobs[kind].size(), rec_);
+    if (!jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
+  const size_t npp = pairs_.size();
   PetscCall(PetscLogEventEnd(REEF_NarrowPhase, 0, 0, 0, 0));
 
-  // Particle-wall contacts, only when the scene has walls.
-  const size_t npp = pairs_.size();
-  wall_ptr_.assign(n_owned_ + 1, (PetscInt)npp);
-  if (!planes_.empty()) {
+  // Particle-wall contacts from the wall candidates of the last rebuild.
+  bw_particle_.clear(), bw_slot_.clear(), bw_gid_.clear(), bw_point_.clear(), bw_normal_.clear(), bw_vel_.clear(), bw_E_.clear(), bw_nu_.clear();
+  if (!wcand_.empty()) {
     PetscCall(PetscLogEventBegin(REEF_Walls, 0, 0, 0, 0));
-    std::vector<std::array<double, 3>> pts(planes_.size());
-    for (size_t w = 0; w < planes_.size(); ++w) planes_[w].Point(time_, pts[w].data());
-    for (PetscInt i = 0; i < n_owned_; ++i) {
-      wall_ptr_[i] = (PetscInt)pairs_.size();
-      for (size_t w = 0; w < planes_.size(); ++w) {
-        const WallPlane &pl = planes_[w];
-        if (!pl.Active(time_)) continue;
-        const double *p0 = pts[w].data();
-        double        u[3];
-        const double *x = fl_.x + 3 * i;
-        const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
-        if (h >= bradius_[i]) continue;
-        const PetscInt k = (PetscInt)pairs_.size();
-        ContactPair    pr;
-        pr.a = -1 - (PetscInt)w, pr.b = i, pr.gid_a = -1 - (int64_t)w, pr.gid_b = fl_.gid[i];
-        if (use_history_) {
-          ContactHistoryEntry *&hc = wall_hist_[(size_t)i * planes_.size() + w];
-          if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
-          pr.history = hc;
-        }
-        pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-        bodies_.emplace_back();
-        bodies_.emplace_back();
-        BodyState &A = bodies_[2 * k];
-        pl.Velocity(time_, u);
-        for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
-        for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
-        A.mass = 0, A.radius = 0, A.size = 0, A.shape = nullptr;
-        A.E = plane_E_[w] > 0 ? plane_E_[w] : mat_.E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : mat_.nu;
-        FillBody(i, bodies_[2 * k + 1]);
-        const ShapeTemplate &t = lib_[fl_.shape[i]];
-        if (analytic_spheres_ && t.kind == ShapeKind::Sphere) {
-          const double delta = t.bounding_radius - h;
-          if (delta > 0) {
-            const double s     = t.bounding_radius - 0.5 * delta;
-            const double pt[3] = {x[0] - s * pl.n[0], x[1] - s * pl.n[1], x[2] - s * pl.n[2]};
-            rec_.push(0, delta, pl.n, pt, 1.0);
-            pr.analytic = true;
-          }
-        } else {
-          // Nodes behind the plane: Phi_wall = -(n . (x - p0)) > 0.
-          const BodyState &B = bodies_[2 * k + 1];
-          for (const NodeCluster &cl : t.nodes.clusters) {
-            double c[3];
-            MatVec(B.R, cl.c, c);
-            const double hc = pl.n[0] * (c[0] + x[0] - p0[0]) + pl.n[1] * (c[1] + x[1] - p0[1]) + pl.n[2] * (c[2] + x[2] - p0[2]);
-            if (hc >= cl.r) continue;
-            for (PetscInt nd = cl.begin; nd < cl.end; ++nd) {
-              const double q[3] = {t.nodes.x[nd], t.nodes.y[nd], t.nodes.z[nd]};
-              double       pw[3];
-              MatVec(B.R, q, pw);
-              for (int m = 0; m < 3; ++m) pw[m] += x[m];
-              const double phi = -(pl.n[0] * (pw[0] - p0[0]) + pl.n[1] * (pw[1] - p0[1]) + pl.n[2] * (pw[2] - p0[2]));
-              if (phi > 0) rec_.push(nd, phi, pl.n, pw, t.nodes.w[nd]);
-            }
-          }
-        }
-        pr.end[0] = rec_.size();
-        pairs_.push_back(pr);
+    for (size_t w = 0; w < planes_.size(); ++w) planes_[w].Point(time_, &plane_pts_[3 * w]), planes_[w].Velocity(time_, &plane_vel_[3 * w]);
+    for (const auto &[i, w] : wcand_) {
+      const WallPlane &pl = planes_[w];
+      if (!pl.Active(time_)) continue;
+      const double *p0 = &plane_pts_[3 * w], *u = &plane_vel_[3 * w], *x = fl_.x + 3 * i;
+      const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
+      if (h >= bradius_[i]) continue;
+      if (batch_ && round_[i]) {
+        bw_particle_.push_back(i), bw_slot_.push_back((PetscInt)(i * planes_.size() + w)), bw_gid_.push_back(-1 - (int64_t)w);
+        for (int c = 0; c < 3; ++c) bw_point_.push_back(p0[c]), bw_normal_.push_back(pl.n[c]), bw_vel_.push_back(u[c]);
+        bw_E_.push_back(plane_E_[w]), bw_nu_.push_back(plane_nu_[w]);
+        continue;
       }
+      const PetscInt k = (PetscInt)pairs_.size();
+      pairs_.emplace_back();
+      ContactPair &pr = pairs_.back();
+      pr.a = -1 - (PetscInt)w, pr.b = i, pr.gid_a = -1 - (int64_t)w, pr.gid_b = fl_.gid[i];
+      if (use_history_) {
+        ContactHistoryEntry *&hc = wall_hist_[(size_t)i * planes_.size() + w];
+        if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
+        pr.history = hc;
+      }
+      pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
+      bodies_.emplace_back();
+      bodies_.emplace_back();
+      BodyState &A = bodies_[2 * k];
+      for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
+      for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
+      A.mass = 0, A.radius = 0, A.size = 0, A.shape = nullptr;
+      A.E = plane_E_[w] > 0 ? plane_E_[w] : mat_.E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : mat_.nu;
+      FillBody(i, bodies_[2 * k + 1]);
+      const ShapeTemplate &t = lib_[fl_.shape[i]];
+      if (analytic_spheres_ && t.kind == ShapeKind::Sphere) {
+        const double delta = t.bounding_radius - h;
+        pr.analytic        = true;
+        if (delta > 0) {
+          const double s     = t.bounding_radius - 0.5 * delta;
+          const double pt[3] = {x[0] - s * pl.n[0], x[1] - s * pl.n[1], x[2] - s * pl.n[2]};
+          rec_.push(0, delta, pl.n, pt, 1.0);
+        }
+      } else {
+        // Nodes behind the plane: Phi_wall = -(n . (x - p0)) > 0.
+        const BodyState &B = bodies_[2 * k + 1];
+        for (const NodeCluster &cl : t.nodes.clusters) {
+          double c[3];
+          MatVec(B.R, cl.c, c);
+          const double hc = pl.n[0] * (c[0] + x[0] - p0[0]) + pl.n[1] * (c[1] + x[1] - p0[1]) + pl.n[2] * (c[2] + x[2] - p0[2]);
+          if (hc >= cl.r) continue;
+          for (PetscInt nd = cl.begin; nd < cl.end; ++nd) {
+            const double q[3] = {t.nodes.x[nd], t.nodes.y[nd], t.nodes.z[nd]};
+            double       pw[3];
+            MatVec(B.R, q, pw);
+            for (int m = 0; m < 3; ++m) pw[m] += x[m];
+            const double phi = -(pl.n[0] * (pw[0] - p0[0]) + pl.n[1] * (pw[1] - p0[1]) + pl.n[2] * (pw[2] - p0[2]));
+            if (phi > 0) rec_.push(nd, phi, pl.n, pw, t.nodes.w[nd]);
+          }
+        }
+      }
+      pr.end[0] = rec_.size();
     }
-    wall_ptr_[n_owned_] = (PetscInt)pairs_.size();
     PetscCall(PetscLogEventEnd(REEF_Walls, 0, 0, 0, 0));
   }
 
-  // Contact law over every pair at once.
   PetscCall(PetscLogEventBegin(REEF_ContactLaw, 0, 0, 0, 0));
+  potential_contact_ = 0;
+  if (batch_) {
+    const size_t ns = scand_.size(), nw = bw_particle_.size();
+    SphereBatch  b;
+    b.n = (PetscInt)ns, b.cand = scand_.data(), b.nw = (PetscInt)nw, b.wall_particle = bw_particle_.data();
+    b.wall_point = bw_point_.data(), b.wall_normal = bw_normal_.data(), b.wall_velocity = bw_vel_.data(), b.wall_E = bw_E_.data(), b.wall_nu = bw_nu_.data();
+    b.x = fl_.x, b.v = fl_.v, b.w = fl_.w, b.radius = bradius_.data(), b.mass = mass_.data(), b.gid = fl_.gid, b.E = mat_.E, b.nu = mat_.nu;
+    b.table = use_history_ ? &history_ : nullptr, b.hist = cand_hist_.data(), b.hist_slot = scand_of_.data();
+    b.wall_hist = wall_hist_.data(), b.wall_slot = bw_slot_.data(), b.wall_gid = bw_gid_.data();
+    b.dt = dt_, b.step = step_, b.pf = fl_.f, b.pt = fl_.t, b.n_owned = n_owned_;
+    if (record_contacts_) {
+      bdepth_.resize(ns), bnormal_.resize(3 * ns), bf_.resize(3 * ns), bw_depth_.resize(nw), bw_f_.resize(3 * nw);
+      b.depth = bdepth_.data(), b.normal = bnormal_.data(), b.f = bf_.data(), b.wdepth = bw_depth_.data(), b.wf = bw_f_.data();
+    }
+    PetscCall(law_->ComputeSphereBatch(b));
+    potential_contact_ += b.potential;
+    n_contacts_local_ += b.contacts;
+  }
   ContactWork wk;
   wk.pairs = &pairs_, wk.rec = &rec_, wk.state = &bodies_, wk.history = use_history_ ? &history_ : nullptr, wk.dt = dt_, wk.step = step_;
-  PetscCall(law_->ComputeForces(wk));
-  potential_contact_ = wk.potential_energy;
-  PetscCall(PetscLogEventEnd(REEF_ContactLaw, 0, 0, 0, 0));
-
-  // Sum into owned particles in an order fixed by global ids: gravity, the
-  // neighbours by increasing gid, then walls in their order.
-  n_contacts_local_ = 0;
+  if (!pairs_.empty()) PetscCall(law_->ComputeForces(wk));
+  potential_contact_ += wk.potential_energy;
+  // Pairs are in candidate order (by gid A, gid B), then wall pairs by particle.
   for (size_t k = 0; k < pairs_.size(); ++k) {
     const ContactPair &p = pairs_[k];
-    if (p.end[0] > p.begin[0] || p.end[1] > p.begin[1]) {
-      // A pair between two owned particles, or a wall pair, counts once; a pair with a ghost counts half on each rank.
-      const bool ghost = (p.a >= n_owned_) || (p.b >= n_owned_);
+    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1]) continue;
+    if (k < npp) {
+      const bool ghost = (p.a >= n_owned_) || (p.b >= n_owned_); // computed on two ranks: half a contact each
       n_contacts_local_ += ghost ? 1 : 2;
-    }
+      for (int q = 0; q < 3; ++q) fl_.f[3 * p.a + q] -= p.f[q], fl_.t[3 * p.a + q] += p.ta[q];
+    } else n_contacts_local_ += 2;
+    for (int q = 0; q < 3; ++q) fl_.f[3 * p.b + q] += p.f[q], fl_.t[3 * p.b + q] += p.tb[q];
   }
-  for (PetscInt i = 0; i < n_owned_; ++i) {
-    double *f = fl_.f + 3 * i, *t = fl_.t + 3 * i;
-    for (int k = 0; k < 3; ++k) f[k] = mass_[i] * gravity_[k], t[k] = 0;
-    for (PetscInt a = adj_ptr_[i]; a < adj_ptr_[i + 1]; ++a) {
-      const PetscInt k = pair_of_cand_[adj_[a]];
-      if (k < 0) continue;
-      const ContactPair &p = pairs_[k];
-      if (p.a == i)
-        for (int c = 0; c < 3; ++c) f[c] -= p.f[c], t[c] += p.ta[c];
-      else
-        for (int c = 0; c < 3; ++c) f[c] += p.f[c], t[c] += p.tb[c];
-    }
-    if (!planes_.empty())
-      for (PetscInt k = wall_ptr_[i]; k < wall_ptr_[i + 1]; ++k)
-        for (int c = 0; c < 3; ++c) f[c] += pairs_[k].f[c], t[c] += pairs_[k].tb[c];
-  }
+  PetscCall(PetscLogEventEnd(REEF_ContactLaw, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
@@ -559,6 +574,21 @@ PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
     if (ReducePairToPoint(p, rec_, &pc)) r.depth = pc.d, r.n[0] = pc.n[0], r.n[1] = pc.n[1], r.n[2] = pc.n[2];
     else r.depth = 0, r.n[0] = r.n[1] = r.n[2] = 0;
     for (int k = 0; k < 3; ++k) r.f[k] = p.f[k];
+    mine.push_back(r);
+  }
+  PetscCheck(!batch_ || record_contacts_, comm_, PETSC_ERR_ORDER, "Call Sim::SetRecordContacts(true) before SetUp() to report sphere contacts");
+  for (size_t s = 0; s < scand_.size() && batch_; ++s) {
+    if (!(bdepth_[s] > 0) || scand_[s].first >= n_owned_) continue;
+    PairReport r;
+    r.gid_a = fl_.gid[scand_[s].first], r.gid_b = fl_.gid[scand_[s].second], r.depth = bdepth_[s], r.nodes = 1;
+    for (int k = 0; k < 3; ++k) r.n[k] = bnormal_[3 * s + k], r.f[k] = bf_[3 * s + k];
+    mine.push_back(r);
+  }
+  for (size_t s = 0; s < bw_particle_.size() && batch_; ++s) {
+    if (!(bw_depth_[s] > 0)) continue;
+    PairReport r;
+    r.gid_a = bw_gid_[s], r.gid_b = fl_.gid[bw_particle_[s]], r.depth = bw_depth_[s], r.nodes = 1;
+    for (int k = 0; k < 3; ++k) r.n[k] = bw_normal_[3 * s + k], r.f[k] = bw_f_[3 * s + k];
     mine.push_back(r);
   }
   int              nb = (int)(mine.size() * sizeof(PairReport));

@@ -307,25 +307,10 @@ PetscErrorCode Sim::BuildNeighbours()
     if (fl_.gid[i] < fl_.gid[j]) cand_.emplace_back(i, j);
     else cand_.emplace_back(j, i);
   }
-  // Per owned particle, its candidates sorted by the other particle's gid.
-  adj_ptr_.assign(n_owned_ + 1, 0);
-  for (auto [a, b] : cand_) {
-    if (a < n_owned_) adj_ptr_[a + 1]++;
-    if (b < n_owned_) adj_ptr_[b + 1]++;
-  }
-  for (PetscInt i = 0; i < n_owned_; ++i) adj_ptr_[i + 1] += adj_ptr_[i];
-  adj_.resize(adj_ptr_[n_owned_]);
-  std::vector<PetscInt> fill(adj_ptr_.begin(), adj_ptr_.end() - 1);
-  for (size_t c = 0; c < cand_.size(); ++c) {
-    const auto [a, b] = cand_[c];
-    if (a < n_owned_) adj_[fill[a]++] = (PetscInt)c;
-    if (b < n_owned_) adj_[fill[b]++] = (PetscInt)c;
-  }
-  for (PetscInt i = 0; i < n_owned_; ++i)
-    std::sort(adj_.begin() + adj_ptr_[i], adj_.begin() + adj_ptr_[i + 1], [&](PetscInt c1, PetscInt c2) {
-      const PetscInt o1 = cand_[c1].first == i ? cand_[c1].second : cand_[c1].first, o2 = cand_[c2].first == i ? cand_[c2].second : cand_[c2].first;
-      return fl_.gid[o1] < fl_.gid[o2];
-    });
+  // A canonical order, the same on every rank: by (gid A, gid B).
+  std::sort(cand_.begin(), cand_.end(), [&](const std::pair<PetscInt, PetscInt> &p, const std::pair<PetscInt, PetscInt> &q) {
+    return fl_.gid[p.first] != fl_.gid[q.first] ? fl_.gid[p.first] < fl_.gid[q.first] : fl_.gid[p.second] < fl_.gid[q.second];
+  });
   // Keep only the history of contacts this rank still computes.
   if (use_history_) {
     history_.Prune(step_ - 1);
@@ -340,6 +325,27 @@ PetscErrorCode Sim::BuildNeighbours()
       }
     }
   }
+  // Sphere pairs go to the fused kernel.
+  scand_.clear(), scand_of_.clear();
+  cand_slot_.assign(cand_.size(), -1);
+  if (batch_)
+    for (size_t c = 0; c < cand_.size(); ++c)
+      if (round_[cand_[c].first] && round_[cand_[c].second]) {
+        cand_slot_[c] = (PetscInt)scand_.size();
+        scand_.push_back(cand_[c]);
+        scand_of_.push_back((PetscInt)c);
+      }
+  // Walls each particle may touch before the next rebuild: within its radius plus the skin.
+  wcand_.clear();
+  plane_pts_.resize(3 * planes_.size()), plane_vel_.resize(3 * planes_.size());
+  for (PetscInt i = 0; i < n_owned_; ++i)
+    for (size_t w = 0; w < planes_.size(); ++w) {
+      double p0[3];
+      planes_[w].Point(time_, p0);
+      const double *x = fl_.x + 3 * i, *n = planes_[w].n;
+      if (n[0] * (x[0] - p0[0]) + n[1] * (x[1] - p0[1]) + n[2] * (x[2] - p0[2]) < bradius_[i] + skin_) wcand_.emplace_back(i, (PetscInt)w);
+    }
+  t_rebuild_ = time_;
   // Map entries may have been erased: the cached spring pointers start afresh.
   cand_hist_.assign(cand_.size(), nullptr);
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);

@@ -4,6 +4,7 @@
 //   kt(d) = 8 G* sqrt(R* d),   1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2,  1/G* = 2(2-nu1)(1+nu1)/E1 + ...
 // Walls have infinite radius; their material is the wall's (-wall_E, -wall_nu) or the particle's.
 #include <reef/contact.hpp>
+#include <reef/private/spherebatch.hpp>
 
 #include <cmath>
 
@@ -55,6 +56,20 @@ public:
     if (!(E > 0)) E = E_, nu = nu_;
     const double rho = mass / (4.0 / 3.0 * M_PI * R * R * R), G = E / (2 * (1 + nu));
     return M_PI * R * std::sqrt(rho / G) / (0.1631 * nu + 0.8766);
+  }
+  bool           HasSphereBatch() const override { return true; }
+  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  {
+    const double z = zeta_;
+    const bool   tan = tangential_;
+    auto normal = [z, tan](double d, double vn, double mstar, double Rs, double Es, double Gs, double *ktp, double *pe) {
+      const double a = std::sqrt(Rs * d), kn = 2 * Es * a;
+      *ktp = tan ? 8 * Gs * a : 0;
+      *pe += 8.0 / 15.0 * Es * a * d * d;
+      return 4.0 / 3.0 * Es * a * d - 2 * z * std::sqrt(kn * mstar) * vn;
+    };
+    SphereBatchKernel(normal, E_, nu_, mu_, NeedsHistory() && b.table, b);
+    return 0;
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {

@@ -6,6 +6,7 @@
 // restitution is e = exp(-zeta pi / sqrt(1 - zeta^2)) and the duration
 // tc = pi / (omega0 sqrt(1 - zeta^2)) exactly (Schwager & Poeschel 2007).
 #include <reef/contact.hpp>
+#include <reef/private/spherebatch.hpp>
 
 #include <cmath>
 
@@ -47,6 +48,18 @@ public:
   {
     const double mstar = 0.5 * mass, w = std::sqrt(kn_ / mstar);
     return 2.0 / w * (std::sqrt(1 + zeta_ * zeta_) - zeta_);
+  }
+  bool           HasSphereBatch() const override { return true; }
+  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  {
+    const double kn = kn_, kt = kt_, z = zeta_;
+    auto normal = [kn, kt, z](double d, double vn, double mstar, double, double, double, double *ktp, double *pe) {
+      *ktp = kt;
+      *pe += 0.5 * kn * d * d;
+      return kn * d - 2 * z * std::sqrt(kn * mstar) * vn;
+    };
+    SphereBatchKernel(normal, 0, 0, mu_, NeedsHistory() && b.table, b);
+    return 0;
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {

@@ -1,0 +1,143 @@
+// The fast sphere path: point laws evaluate sphere-sphere and sphere-wall
+// contacts straight from the particle arrays, one fused loop per step, with
+// no intrusion records. A law supplies its normal force as an inline functor
+//   double operator()(double d, double vn, double mstar, double Rs, double Es, double Gs, double *kt, double *pe) const
+// (force, and the tangential stiffness in *kt, the stored energy in *pe).
+#pragma once
+
+#include <reef/contact.hpp>
+
+#include <cmath>
+
+namespace reef {
+
+struct SphereBatch {
+  // Particle pairs: candidates (A, B) by local index.
+  PetscInt n = 0;
+  const std::pair<PetscInt, PetscInt> *cand = nullptr;
+  // Sphere-wall pairs: (particle, plane) with the plane's point, inward normal, velocity.
+  PetscInt        nw = 0;
+  const PetscInt *wall_particle = nullptr;
+  const double   *wall_point = nullptr, *wall_normal = nullptr, *wall_velocity = nullptr; // 3 per wall pair
+  const double   *wall_E = nullptr, *wall_nu = nullptr;                                  // per wall pair (0: the particle's)
+  // Particles.
+  const PetscReal *x = nullptr, *v = nullptr, *w = nullptr;
+  const double    *radius = nullptr, *mass = nullptr;
+  const int64_t   *gid = nullptr;
+  double           E = 0, nu = 0; // particle material (0: the law's)
+  // History: cached entries hist[hist_slot[c]] / wall_hist[wall_slot[c]], looked up lazily in the table.
+  ContactHistory       *table = nullptr;
+  ContactHistoryEntry **hist = nullptr, **wall_hist = nullptr;
+  const PetscInt       *hist_slot = nullptr, *wall_slot = nullptr;
+  const int64_t        *wall_gid = nullptr; // key of each wall pair's plane (-1 - plane)
+  double   dt = 0;
+  PetscInt step = 0;
+  // Particle forces and torques (owned and ghost) to add to, in pair order.
+  PetscReal *pf = nullptr, *pt = nullptr;
+  PetscInt   n_owned = 0;
+  // Optional per-pair report (null: not kept): depth (0: apart), normal, force on B.
+  double *f = nullptr, *depth = nullptr, *normal = nullptr, *wf = nullptr, *wdepth = nullptr;
+  double   potential = 0;
+  PetscInt contacts  = 0; // 2 per contact on this rank, 1 for a pair shared with another rank
+};
+
+namespace detail {
+inline ContactHistoryEntry &Spring(ContactHistoryEntry *&slot, ContactHistory &t, int64_t ga, int64_t gb, PetscInt step)
+{
+  if (!slot) slot = &t.Map()[ContactHistory::Key(ga, gb)];
+  ContactHistoryEntry &e = *slot;
+  if (e.stamp < step - 1) e.springs.clear();
+  e.stamp = step;
+  if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+  return e;
+}
+inline void Cross(const double a[3], const double b[3], double c[3])
+{
+  c[0] = a[1] * b[2] - a[2] * b[1], c[1] = a[2] * b[0] - a[0] * b[2], c[2] = a[0] * b[1] - a[1] * b[0];
+}
+} // namespace detail
+
+template <class Normal>
+void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, SphereBatch &b)
+{
+  const double Ep = b.E > 0 ? b.E : Elaw, np = b.E > 0 ? b.nu : nulaw;
+  const double Es_pp = 1.0 / (2 * (1 - np * np) / Ep), Gs_pp = 1.0 / (4 * (2 - np) * (1 + np) / Ep);
+  double       pe = 0;
+  for (PetscInt c = 0; c < b.n; ++c) {
+    const PetscInt i = b.cand[c].first, j = b.cand[c].second;
+    const double  *xa = b.x + 3 * i, *xb = b.x + 3 * j;
+    const double   d[3] = {xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]};
+    const double   dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2], ra = b.radius[i], rb = b.radius[j], rr = ra + rb;
+    if (dd >= rr * rr || !(dd > 0)) {
+      if (b.depth) b.depth[c] = 0;
+      continue;
+    }
+    const double dist = std::sqrt(dd), delta = rr - dist, inv = 1.0 / dist;
+    const double n[3] = {d[0] * inv, d[1] * inv, d[2] * inv}, s = ra - 0.5 * delta;
+    const double pa[3] = {s * n[0], s * n[1], s * n[2]};                          // contact point relative to A
+    const double pb[3] = {pa[0] - d[0], pa[1] - d[1], pa[2] - d[2]};              // relative to B
+    const double *va = b.v + 3 * i, *vb = b.v + 3 * j, *wa = b.w + 3 * i, *wb = b.w + 3 * j;
+    double        ca[3], cb[3];
+    detail::Cross(wa, pa, ca);
+    detail::Cross(wb, pb, cb);
+    const double vr[3] = {vb[0] + cb[0] - va[0] - ca[0], vb[1] + cb[1] - va[1] - ca[1], vb[2] + cb[2] - va[2] - ca[2]};
+    const double vn    = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+    const double mstar = b.mass[i] * b.mass[j] / (b.mass[i] + b.mass[j]), Rs = ra * rb / rr;
+    double       kt = 0;
+    const double fn = law(delta, vn, mstar, Rs, Es_pp, Gs_pp, &kt, &pe);
+    double       f[3] = {fn * n[0], fn * n[1], fn * n[2]};
+    if (tangential && kt > 0) {
+      ContactHistoryEntry &e = detail::Spring(b.hist[b.hist_slot[c]], *b.table, b.gid[i], b.gid[j], b.step);
+      double               ft[3];
+      TangentialUpdate(e.springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
+      f[0] += ft[0], f[1] += ft[1], f[2] += ft[2];
+    }
+    double ta[3], tb[3], mf[3] = {-f[0], -f[1], -f[2]};
+    detail::Cross(pa, mf, ta);
+    detail::Cross(pb, f, tb);
+    double *Fa = b.pf + 3 * i, *Fb = b.pf + 3 * j, *Ta = b.pt + 3 * i, *Tb = b.pt + 3 * j;
+    for (int k = 0; k < 3; ++k) Fa[k] -= f[k], Fb[k] += f[k], Ta[k] += ta[k], Tb[k] += tb[k];
+    b.contacts += (i < b.n_owned && j < b.n_owned) ? 2 : 1;
+    if (b.depth) {
+      b.depth[c] = delta;
+      for (int k = 0; k < 3; ++k) b.normal[3 * c + k] = n[k], b.f[3 * c + k] = f[k];
+    }
+  }
+  for (PetscInt c = 0; c < b.nw; ++c) {
+    const PetscInt i = b.wall_particle[c];
+    const double  *x = b.x + 3 * i, *n = b.wall_normal + 3 * c, *p0 = b.wall_point + 3 * c, *u = b.wall_velocity + 3 * c;
+    const double   R = b.radius[i], h = n[0] * (x[0] - p0[0]) + n[1] * (x[1] - p0[1]) + n[2] * (x[2] - p0[2]), delta = R - h;
+    if (!(delta > 0)) {
+      if (b.wdepth) b.wdepth[c] = 0;
+      continue;
+    }
+    const double s = R - 0.5 * delta, pb[3] = {-s * n[0], -s * n[1], -s * n[2]};
+    const double *v = b.v + 3 * i, *w = b.w + 3 * i;
+    double        cb[3];
+    detail::Cross(w, pb, cb);
+    const double vr[3] = {v[0] + cb[0] - u[0], v[1] + cb[1] - u[1], v[2] + cb[2] - u[2]};
+    const double vn    = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+    const double Ew = b.wall_E[c] > 0 ? b.wall_E[c] : Ep, nw = b.wall_E[c] > 0 ? b.wall_nu[c] : np;
+    const double Es = 1.0 / ((1 - np * np) / Ep + (1 - nw * nw) / Ew), Gs = 1.0 / (2 * (2 - np) * (1 + np) / Ep + 2 * (2 - nw) * (1 + nw) / Ew);
+    double       kt = 0;
+    const double fn = law(delta, vn, b.mass[i], R, Es, Gs, &kt, &pe);
+    double       f[3] = {fn * n[0], fn * n[1], fn * n[2]};
+    if (tangential && kt > 0) {
+      ContactHistoryEntry &e = detail::Spring(b.wall_hist[b.wall_slot[c]], *b.table, b.wall_gid[c], b.gid[i], b.step);
+      double               ft[3];
+      TangentialUpdate(e.springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
+      f[0] += ft[0], f[1] += ft[1], f[2] += ft[2];
+    }
+    double tb[3];
+    detail::Cross(pb, f, tb);
+    for (int k = 0; k < 3; ++k) b.pf[3 * i + k] += f[k], b.pt[3 * i + k] += tb[k];
+    b.contacts += 2;
+    if (b.wdepth) {
+      b.wdepth[c] = delta;
+      for (int k = 0; k < 3; ++k) b.wf[3 * c + k] = f[k];
+    }
+  }
+  b.potential = pe;
+}
+
+} // namespace reef
