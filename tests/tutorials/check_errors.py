@@ -31,4 +31,23 @@ check("-help lists contact laws", "-contact_type" in out and "hertz" in out and 
 check("-help shows the chosen law's options with defaults", "-contact_E <" in out and "-contact_nu <" in out)
 check("-help lists shapes", "-shape_type" in out and "sphere" in out)
 check("-help lists integrators", "-integrator_type" in out and "verlet" in out and "euler" in out)
+
+# Skip what a scene does not need: no wall search without walls, no
+# tangential history with mu = 0 (-sim_view says so), as -log_view shows.
+def event_count(out, name):
+    for l in out.splitlines():
+        if l.startswith(name + " "):
+            return int(l.split()[1])
+    return 0
+
+
+_, out = run(ex2, ["-impact_target", "particle", "-contact_mu", "0", "-log_view"])
+check("no wall search without walls", event_count(out, "ReefWalls") == 0, f"ReefWalls count {event_count(out, 'ReefWalls')}")
+_, out = run(ex2, ["-impact_target", "wall", "-log_view"])
+check("wall search with a wall", event_count(out, "ReefWalls") > 0)
+_, out = run(ex3, ["-n_particles", "27", "-steps", "10", "-contact_mu", "0", "-sim_view"])
+check("no tangential history with mu = 0", "tangential history not allocated" in out, out[-600:])
+check("no rotation for frictionless spheres", "rotations skipped" in out)
+_, out = run(ex3, ["-n_particles", "27", "-steps", "10", "-contact_mu", "0.4", "-sim_view"])
+check("tangential history with friction", "tangential history kept" in out)
 finish()
