@@ -116,6 +116,49 @@ struct Particle {
 
 double U(std::mt19937_64 &g, double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); }
 
+// Capsule round the (star-shaped) envelope along its body x axis: segment half length X, radius R
+// (R the largest distance from the axis; X the shortest segment that then holds every surface point).
+void EnvelopeCapsule(const Envelope &e, double *X, double *R)
+{
+  *X = *R = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int t = 0; t <= NT; ++t)
+      for (int f = 0; f < NP; ++f) {
+        const double th = M_PI * t / NT, ph = 2 * M_PI * f / NP, r = e.r[t * NP + f];
+        const double ux = std::sin(th) * std::cos(ph), x = std::fabs(r * ux), rho = r * std::sqrt(std::max(0.0, 1 - ux * ux));
+        if (pass == 0) *R = std::max(*R, rho);
+        else *X = std::max(*X, x - std::sqrt(std::max(0.0, (*R) * (*R) - rho * rho)));
+      }
+  *R *= 1.01; // the table is sampled
+}
+
+// Distance between segments p1-q1 and p2-q2 (Ericson, Real-Time Collision Detection 5.1.9).
+double SegSeg(const Eigen::Vector3d &p1, const Eigen::Vector3d &q1, const Eigen::Vector3d &p2, const Eigen::Vector3d &q2)
+{
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double          a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double                s = 0, t = 0;
+  if (a <= 1e-30 && e <= 1e-30) return r.norm();
+  if (a <= 1e-30) t = std::clamp(f / e, 0.0, 1.0);
+  else {
+    const double c = d1.dot(r);
+    if (e <= 1e-30) s = std::clamp(-c / a, 0.0, 1.0);
+    else {
+      const double b = d1.dot(d2), den = a * e - b * b;
+      s              = den > 1e-30 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      t              = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p1 + d1 * s - (p2 + d2 * t)).norm();
+}
+
 void DrawEnvelope(bool stick, std::mt19937_64 &g, Envelope *e)
 {
   *e = Envelope();
@@ -319,14 +362,36 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
     std::vector<Particle> S;
     for (size_t i : ord) S.push_back(std::move(P[i]));
     P.swap(S);
+    // Capsules round the envelopes keep particles apart far less wastefully than bounding spheres;
+    // each try draws a new orientation too.
+    std::vector<double>          X(P.size()), R(P.size());
+    std::vector<Eigen::Vector3d> e0(P.size()), e1(P.size());
+    for (size_t i = 0; i < P.size(); ++i) EnvelopeCapsule(P[i].env, &X[i], &R[i]);
     for (size_t i = 0; i < P.size(); ++i) {
       bool ok = false;
       for (int t = 0; t < 20000 && !ok; ++t) {
-        const double    rr = Ri - P[i].env.rmax - o.gap, a = U(g, 0, 2 * M_PI), s = std::sqrt(U(g, 0, 1)) * std::max(rr, 0.0);
-        Eigen::Vector3d c(0.5 * D + s * std::cos(a), 0.5 * D + s * std::sin(a), U(g, P[i].env.rmax + o.gap, H - P[i].env.rmax - o.gap));
-        ok = rr >= 0 && H > 2 * (P[i].env.rmax + o.gap);
-        for (size_t j = 0; j < i && ok; ++j) ok = (c - P[j].c).norm() >= P[i].env.rmax + P[j].env.rmax + o.gap;
-        if (ok) P[i].c = c;
+        Eigen::Quaterniond q(Eigen::Vector4d(U(g, -1, 1), U(g, -1, 1), U(g, -1, 1), U(g, -1, 1)).normalized());
+        const Eigen::Matrix3d Q = q.toRotationMatrix();
+        const Eigen::Vector3d ax = Q.col(0) * X[i];
+        const double          a = U(g, 0, 2 * M_PI), s = std::sqrt(U(g, 0, 1)) * Ri;
+        const Eigen::Vector3d c(0.5 * D + s * std::cos(a), 0.5 * D + s * std::sin(a), U(g, 0, H));
+        const Eigen::Vector3d p0 = c - ax, p1 = c + ax;
+        ok = true;
+        for (const auto &pe : {p0, p1}) {
+          const double rr = std::hypot(pe(0) - 0.5 * D, pe(1) - 0.5 * D);
+          ok = ok && rr + R[i] + o.gap <= Ri && pe(2) - R[i] - o.gap >= 0 && pe(2) + R[i] + o.gap <= H;
+        }
+        for (size_t j = 0; j < i && ok; ++j) ok = SegSeg(p0, p1, e0[j], e1[j]) >= R[i] + R[j] + o.gap;
+        if (ok) {
+          P[i].c = c;
+          P[i].Q = Q;
+          P[i].info.quat[0] = q.x();
+          P[i].info.quat[1] = q.y();
+          P[i].info.quat[2] = q.z();
+          P[i].info.quat[3] = q.w();
+          e0[i] = p0;
+          e1[i] = p1;
+        }
       }
       PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                  "Particle %d of %d does not fit in a cylinder of diameter %g m and height %g m; raise -ctgen_cylinder_diameter/-ctgen_height or lower -ctgen_nlump/-ctgen_nstick",
