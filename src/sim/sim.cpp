@@ -191,7 +191,11 @@ PetscErrorCode Sim::CheckTimeStep()
   }
   if (dt_ <= 0 && default_dt_fraction_ > 0) dt_ = default_dt_fraction_ * dt_crit_;
   PetscCheck(dt_ > 0, comm_, PETSC_ERR_ARG_WRONG, "No time step: give -dt (s); the critical time step of this scene is %g s", dt_crit_);
-  PetscCall(PetscInfo(NULL, "critical time step %g s, dt %g s\n", dt_crit_, dt_));
+  {
+    PetscBool quiet = PETSC_FALSE;
+    PetscCall(PetscOptionsGetBool(NULL, NULL, "-dt_quiet", &quiet, NULL));
+    if (!quiet) PetscCall(PetscPrintf(comm_, "Critical time step %.4g s (contact law %s); dt %.4g s = %.3g of it\n", dt_crit_, law_->Type().c_str(), dt_, dt_ / dt_crit_));
+  }
   PetscCheck(dt_ <= dt_safety_ * dt_crit_ || dt_force_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-dt %g s is above %g (-dt_safety) of the critical time step %g s of contact law %s: the run would be unstable. Lower -dt, or pass -dt_force to run anyway", dt_,
              dt_safety_, dt_crit_, law_->Type().c_str());

@@ -80,6 +80,14 @@ elif case.startswith("oblique"):
         check("tangential restitution above the sliding value", s["restitution_tangential"] > 1 - mu * (1 + e) / math.tan(th),
               f"{s['restitution_tangential']:.5g}")
         check("spin from friction", s["rebound_angular_velocity"] > 0.1 * wsl)
+elif case == "moving_wall":
+    # An elastic sphere meeting a wall that moves towards it at u leaves at v + 2u
+    # (a collision with an infinitely heavy body), for any contact law.
+    R, rho, kn, v, u = 0.005, 2500.0, 1e5, 0.5, 0.2
+    s = summary(exe, ["-impact_target", "wall", "-contact_type", "linear", "-contact_kn", kn, "-contact_mu", 0, "-shape_sphere_radius", R,
+                      "-material_density", rho, "-impact_speed", v, "-wall_type", "plane", "-wall_plane_point", "0,0,0",
+                      "-wall_plane_normal", "0,0,1", "-wall_plane_velocity", f"0,0,{u}"])
+    close("rebound speed / impact speed", s["restitution_normal"], (v + 2 * u) / v, rtol=0.005)
 else:
     raise SystemExit(f"unknown case {case}")
 finish()
