@@ -1,9 +1,14 @@
 // Level-set narrow phase + feng law: time per contact against nodes per particle
-// and against grid spacing, with the force error against a fine reference.
-//   bench_ls [-diam 0.0096] [-overlap 0.03] [-reps 200] [-summary out.json]
-// Two ellipsoidal grains (semi-axes 1 : 0.8 : 0.7, equivalent size -diam) in
-// contact at -overlap of the size, a fixed random orientation; the contact is
+// and against grid spacing, with the force error against a fine reference; and
+// what -shape_ls_void_nodes all|open|none costs and changes on a porous grain.
+//   bench_ls [-mode all|nodes|voids] [-diam 0.0096] [-overlap 0.03] [-reps 200]
+//            [-orientations 8] [-summary out.json] [-csv out.csv]
+// nodes: two ellipsoidal grains (semi-axes 1 : 0.8 : 0.7, equivalent size -diam)
+// in contact at -overlap of the size, a fixed random orientation; the contact is
 // evaluated -reps times per configuration (both directions, clusters culled).
+// voids: a voxel grain (a sphere with a closed internal void and six open pits
+// on its surface) against a copy of itself, averaged over -orientations
+// orientation pairs, for each void-node mode at the same node count.
 #include <reef/ls.hpp>
 #include <reef/reef.hpp>
 
@@ -13,7 +18,9 @@
 
 using namespace reef;
 
-static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, double overlap, PetscInt reps, double *us, double *F, PetscInt *nrec)
+static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, double overlap, PetscInt reps, double *us, double *F, PetscInt *nrec,
+                              const Eigen::Matrix3d &RA = Eigen::Matrix3d::Identity(),
+                              const Eigen::Matrix3d &R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix())
 {
   PetscFunctionBeginUser;
   std::vector<ContactPair> pairs(1);
@@ -24,14 +31,13 @@ static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, dou
     for (int a = 0; a < 3; ++a) b.x[a] = b.v[a] = b.w[a] = 0;
     b.mass = 1e-3, b.shape = &t, b.size = t.equivalent_diameter, b.radius = 0.5 * b.size, b.E = b.nu = 0;
   }
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) st[1].R[3 * a + b] = R(a, b);
+    for (int b = 0; b < 3; ++b) st[0].R[3 * a + b] = RA(a, b), st[1].R[3 * a + b] = R(a, b);
   // place B along x so that the overlap of the SDFs is `overlap` of the size (bisection on the gap)
   auto   sdfB = [&](double X) { // min over B's nodes of -Phi_A: > 0 when separated
     double m = 1e300;
     for (PetscInt i = 0; i < t.nodes.size(); ++i) {
-      const Eigen::Vector3d q = R * Eigen::Vector3d(t.nodes.x[i], t.nodes.y[i], t.nodes.z[i]) + Eigen::Vector3d(X, 0, 0);
+      const Eigen::Vector3d q = RA.transpose() * (R * Eigen::Vector3d(t.nodes.x[i], t.nodes.y[i], t.nodes.z[i]) + Eigen::Vector3d(X, 0, 0));
       double g[3];
       m = std::min(m, -t.sdf(t, q.data(), g));
     }
@@ -64,50 +70,144 @@ static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, dou
   PetscFunctionReturn(0);
 }
 
+// A porous grain on a voxel grid of n^3: a sphere of radius R = 0.45 n voxels, a
+// closed spherical void of radius 0.3 R off the centre, and six open pits of
+// radius 0.25 R centred 0.9 R out along +-x, +-y, +-z (with a slight tilt so the
+// principal frame is well defined).
+static void PorousVoxels(int n, std::vector<uint8_t> *vox)
+{
+  vox->assign((size_t)n * n * n, 0);
+  const double c = 0.5 * (n - 1), R = 0.45 * n;
+  const Eigen::Vector3d vc(0.15 * R, -0.1 * R, 0.05 * R);
+  std::vector<Eigen::Vector3d> pits;
+  for (int a = 0; a < 3; ++a)
+    for (int sg = -1; sg <= 1; sg += 2) {
+      Eigen::Vector3d u = Eigen::Vector3d::Zero();
+      u[a] = sg, u[(a + 1) % 3] = 0.15 * (a + 1);
+      pits.push_back(0.9 * R * u.normalized());
+    }
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d p(i - c, j - c, k - c);
+        bool solid = p.norm() < R && (p - vc).norm() > 0.3 * R;
+        for (size_t q = 0; q < pits.size() && solid; ++q) solid = (p - pits[q]).norm() > 0.25 * R * (q % 2 ? 1.0 : 1.2);
+        (*vox)[(size_t)i + (size_t)n * ((size_t)j + (size_t)n * k)] = solid;
+      }
+}
+
 static PetscErrorCode Run()
 {
   double    diam = 0.0096, overlap = 0.03;
-  PetscInt  reps = 200;
-  char      summary[PETSC_MAX_PATH_LEN] = "";
+  PetscInt  reps = 200, norient = 8;
+  char      summary[PETSC_MAX_PATH_LEN] = "", csv[PETSC_MAX_PATH_LEN] = "", mode[16] = "all";
   PetscFunctionBeginUser;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-diam", &diam, NULL));
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-overlap", &overlap, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-reps", &reps, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-orientations", &norient, NULL));
   PetscCall(PetscOptionsGetString(NULL, NULL, "-summary", summary, sizeof(summary), NULL));
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-csv", csv, sizeof(csv), NULL));
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-mode", mode, sizeof(mode), NULL));
+  const std::string md = mode;
+  PetscCheck(md == "all" || md == "nodes" || md == "voids", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-mode must be all, nodes or voids, got \"%s\"", mode);
+  PetscCheck(diam > 0 && overlap > 0 && overlap < 0.4 && reps > 0 && norient > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "-diam (m) and -reps, -orientations must be positive and -overlap in (0, 0.4); got %g, %d, %d, %g", diam, (int)reps, (int)norient, overlap);
   PetscCall(PetscOptionsSetValue(NULL, "-contact_type", "feng"));
   PetscCall(PetscOptionsSetValue(NULL, "-contact_mu", "0"));
   std::unique_ptr<ContactLaw> law;
   PetscCall(ContactLawCreate(PETSC_COMM_SELF, NULL, &law));
   PetscCall(law->SetUp());
-  const double    s = diam / 2 / std::cbrt(1 * 0.8 * 0.7);
-  const Vec3      axes(s, 0.8 * s, 0.7 * s);
-  auto make = [&](PetscInt cells, PetscInt nodes, std::shared_ptr<ShapeTemplate> *t) {
-    LSBuildSpec sp;
-    sp.from = "ellipsoid", sp.axes = axes, sp.cells = cells, sp.nodes.n = nodes;
-    return LSTemplateCreate(PETSC_COMM_SELF, sp, t);
-  };
-  std::shared_ptr<ShapeTemplate> ref;
-  double us, Fref;
+  std::ostringstream js, cs;
+  cs << "series,void_nodes,cells,nodes,records,us_per_contact,force_N,force_error\n";
+  js << "{";
+  double   us;
   PetscInt nrec;
-  PetscCall(make(48, 40000, &ref));
-  PetscCall(Measure(*law, *ref, overlap, 5, &us, &Fref, &nrec));
-  std::ostringstream js;
-  js << "{\"reference\":{\"cells\":48,\"nodes\":40000,\"force\":" << Fref << "},\"runs\":[";
-  PetscCall(PetscPrintf(PETSC_COMM_SELF, "| cells across | nodes | grid KB | records | time per contact (us) | force error vs 48 cells / 40,000 nodes |\n|---|---|---|---|---|---|\n"));
-  bool first = true;
-  const PetscInt cfg[][2] = {{24, 1000}, {24, 6000}, {24, 20000}, {12, 6000}, {36, 6000}, {48, 6000}};
-  for (auto &c : cfg) {
-    std::shared_ptr<ShapeTemplate> t;
-    double F;
-    PetscCall(make(c[0], c[1], &t));
-    PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec));
-    PetscCall(PetscPrintf(PETSC_COMM_SELF, "| %d | %d | %.1f | %d | %.2f | %.2f %% |\n", (int)c[0], (int)c[1], t->geometry_bytes / 1024.0, (int)nrec, us, 100 * std::fabs(F - Fref) / Fref));
-    js << (first ? "" : ",") << "{\"cells\":" << c[0] << ",\"nodes\":" << c[1] << ",\"bytes\":" << t->geometry_bytes << ",\"records\":" << nrec << ",\"us_per_contact\":" << us
-       << ",\"force_error\":" << std::fabs(F - Fref) / Fref << "}";
-    first = false;
+  if (md != "voids") {
+    const double s = diam / 2 / std::cbrt(1 * 0.8 * 0.7);
+    const Vec3   axes(s, 0.8 * s, 0.7 * s);
+    auto make = [&](PetscInt cells, PetscInt nodes, std::shared_ptr<ShapeTemplate> *t) {
+      LSBuildSpec sp;
+      sp.from = "ellipsoid", sp.axes = axes, sp.cells = cells, sp.nodes.n = nodes;
+      return LSTemplateCreate(PETSC_COMM_SELF, sp, t);
+    };
+    std::shared_ptr<ShapeTemplate> ref;
+    double Fref;
+    PetscCall(make(48, 40000, &ref));
+    PetscCall(Measure(*law, *ref, overlap, 5, &us, &Fref, &nrec));
+    js << "\"reference\":{\"cells\":48,\"nodes\":40000,\"force\":" << Fref << "},\"runs\":[";
+    PetscCall(PetscPrintf(PETSC_COMM_SELF, "Ellipsoid pair:\n| cells across | nodes | grid KB | records | time per contact (us) | force error vs 48 cells / 40,000 nodes |\n|---|---|---|---|---|---|\n"));
+    bool first = true;
+    const PetscInt cfg[][2] = {{24, 500}, {24, 1000}, {24, 2000}, {24, 6000}, {24, 20000}, {12, 6000}, {36, 6000}, {48, 6000}};
+    for (auto &c : cfg) {
+      std::shared_ptr<ShapeTemplate> t;
+      double F;
+      PetscCall(make(c[0], c[1], &t));
+      PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec));
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "| %d | %d | %.1f | %d | %.2f | %.2f %% |\n", (int)c[0], (int)c[1], t->geometry_bytes / 1024.0, (int)nrec, us, 100 * std::fabs(F - Fref) / Fref));
+      js << (first ? "" : ",") << "{\"cells\":" << c[0] << ",\"nodes\":" << c[1] << ",\"bytes\":" << t->geometry_bytes << ",\"records\":" << nrec << ",\"us_per_contact\":" << us
+         << ",\"force_error\":" << std::fabs(F - Fref) / Fref << "}";
+      cs << "ellipsoid,open," << c[0] << "," << c[1] << "," << nrec << "," << us << "," << F << "," << std::fabs(F - Fref) / Fref << "\n";
+      first = false;
+    }
+    js << "]";
   }
-  js << "]}\n";
+  if (md != "nodes") {
+    // Porous grain: 96^3 voxels of diam/80 (the sphere spans 86 voxels), averaged to 24 cells across.
+    const int            nv = 96;
+    const double         voxel = diam / 80;
+    std::vector<uint8_t> vox;
+    PorousVoxels(nv, &vox);
+    auto make = [&](LSVoidNodes vn, PetscInt nodes, double h, std::shared_ptr<ShapeTemplate> *t, LSMassProperties *mp) {
+      LSBuildSpec sp;
+      sp.from = "voxels", sp.vox = vox, sp.vox_n[0] = sp.vox_n[1] = sp.vox_n[2] = nv, sp.voxel = voxel, sp.spacing = h, sp.nodes.n = nodes, sp.nodes.voids = vn;
+      return LSTemplateCreate(PETSC_COMM_SELF, sp, t, mp);
+    };
+    const char *names[3] = {"all", "open", "none"};
+    const double h = 4 * voxel; // 20 cells across the sphere's diameter
+    // Orientation pairs, fixed seed.
+    std::vector<std::pair<Eigen::Matrix3d, Eigen::Matrix3d>> rot;
+    uint64_t z = 88172645463325252ull;
+    auto     U = [&]() { z ^= z << 13, z ^= z >> 7, z ^= z << 17; return (double)(z >> 11) * (1.0 / 9007199254740992.0); };
+    auto     Rq = [&]() { Eigen::Quaterniond q(U() - 0.5, U() - 0.5, U() - 0.5, U() - 0.5); q.normalize(); return q.toRotationMatrix(); };
+    for (PetscInt o = 0; o < norient; ++o) { const Eigen::Matrix3d a = Rq(); rot.push_back({a, Rq()}); }
+    // Reference: open pores, fine grid and many nodes.
+    std::shared_ptr<ShapeTemplate> ref;
+    LSMassProperties               mpr;
+    PetscCall(make(LSVoidNodes::Open, 40000, 2 * voxel, &ref, &mpr));
+    std::vector<double> Fref(norient);
+    for (PetscInt o = 0; o < norient; ++o) PetscCall(Measure(*law, *ref, overlap, 2, &us, &Fref[o], &nrec, rot[o].first, rot[o].second));
+    PetscCall(PetscPrintf(PETSC_COMM_SELF, "Porous grain (d = %.4g m, porosity %.3f, %d closed void(s), void area %.3g of the surface), %d orientation pairs at %.3g overlap:\n", ref->equivalent_diameter,
+                          1 - ref->volume / ref->apparent_volume, mpr.voids, mpr.void_area / mpr.area, (int)norient, overlap));
+    PetscCall(PetscPrintf(PETSC_COMM_SELF, "| -shape_ls_void_nodes | nodes | area carried / total | nodes per mm^2 | records | time per contact (us) | mean force (N) | force vs open reference |\n|---|---|---|---|---|---|---|---|\n"));
+    js << (md == "all" ? "," : "") << "\"porous\":{\"equivalent_size\":" << ref->equivalent_diameter << ",\"closed_voids\":" << mpr.voids << ",\"runs\":[";
+    double Frm = 0;
+    for (double f : Fref) Frm += f / norient;
+    bool first = true;
+    for (PetscInt N : {2000, 6000})
+      for (int m = 0; m < 3; ++m) {
+        std::shared_ptr<ShapeTemplate> t;
+        PetscCall(make((LSVoidNodes)m, N, h, &t, NULL));
+        double   tus = 0, Fm = 0, dev = 0;
+        PetscInt rec = 0;
+        for (PetscInt o = 0; o < norient; ++o) {
+          double F;
+          PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec, rot[o].first, rot[o].second));
+          tus += us / norient, Fm += F / norient, rec += nrec, dev += std::fabs(F - Fref[o]) / Fref[o] / norient;
+        }
+        const double dens = N / (t->contact_area * 1e6);
+        PetscCall(PetscPrintf(PETSC_COMM_SELF, "| %s | %d | %.3f | %.1f | %.0f | %.2f | %.4g | %+.2f %% (mean abs %.2f %%) |\n", names[m], (int)N, t->contact_area / t->surface_area, dens,
+                              (double)rec / norient, tus, Fm, 100 * (Fm - Frm) / Frm, 100 * dev));
+        js << (first ? "" : ",") << "{\"void_nodes\":\"" << names[m] << "\",\"nodes\":" << N << ",\"area_carried\":" << t->contact_area << ",\"area\":" << t->surface_area
+           << ",\"records\":" << (double)rec / norient << ",\"us_per_contact\":" << tus << ",\"force\":" << Fm << ",\"force_reference\":" << Frm << ",\"force_dev\":" << dev << "}";
+        cs << "porous," << names[m] << ",20," << N << "," << (double)rec / norient << "," << tus << "," << Fm << "," << dev << "\n";
+        first = false;
+      }
+    js << "]}";
+  }
+  js << "}\n";
   if (summary[0]) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, summary, js.str()));
+  if (csv[0]) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, csv, cs.str()));
   PetscFunctionReturn(0);
 }
 
