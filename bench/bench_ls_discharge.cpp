@@ -1,0 +1,112 @@
+// The scene of YADE's level-set discharge example (examples/levelSet/discharge.py,
+// Duriez & Bonelli 2021, section 6) in ReefDEM, for a side-by-side timing:
+// 1,000 superellipsoids of 5 shapes (longest half-length 1 cm), 2,000 surface
+// nodes each, grids of 20 cells across the smallest extent, dropped into a
+// 0.25 m square box under gravity; kn = 1e5 N/m, kt = 7e4 N/m, friction 25 deg,
+// Cundall local damping 0.3, dt = 25 us. ReefDEM uses the feng law (YADE: a
+// linear Cundall-Strack law on one contact point); particles start on a lattice
+// (YADE: a random cloud) with the same column height.
+//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20]
+// Prints one line per chunk: ms per step (wall clock) and the contacts.
+#include <reef/ls.hpp>
+#include <reef/reef.hpp>
+
+#include <cmath>
+
+using namespace reef;
+
+static PetscErrorCode Run()
+{
+  PetscInt nsteps = 16000, chunk = 4000, n = 1000, nodes = 2000, cells = 20;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-nsteps", &nsteps, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-chunk", &chunk, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &n, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-nodes", &nodes, NULL));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-cells", &cells, NULL));
+  PetscCheck(nsteps > 0 && chunk > 0 && n > 0 && nodes > 0 && cells >= 4, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-nsteps, -chunk, -n, -nodes must be positive and -cells >= 4; got %d %d %d %d %d", (int)nsteps, (int)chunk, (int)n, (int)nodes, (int)cells);
+  const double base = 0.25, rcar = 0.01, kn = 1e5, kt = 7e4, mu = std::tan(25 * M_PI / 180), dt = 25e-6;
+  const double eps[5][2] = {{0.1, 0.5}, {0.1, 1}, {1, 0.5}, {1.4, 1.2}, {0.4, 1.6}};
+  const double rv[5][3]  = {{0.58, 1, 0.83}, {0.42, 1, 0.83}, {0.42, 1, 0.83}, {0.5, 0.7, 1.}, {0.4, 1., 0.8}};
+  char buf[256];
+  auto set = [&](const char *k, const char *v) { return PetscOptionsSetValue(NULL, k, v); };
+  PetscCall(set("-contact_type", "feng"));
+  snprintf(buf, sizeof(buf), "%.17g", kn);
+  PetscCall(set("-contact_kn", buf));
+  snprintf(buf, sizeof(buf), "%.17g", kt);
+  PetscCall(set("-contact_kt", buf));
+  snprintf(buf, sizeof(buf), "%.17g", mu);
+  PetscCall(set("-contact_mu", buf));
+  PetscCall(set("-integrator_local_damping", "0.3"));
+  snprintf(buf, sizeof(buf), "%.17g", dt);
+  PetscCall(set("-dt", buf));
+  PetscCall(set("-gravity", "0,0,-9.8"));
+  snprintf(buf, sizeof(buf), "%d", (int)nsteps + 1);
+  PetscCall(set("-steps", buf));
+  // The column: YADE's cloud is about 0.9 m tall; the lattice below is as tall.
+  const double rmax = rcar * std::sqrt(0.58 * 0.58 + 1 + 0.83 * 0.83), h = 2.1 * rmax;
+  const int    per = (int)std::floor((base / 1.1 - 2 * rmax) / h) + 1, layers = (int)((n + per * per - 1) / (per * per));
+  const double top = 2 * rmax + layers * h + 0.05;
+  snprintf(buf, sizeof(buf), "%g,%g,0", -base / 2, -base / 2);
+  PetscCall(set("-domain_lo", buf));
+  PetscCall(set("-wall_box_lo", buf));
+  snprintf(buf, sizeof(buf), "%g,%g,%g", base / 2, base / 2, top);
+  PetscCall(set("-domain_hi", buf));
+  PetscCall(set("-wall_box_hi", buf));
+  PetscCall(set("-wall_type", "box"));
+  PetscCall(set("-wall_box_open", "zmax"));
+  Sim sim(PETSC_COMM_WORLD);
+  PetscCall(sim.SetFromOptions());
+  double t0 = MPI_Wtime();
+  for (int s = 0; s < 5; ++s) {
+    LSBuildSpec sp;
+    sp.from = "superellipsoid", sp.axes = Vec3(rv[s][0], rv[s][1], rv[s][2]) * rcar, sp.epsE = eps[s][0], sp.epsN = eps[s][1];
+    sp.cells = cells, sp.nodes.n = nodes;
+    std::shared_ptr<ShapeTemplate> t;
+    PetscCall(LSTemplateCreate(PETSC_COMM_WORLD, sp, &t));
+    PetscInt idx;
+    PetscCall(sim.AddShape(t, &idx));
+  }
+  const double tbuild = MPI_Wtime() - t0;
+  std::vector<ParticleRecord> parts;
+  PetscMPIInt                 rank;
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  if (rank == 0) {
+    uint64_t z = 88172645463325252ull;
+    auto     U = [&]() { z ^= z << 13, z ^= z >> 7, z ^= z << 17; return (double)(z >> 11) * (1.0 / 9007199254740992.0); };
+    for (PetscInt i = 0; i < n; ++i) {
+      ParticleRecord p;
+      const int ix = (int)(i % per), iy = (int)((i / per) % per), iz = (int)(i / (per * per));
+      p.shape = i % 5;
+      p.x[0] = -base / 2.2 + rmax + ix * h, p.x[1] = -base / 2.2 + rmax + iy * h, p.x[2] = rmax + 0.005 + iz * h;
+      Eigen::Quaterniond q(U() - 0.5, U() - 0.5, U() - 0.5, U() - 0.5);
+      q.normalize();
+      p.q[0] = q.x(), p.q[1] = q.y(), p.q[2] = q.z(), p.q[3] = q.w();
+      parts.push_back(p);
+    }
+  }
+  PetscCall(sim.AddParticles(parts));
+  PetscCall(sim.SetUp());
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH setup: 5 templates in %.2f s; %d particles, %d nodes each, dt %g s (%.3f of the critical step)\n", tbuild, (int)n, (int)nodes, sim.Dt(),
+                        sim.Dt() / sim.CriticalTimeStep()));
+  PetscCall(sim.Step());
+  for (PetscInt done = 0; done < nsteps; done += chunk) {
+    const double a = MPI_Wtime();
+    for (PetscInt k = 0; k < chunk; ++k) PetscCall(sim.Step());
+    const double b = MPI_Wtime();
+    SimStats     st;
+    PetscCall(sim.Stats(&st));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH particles=%d nodes=%d step=%d contacts=%d ms_per_step=%.3f KE=%.4g\n", (int)st.n_particles, (int)nodes, (int)sim.StepIndex(),
+                          (int)st.n_contacts, 1e3 * (b - a) / chunk, st.kinetic));
+  }
+  PetscFunctionReturn(0);
+}
+
+int main(int argc, char **argv)
+{
+  PetscCall(ReefInitialize(&argc, &argv, NULL, "Level-set discharge scene of YADE's example, for timing"));
+  PetscCall(Run());
+  PetscCall(ReefFinalize());
+  return 0;
+}
