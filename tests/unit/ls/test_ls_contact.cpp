@@ -244,6 +244,42 @@ TEST(Feng, EnergyConservation)
   }
 }
 
+// The pair force and moments are minus the derivatives of the potential the law
+// reports, on a coarse grid (8 cells across) where |grad Phi_I| is far from 1:
+// central differences of the potential in B's position and orientation against
+// the force on B and the torque on B (about its centroid).
+TEST(Feng, ForceIsGradientOfPotential)
+{
+  auto law = Feng("s6_", 1e4, 0, 0);
+  auto ta  = Template("ellipsoid", 0, 1500, Vec3(0.006, 0.004, 0.003), 8);
+  auto tb  = Template("box", 0, 1500, Vec3(0.004, 0.003, 0.0025), 8);
+  Body A, B;
+  A.t = ta.get(), B.t = tb.get();
+  A.R = Rodrigues(Vec3(0.3, -0.2, 0.5)), B.R = Rodrigues(Vec3(-0.4, 0.7, 0.1));
+  B.x = Vec3(0.0088, 0.001, -0.0007);
+  PairOut o;
+  ASSERT_EQ(PairForce(*law, A, B, &o), 0);
+  ASSERT_GT(o.nrec, 10);
+  const double ex = 1e-8, eth = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Body    Bp = B, Bm = B;
+    PairOut op, om;
+    Bp.x[k] += ex, Bm.x[k] -= ex;
+    ASSERT_EQ(PairForce(*law, A, Bp, &op), 0);
+    ASSERT_EQ(PairForce(*law, A, Bm, &om), 0);
+    const double dW = (op.pe - om.pe) / (2 * ex);
+    EXPECT_NEAR(-dW, o.f[k], 1e-4 * o.f.norm()) << "force, axis " << k;
+    Vec3 th = Vec3::Zero();
+    th[k]   = eth;
+    Bp = B, Bm = B;
+    Bp.R = Rodrigues(th) * B.R, Bm.R = Rodrigues(-th) * B.R;
+    ASSERT_EQ(PairForce(*law, A, Bp, &op), 0);
+    ASSERT_EQ(PairForce(*law, A, Bm, &om), 0);
+    const double dWt = (op.pe - om.pe) / (2 * eth);
+    EXPECT_NEAR(-dWt, o.tb[k], 1e-4 * o.tb.norm() + 1e-4 * o.f.norm() * 0.004) << "torque, axis " << k;
+  }
+}
+
 // Head-on impacts from 0.1 to 10 m/s, and grains released overlapping by 20 %:
 // no NaN, never through each other, and they separate. A step far too large is refused.
 TEST(Feng, StressImpacts)
