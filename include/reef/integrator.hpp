@@ -34,6 +34,8 @@ public:
   void DampForces(ParticleArrays &p) const;
 
 protected:
+  // Reads -integrator_local_damping; every type calls it from its SetFromOptions.
+  PetscErrorCode LocalDampingOption(PetscOptionItems *PetscOptionsObject);
   double local_damping_ = 0;
 };
 

@@ -65,6 +65,13 @@ void TangentialUpdate(double s[3], const double n[3], const double vr[3], double
 
 bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc)
 {
+  if (pr.analytic) { // one exact record, or none when apart
+    if (pr.end[0] == pr.begin[0]) return false;
+    const PetscInt r = pr.begin[0];
+    pc->d            = rec.d[r];
+    for (int k = 0; k < 3; ++k) pc->n[k] = rec.n[3 * r + k], pc->p[k] = rec.p[3 * r + k];
+    return true;
+  }
   double dmax[2] = {0, 0}, sw = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
   bool   any[2] = {false, false};
   for (int dir = 0; dir < 2; ++dir)

@@ -22,6 +22,14 @@ PetscErrorCode IntegratorCreate(MPI_Comm comm, const char prefix[], std::unique_
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode Integrator::LocalDampingOption(PetscOptionItems *PetscOptionsObject)
+{
+  PetscFunctionBegin;
+  PetscCall(PetscOptionsReal("-integrator_local_damping", "Cundall's non-viscous local damping coefficient (0 <= alpha < 1)", "Integrator", local_damping_, &local_damping_, NULL));
+  PetscCheck(local_damping_ >= 0 && local_damping_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sintegrator_local_damping must be in [0, 1), got %g", prefix_.c_str(), local_damping_);
+  PetscFunctionReturn(0);
+}
+
 void Integrator::DampForces(ParticleArrays &p) const
 {
   const double a = local_damping_;

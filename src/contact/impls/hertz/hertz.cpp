@@ -80,12 +80,7 @@ public:
       ContactPair     &pr = (*wk.pairs)[k];
       const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
       PointContact     pc;
-      if (pr.analytic) { // one exact record
-        if (pr.end[0] == pr.begin[0]) continue;
-        const PetscInt r = pr.begin[0];
-        pc.d = wk.rec->d[r];
-        for (int c = 0; c < 3; ++c) pc.n[c] = wk.rec->n[3 * r + c], pc.p[c] = wk.rec->p[3 * r + c];
-      } else if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
       const double Ea = A.E > 0 ? A.E : E_, na = A.E > 0 ? A.nu : nu_, Eb = B.E > 0 ? B.E : E_, nb = B.E > 0 ? B.nu : nu_;
       const double Es    = 1.0 / ((1 - na * na) / Ea + (1 - nb * nb) / Eb);
       const double Gs    = 1.0 / (2 * (2 - na) * (1 + na) / Ea + 2 * (2 - nb) * (1 + nb) / Eb);

@@ -70,12 +70,7 @@ public:
       ContactPair     &pr = (*wk.pairs)[k];
       const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
       PointContact     pc;
-      if (pr.analytic) { // one exact record
-        if (pr.end[0] == pr.begin[0]) continue;
-        const PetscInt r = pr.begin[0];
-        pc.d = wk.rec->d[r];
-        for (int c = 0; c < 3; ++c) pc.n[c] = wk.rec->n[3 * r + c], pc.p[c] = wk.rec->p[3 * r + c];
-      } else if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
       const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
       double       vr[3];
       RelativeVelocity(A, B, pc.p, vr);

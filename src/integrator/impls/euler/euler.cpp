@@ -12,11 +12,8 @@ public:
   {
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Forward Euler options");
-    PetscCall(PetscOptionsReal("-integrator_local_damping", "Cundall's non-viscous local damping coefficient (0 <= alpha < 1)", "IntegratorEuler", local_damping_,
-                               &local_damping_, NULL));
+    PetscCall(LocalDampingOption(PetscOptionsObject));
     PetscOptionsHeadEnd();
-    PetscCheck(local_damping_ >= 0 && local_damping_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sintegrator_local_damping must be in [0, 1), got %g", prefix_.c_str(),
-               local_damping_);
     PetscFunctionReturn(0);
   }
   PetscErrorCode View(PetscViewer v) const override
