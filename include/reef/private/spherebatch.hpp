@@ -83,8 +83,9 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
     const double vr[3] = {vb[0] + cb[0] - va[0] - ca[0], vb[1] + cb[1] - va[1] - ca[1], vb[2] + cb[2] - va[2] - ca[2]};
     const double vn    = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
     const double mstar = b.mass[i] * b.mass[j] / (b.mass[i] + b.mass[j]), Rs = ra * rb / rr;
-    double       kt = 0;
-    const double fn = law(delta, vn, mstar, Rs, Es_pp, Gs_pp, &kt, &pe);
+    double       kt = 0, pe_c = 0;
+    const double fn = law(delta, vn, mstar, Rs, Es_pp, Gs_pp, &kt, &pe_c);
+    pe += (i < b.n_owned && j < b.n_owned) ? pe_c : 0.5 * pe_c; // a pair shared with another rank counts half here
     double       f[3] = {fn * n[0], fn * n[1], fn * n[2]};
     if (tangential && kt > 0) {
       ContactHistoryEntry &e = detail::Spring(b.hist[b.hist_slot[c]], *b.table, b.gid[i], b.gid[j], b.step);
