@@ -7,6 +7,7 @@ The box, the release lattice and the contact law come from options (see share/op
 #include <reef/reef.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 using namespace reef;
@@ -34,13 +35,17 @@ static PetscErrorCode DefaultScene(const AppCtx *ctx)
   const char *defaults[][2] = {
     {"-shape_type", "sphere"}, {"-shape_sphere_radius", "0.002"}, {"-material_density", "2500"}, {"-contact_type", "hertz"}, {"-contact_E", "1e7"},
     {"-contact_nu", "0.3"}, {"-contact_mu", "0.5"}, {"-contact_restitution", "0.5"}, {"-wall_type", "box"}, {"-wall_box_lo", "0,0,0"}, {"-dt", "1e-5"},
-    {"-t_final", "0.3"}, {"-generator_type", "lattice"}, {"-generator_jitter", "0.5"}, {"-generator_lo", "0,0,0"}};
+    {"-t_final", "0.3"}, {"-generator_type", "lattice"}, {"-generator_lo", "0,0,0"}};
   PetscBool set;
   PetscFunctionBeginUser;
   for (auto &d : defaults) {
     PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
     if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
   }
+  char gtype[64] = "";
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-generator_type", gtype, sizeof(gtype), NULL));
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_jitter", &set));
+  if (!set && !std::strcmp(gtype, "lattice")) PetscCall(PetscOptionsSetValue(NULL, "-generator_jitter", "0.5"));
   // Box and release region tall enough for the lattice of N spheres.
   PetscReal r = 0.002;
   PetscCall(PetscOptionsGetReal(NULL, NULL, "-shape_sphere_radius", &r, NULL));

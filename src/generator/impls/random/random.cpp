@@ -66,7 +66,7 @@ public:
                 }
               }
         }
-        PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Random insertion placed only %" PetscInt_FMT " of %" PetscInt_FMT " particles in %" PetscInt_FMT " tries each: enlarge the region or lower -%sgenerator_n", i, n_, tries_, prefix_.c_str());
+        if (!ok) break; // reported on every rank below
         p.shape = i % lib.Size();
         for (int k = 0; k < 3; ++k) p.v[k] = v0_[k];
         if (random_orientation_) RandomQuaternion(rng, p.q);
@@ -74,6 +74,11 @@ public:
         parts.push_back(p);
       }
     }
+    PetscInt placed = (PetscInt)parts.size();
+    PetscCallMPI(MPI_Bcast(&placed, 1, MPIU_INT, 0, comm_));
+    PetscCheck(placed == n_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "Random insertion placed only %" PetscInt_FMT " of %" PetscInt_FMT " particles in %" PetscInt_FMT " tries each: enlarge -%sgenerator_lo/-%sgenerator_hi or lower -%sgenerator_n",
+               placed, n_, tries_, prefix_.c_str(), prefix_.c_str(), prefix_.c_str());
     PetscCall(sim.AddParticles(parts));
     PetscFunctionReturn(0);
   }
