@@ -61,6 +61,7 @@ struct ContactPair {
   // [begin[1], end[1]) nodes of A inside B.
   PetscInt begin[2] = {0, 0}, end[2] = {0, 0};
   bool     analytic = false;      // one exact point record (sphere-sphere, sphere-wall)
+  double   share = 1.0;           // part of the pair's energy counted on this rank (1/2 when another rank computes it too)
   struct ContactHistoryEntry *history = nullptr; // this pair's springs, when the caller has looked them up
   double   f[3]  = {0, 0, 0};     // out: force on B (A gets -f)
   double   ta[3] = {0, 0, 0};     // out: torque on A about its centroid

@@ -342,6 +342,7 @@ PetscErrorCode Sim::ComputeForces()
     pairs_.emplace_back();
     ContactPair &pr = pairs_.back();
     pr.a = i, pr.b = j, pr.gid_a = fl_.gid[i], pr.gid_b = fl_.gid[j];
+    pr.share = (i < n_owned_ && j < n_owned_) ? 1.0 : 0.5;
     if (use_history_) {
       if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
       pr.history = cand_hist_[c];

@@ -101,7 +101,7 @@ public:
         for (int c = 0; c < 3; ++c) f[c] += ft[c];
       }
       PairAddForce(pr, A, B, pc.p, f);
-      pe += 8.0 / 15.0 * Es * a * pc.d * pc.d;
+      pe += pr.share * 8.0 / 15.0 * Es * a * pc.d * pc.d;
     }
     wk.potential_energy = pe;
     PetscFunctionReturn(0);

@@ -85,7 +85,7 @@ public:
         for (int c = 0; c < 3; ++c) f[c] += ft[c];
       }
       PairAddForce(pr, A, B, pc.p, f);
-      pe += 0.5 * kn_ * pc.d * pc.d;
+      pe += pr.share * 0.5 * kn_ * pc.d * pc.d;
     }
     wk.potential_energy = pe;
     PetscFunctionReturn(0);
