@@ -1,7 +1,7 @@
 // reef-ct: CT volume -> labelled particles -> morphology, meshes, LS shape library.
 //   reef-ct -input HEADER.json -scheme voids|filled -summary OUT.json
 //           [-ct_library LIB.h5] [-ct_csv OUT.csv] [-ct_morph OUT_full.json] [-ct_mesh stl|ply -ct_output_dir DIR]
-//           [-ct_sh_degree 10] [-ct_wiener 0] [-ct_median none|2d|3d] [-ct_threshold T] [-ct_close_radius m] [-ct_ls_spacing 2e-4,0]
+//           [-ct_sh_degree 10] [-ct_wiener 0] [-ct_median none|2d|3d] [-ct_threshold T | -ct_threshold_method sample|midpoint|otsu] [-ct_close_radius m] [-ct_ls_spacing 2e-4,0]
 static const char help[] = "CT image pipeline: filters, binarisation, labelling, void filling, morphology, meshes, level sets.\n"
                            "  -input HEADER.json|FILE.tif|FILE.h5[:/dataset]  -scheme voids|filled  -summary OUT.json\n";
 

@@ -24,11 +24,14 @@ struct PipelineOptions {
   bool        wiener = true;      // -ct_wiener
   PetscInt    wiener_radius = 1;  // -ct_wiener_radius
   double      wiener_noise = -1;  // -ct_wiener_noise (grey units of the file; < 0: estimated)
-  std::string median = "2d";      // -ct_median none|2d|3d
+  std::string median = "none";    // -ct_median none|2d|3d (off by default: it removes pores a few voxels across, +1 % solid at 40 um)
   PetscInt    median_radius = 1;  // -ct_median_radius
   double      threshold = -1;     // -ct_threshold (grey units of the file; unset: Otsu)
   bool        threshold_set = false;
-  std::string threshold_method = "otsu"; // -ct_threshold_method otsu|midpoint (half-way between the grey modes either side of Otsu's)
+  std::string threshold_method = "sample"; // -ct_threshold_method sample|midpoint|otsu: sample = midpoint on the histogram of the
+                                           // voxels near the solid (outside air excluded); midpoint = half-way between the grey
+                                           // modes either side of Otsu's split of the whole volume; otsu = that split
+  PetscInt    threshold_shell = 4; // -ct_threshold_shell: width (voxels) of the background shell round the solid for "sample"
   PetscInt    connectivity = 26;  // -ct_connectivity 6|18|26
   double      min_volume = 0.5e-9; // -ct_min_volume: components smaller than this (m^3) are specks
   double      close_radius = 0.3e-3; // -ct_close_radius: ball radius (m) of the closing that fills voids

@@ -195,21 +195,24 @@ PetscErrorCode VolumeMedian(Volume *vol, int r, bool three_d)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode VolumeOtsu(const Volume &vol, double *t)
+namespace {
+
+// Otsu's split of a 65536-bin histogram (ties: the middle of a plateau of equal maxima).
+PetscErrorCode HistOtsu(const std::vector<std::int64_t> &hist, const Volume &vol, double *t)
 {
   PetscFunctionBegin;
-  PetscCheck(vol.size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Otsu threshold of an empty volume");
-  std::vector<std::int64_t> hist(65536, 0);
-  for (std::uint16_t x : vol.v) ++hist[x];
-  double sum = 0, n = (double)vol.size();
-  for (int i = 0; i < 65536; ++i) sum += (double)i * hist[i];
+  double sum = 0, n = 0;
+  for (int i = 0; i < 65536; ++i) {
+    sum += (double)i * hist[i];
+    n += (double)hist[i];
+  }
   double w0 = 0, s0 = 0, best = -1;
   int    bi = 0, lo = 0, hi = 65535;
   while (lo < 65535 && !hist[lo]) ++lo;
   while (hi > 0 && !hist[hi]) --hi;
   PetscCheck(hi > lo, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Volume %s is constant (every voxel = %g): nothing to binarise", vol.source.c_str(),
              vol.offset + vol.scale * lo);
-  int run = 0; // ties: take the middle of a plateau of equal maxima
+  int run = 0;
   for (int i = lo; i < hi; ++i) {
     w0 += (double)hist[i];
     s0 += (double)i * hist[i];
@@ -226,19 +229,19 @@ PetscErrorCode VolumeOtsu(const Volume &vol, double *t)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode VolumeMidpointThreshold(const Volume &vol, double t, double *tmid)
+// Half-way between the largest modes of the smoothed histogram either side of t.
+PetscErrorCode HistMidpoint(const std::vector<std::int64_t> &h, const Volume &vol, double t, double *tmid)
 {
   PetscFunctionBegin;
-  std::vector<double> hist(65536, 0.0), sm(65536, 0.0);
-  for (std::uint16_t x : vol.v) hist[x] += 1;
-  int lo = 0, hi = 65535;
-  while (lo < 65535 && !hist[lo]) ++lo;
-  while (hi > 0 && !hist[hi]) --hi;
+  std::vector<double> sm(65536, 0.0);
+  int                 lo = 0, hi = 65535;
+  while (lo < 65535 && !h[lo]) ++lo;
+  while (hi > 0 && !h[hi]) --hi;
   const int w = std::max(1, (hi - lo) / 512);
   double    run = 0;
   for (int i = 0; i < 65536 + w; ++i) { // box filter of width 2w+1
-    if (i < 65536) run += hist[i];
-    if (i - 2 * w - 1 >= 0) run -= hist[i - 2 * w - 1];
+    if (i < 65536) run += (double)h[i];
+    if (i - 2 * w - 1 >= 0) run -= (double)h[i - 2 * w - 1];
     if (i - w >= 0 && i - w < 65536) sm[i - w] = run;
   }
   const int ti = (int)std::floor(t);
@@ -250,6 +253,83 @@ PetscErrorCode VolumeMidpointThreshold(const Volume &vol, double t, double *tmid
   PetscCheck(m0 < m1, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "%s: no grey mode above the threshold %g; the volume holds one phase only", vol.source.c_str(),
              vol.offset + vol.scale * t);
   *tmid = 0.5 * (m0 + m1);
+  PetscFunctionReturn(0);
+}
+
+std::vector<std::int64_t> Histogram(const Volume &vol)
+{
+  std::vector<std::int64_t> hist(65536, 0);
+  for (std::uint16_t x : vol.v) ++hist[x];
+  return hist;
+}
+
+// Box (Chebyshev) dilation by s voxels, one axis at a time, in memory order: bit 0 holds the mask,
+// bit 1 collects the result; `last` is the position of the nearest set voxel met so far on each line.
+void DilateBox(Mask *m, int s)
+{
+  const std::int64_t nx = m->n[0], ny = m->n[1], nz = m->n[2];
+  std::uint8_t      *v = m->v.data();
+  for (int a = 0; a < 3; ++a) {
+    std::vector<std::int64_t> last((size_t)(a == 0 ? ny * nz : a == 1 ? nx * nz : nx * ny));
+    for (int fwd = 1; fwd >= 0; --fwd) {
+      std::fill(last.begin(), last.end(), fwd ? -((std::int64_t)1 << 40) : ((std::int64_t)1 << 40));
+      for (std::int64_t kk = 0; kk < nz; ++kk)
+        for (std::int64_t jj = 0; jj < ny; ++jj)
+          for (std::int64_t ii = 0; ii < nx; ++ii) {
+            const std::int64_t i = fwd ? ii : nx - 1 - ii, j = fwd ? jj : ny - 1 - jj, k = fwd ? kk : nz - 1 - kk;
+            const std::int64_t pos = a == 0 ? i : a == 1 ? j : k, line = a == 0 ? j + ny * k : a == 1 ? i + nx * k : i + nx * j;
+            std::uint8_t      &e = v[i + nx * (j + ny * k)];
+            std::int64_t      &l = last[(size_t)line];
+            if (e & 1) l = pos;
+            if (std::llabs(pos - l) <= s) e |= 2;
+          }
+    }
+    for (auto &e : m->v) e = (std::uint8_t)(e >> 1);
+  }
+}
+
+} // namespace
+
+PetscErrorCode VolumeOtsu(const Volume &vol, double *t)
+{
+  PetscFunctionBegin;
+  PetscCheck(vol.size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Otsu threshold of an empty volume");
+  PetscCall(HistOtsu(Histogram(vol), vol, t));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode VolumeMidpointThreshold(const Volume &vol, double t, double *tmid)
+{
+  PetscFunctionBegin;
+  PetscCall(HistMidpoint(Histogram(vol), vol, t, tmid));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode VolumeSampleThreshold(const Volume &vol, int shell, double *t, double *tcoarse)
+{
+  PetscFunctionBegin;
+  PetscCheck(vol.size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Threshold of an empty volume");
+  PetscCheck(shell >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_threshold_shell %d; valid widths are >= 1 voxel", shell);
+  double t0;
+  PetscCall(VolumeOtsu(vol, &t0));
+  if (tcoarse) *tcoarse = t0;
+  double tr = t0;
+  Mask   m;
+  m.n = vol.n;
+  for (int round = 0; round < 2; ++round) {
+    PetscCallCXX(m.v.resize((size_t)vol.size()));
+    for (std::int64_t i = 0; i < vol.size(); ++i) m.v[(size_t)i] = vol.v[(size_t)i] > tr;
+    DilateBox(&m, shell);
+    std::vector<std::int64_t> hist(65536, 0);
+    for (std::int64_t i = 0; i < vol.size(); ++i)
+      if (m.v[(size_t)i]) ++hist[vol.v[(size_t)i]];
+    double to;
+    PetscCall(HistOtsu(hist, vol, &to));
+    PetscCall(HistMidpoint(hist, vol, to, t));
+    // A coarse split of air from everything else makes the region the whole container: once more from its threshold.
+    if (std::fabs(to - tr) < 0.05 * 65535) break;
+    tr = to;
+  }
   PetscFunctionReturn(0);
 }
 

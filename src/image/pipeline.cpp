@@ -119,9 +119,13 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   PetscCall(PetscOptionsReal("-ct_wiener_noise", "Wiener noise variance (grey units^2; < 0: estimated)", "", o->wiener_noise, &o->wiener_noise, NULL));
   PetscCall(str("-ct_median", "Median filter: none | 2d (each slice, as medfilt2) | 3d", &o->median));
   PetscCall(PetscOptionsInt("-ct_median_radius", "Median window half-width (voxels)", "", o->median_radius, &o->median_radius, NULL));
-  PetscCall(PetscOptionsReal("-ct_threshold", "Grey threshold (solid: grey > t); default Otsu", "", o->threshold, &o->threshold, &set));
+  PetscCall(PetscOptionsReal("-ct_threshold", "Grey threshold (solid: grey > t); default: from -ct_threshold_method", "", o->threshold, &o->threshold, &set));
   if (set) o->threshold_set = true;
-  PetscCall(str("-ct_threshold_method", "otsu | midpoint (half-way between the grey modes either side of Otsu's threshold)", &o->threshold_method));
+  PetscCall(str("-ct_threshold_method",
+                "sample (midpoint on the histogram near the solid, outside air excluded) | midpoint (half-way between the grey modes either side of Otsu's threshold) | otsu",
+                &o->threshold_method));
+  PetscCall(PetscOptionsInt("-ct_threshold_shell", "Background shell round the solid (voxels) whose grey levels the sample threshold uses", "",
+                            o->threshold_shell, &o->threshold_shell, NULL));
   PetscCall(PetscOptionsInt("-ct_connectivity", "Labelling connectivity 6|18|26", "", o->connectivity, &o->connectivity, NULL));
   PetscCall(PetscOptionsReal("-ct_min_volume", "Components smaller than this (m^3) are removed as specks", "", o->min_volume, &o->min_volume, NULL));
   PetscCall(PetscOptionsReal("-ct_close_radius", "Ball radius (m) of the closing that fills voids", "", o->close_radius, &o->close_radius, NULL));
@@ -143,8 +147,10 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   PetscCall(RealList(prefix, "-ct_porosity_factors", &o->porosity_curve));
   PetscCheck(o->scheme == "voids" || o->scheme == "filled", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-scheme %s; valid schemes are voids, filled",
              o->scheme.c_str());
-  PetscCheck(o->threshold_method == "otsu" || o->threshold_method == "midpoint", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-             "-ct_threshold_method %s; valid methods are otsu, midpoint", o->threshold_method.c_str());
+  PetscCheck(o->threshold_method == "sample" || o->threshold_method == "otsu" || o->threshold_method == "midpoint", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
+             "-ct_threshold_method %s; valid methods are sample, midpoint, otsu", o->threshold_method.c_str());
+  PetscCheck(o->threshold_shell >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_threshold_shell %d; valid widths are >= 1 voxel",
+             (int)o->threshold_shell);
   PetscCheck(o->median == "none" || o->median == "2d" || o->median == "3d", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-ct_median %s; valid values are none, 2d, 3d",
              o->median.c_str());
   PetscCheck(o->mesh == "none" || o->mesh == "stl" || o->mesh == "ply", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-ct_mesh %s; valid values are none, stl, ply",
@@ -200,8 +206,11 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   if (o.threshold_set) {
     thr = (o.threshold - vol->offset) / vol->scale;
   } else {
-    PetscCall(VolumeOtsu(*vol, &thr));
-    if (o.threshold_method == "midpoint") PetscCall(VolumeMidpointThreshold(*vol, thr, &thr));
+    if (o.threshold_method == "sample") PetscCall(VolumeSampleThreshold(*vol, (int)o.threshold_shell, &thr, nullptr));
+    else {
+      PetscCall(VolumeOtsu(*vol, &thr));
+      if (o.threshold_method == "midpoint") PetscCall(VolumeMidpointThreshold(*vol, thr, &thr));
+    }
   }
   st->threshold = vol->offset + vol->scale * thr;
   Mask         mask;
@@ -209,7 +218,7 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   PetscCall(VolumeBinarize(*vol, thr, &mask, &nsolid));
   const double glo = vol->offset + vol->scale * lo, ghi = vol->offset + vol->scale * hi;
   PetscCheck(nsolid > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-             "-ct_threshold %g leaves no solid voxel in %s; valid thresholds lie between the grey values %g and %g (omit -ct_threshold for Otsu's)",
+             "-ct_threshold %g leaves no solid voxel in %s; valid thresholds lie between the grey values %g and %g (omit -ct_threshold for the automatic one)",
              st->threshold, src.c_str(), glo, ghi);
   PetscCheck(nsolid < vol->size(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "Threshold %g makes every voxel of %s solid; valid thresholds lie between the grey values %g and %g", st->threshold, src.c_str(), glo, ghi);

@@ -4,6 +4,7 @@
 #include <reef/ctpipeline.hpp>
 #include <reef/ctsynth.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -175,6 +176,33 @@ TEST(Filters, OtsuSplitsTwoLevelsAndWienerRemovesNoise)
   EXPECT_NEAR(v.v[(size_t)v.idx(24, 16, 16)], 30000, 400);
 }
 
+TEST(Filters, SampleThresholdIgnoresAirRoundTheContainer)
+{
+  // A solid ball in a gel-filled cylinder that covers a tenth of the field of view, air round it:
+  // the whole-volume midpoint takes its lower mode from the air; the sample threshold lands
+  // half-way between gel and solid, as on a scan cropped to the container.
+  const double air = 0.08 * 65535, gel = 0.22 * 65535, solid = 0.80 * 65535;
+  Volume       v;
+  v.resize({96, 96, 40}, 0);
+  v.h = 1e-4;
+  std::mt19937                     g(7);
+  std::normal_distribution<double> nd(0, 0.02 * 65535);
+  for (std::int64_t k = 0; k < 40; ++k)
+    for (std::int64_t j = 0; j < 96; ++j)
+      for (std::int64_t i = 0; i < 96; ++i) {
+        const double x = i - 47.5, y = j - 47.5, z = k - 19.5, rc = std::hypot(x, y), rs = std::sqrt(x * x + y * y + z * z);
+        const double base = rc < 17 ? gel : air;
+        v.v[(size_t)v.idx(i, j, k)] = (std::uint16_t)std::clamp((rs < 10 ? solid : base) + nd(g), 0.0, 65535.0);
+      }
+  double tmid, totsu, tsample, tcoarse;
+  ASSERT_EQ(VolumeOtsu(v, &totsu), 0);
+  ASSERT_EQ(VolumeMidpointThreshold(v, totsu, &tmid), 0);
+  ASSERT_EQ(VolumeSampleThreshold(v, 4, &tsample, &tcoarse), 0);
+  std::printf("air-dominated field: otsu %.0f midpoint %.0f sample %.0f, ideal %.0f\n", totsu, tmid, tsample, 0.5 * (gel + solid));
+  EXPECT_NEAR(tsample, 0.5 * (gel + solid), 0.01 * 65535);
+  EXPECT_GT(std::fabs(tmid - 0.5 * (gel + solid)), 0.03 * 65535); // what the sample threshold avoids
+}
+
 TEST(Label, ConnectivityAndBoxes)
 {
   // Two 3^3 cubes that touch at one corner: one component with 26-connectivity, two with 6.
@@ -286,17 +314,17 @@ double                     SyntheticCT::voxel;
 
 TEST_F(SyntheticCT, VolumesPorosityAndDescriptors)
 {
+  const double NOISE2 = 0.07; // the second noise level (fraction of full scale)
   ASSERT_EQ(truth.size(), 2u);
-  PipelineOptions o;
-  o.median           = "none"; // see docs/ct-pipeline.md: the median moves curved pore walls
-  o.threshold_method = "midpoint";
+  PipelineOptions o; // the default stages: Wiener, no median, sample threshold
   o.porosity_curve   = {1, 2, 5, 10};
   o.ls_spacing       = {2e-4};
   Volume                      v = grey;
   std::vector<ParticleResult> res;
   PipelineStats               st;
   ASSERT_EQ(PipelineRunVolume(o, &v, &res, &st), 0);
-  std::printf("%lld x %lld x %lld voxels, stages %s\n", (long long)grey.n[0], (long long)grey.n[1], (long long)grey.n[2], st.timing.dump().c_str());
+  std::printf("%lld x %lld x %lld voxels, noise 0.04, default stages, threshold %.0f, stages %s\n", (long long)grey.n[0], (long long)grey.n[1],
+              (long long)grey.n[2], st.threshold, st.timing.dump().c_str());
   ASSERT_EQ(res.size(), truth.size()); // exactly the particles that were placed
   std::vector<int> seen(truth.size(), 0);
   for (const auto &r : res) {
@@ -336,26 +364,35 @@ TEST_F(SyntheticCT, VolumesPorosityAndDescriptors)
   }
   for (int s : seen) EXPECT_EQ(s, 1);
 
-  // The same scan with the default stages (Wiener, 2-D median, Otsu), scheme "filled": every
-  // particle is found and the void-filled volume holds (one test, so the scan is made once).
+  // The same scan with more noise (sigma 0.04 -> NOISE2 of full scale, added after the blur as the
+  // generator does), default stages, scheme "filled": the same targets hold (one test, so the scan is made once).
   {
+    const double sadd = 65535 * std::sqrt(NOISE2 * NOISE2 - 0.04 * 0.04);
+    Volume       w    = grey;
+    std::mt19937 g(17);
+    std::normal_distribution<double> nd(0, sadd);
+    for (auto &x : w.v) x = (std::uint16_t)std::clamp(x + nd(g) + 0.5, 0.0, 65535.0);
     PipelineOptions d;
     d.scheme         = "filled";
     d.morph          = false;
     d.porosity_curve = {};
     d.ls_spacing     = {};
-    Volume                      w = grey;
     std::vector<ParticleResult> res2;
     PipelineStats               st2;
     ASSERT_EQ(PipelineRunVolume(d, &w, &res2, &st2), 0);
     ASSERT_EQ(res2.size(), truth.size());
+    std::vector<int> seen2(truth.size(), 0);
     for (const auto &r : res2) {
       const SynthParticle *t = Match(r);
       ASSERT_TRUE(t);
-      std::printf("default stages, %s: solid %+.4f apparent %+.4f porosity %.4f (truth %.4f)\n", t->type.c_str(), r.m.solid_volume / t->solid_volume - 1,
-                  r.m.apparent_volume / t->apparent_volume - 1, r.m.porosity, t->porosity);
+      seen2[t->label - 1]++;
+      std::printf("noise %.2f, default stages, threshold %.0f, %s: solid %+.4f apparent %+.4f porosity %.4f (truth %.4f)\n", NOISE2, st2.threshold,
+                  t->type.c_str(), r.m.solid_volume / t->solid_volume - 1, r.m.apparent_volume / t->apparent_volume - 1, r.m.porosity, t->porosity);
+      EXPECT_NEAR(r.m.solid_volume / t->solid_volume, 1, 0.02);
       EXPECT_NEAR(r.m.apparent_volume / t->apparent_volume, 1, 0.02);
+      EXPECT_NEAR(r.m.porosity, t->porosity, 0.02);
       EXPECT_EQ(r.voxels, r.m.apparent_voxels);
     }
+    for (int s : seen2) EXPECT_EQ(s, 1);
   }
 }
