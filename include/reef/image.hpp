@@ -82,8 +82,9 @@ PetscErrorCode VolumeMidpointThreshold(const Volume &vol, double t, double *tmid
 // Threshold from the grey levels of the sample alone: the voxels above Otsu's split of the whole
 // histogram, dilated by a box of `shell` voxels, make the region whose histogram gets Otsu's split
 // and then the midpoint rule, so that air round the container neither pulls the split nor supplies
-// the lower mode. When that split moves by more than 5 % of full scale (the coarse split separated air
-// from the rest), the region is taken once more from it. *tcoarse (may be null): the whole-volume Otsu split.
+// the lower mode. While the voxels above the coarse split hold two phases themselves (a valley deeper
+// than half the lower of their modes at their own Otsu split: the split separated air from the rest),
+// they are split again, up to three times. *tcoarse (may be null): the coarse split the region came from.
 PetscErrorCode VolumeSampleThreshold(const Volume &vol, int shell, double *t, double *tcoarse);
 // Solid mask: 1 where v > t. *nsolid counts them.
 PetscErrorCode VolumeBinarize(const Volume &vol, double t, Mask *mask, std::int64_t *nsolid);

@@ -229,21 +229,27 @@ PetscErrorCode HistOtsu(const std::vector<std::int64_t> &hist, const Volume &vol
   PetscFunctionReturn(0);
 }
 
-// Half-way between the largest modes of the smoothed histogram either side of t.
-PetscErrorCode HistMidpoint(const std::vector<std::int64_t> &h, const Volume &vol, double t, double *tmid)
+// Box filter of width 2w+1 over the histogram.
+std::vector<double> HistSmooth(const std::vector<std::int64_t> &h, int w)
 {
-  PetscFunctionBegin;
   std::vector<double> sm(65536, 0.0);
-  int                 lo = 0, hi = 65535;
-  while (lo < 65535 && !h[lo]) ++lo;
-  while (hi > 0 && !h[hi]) --hi;
-  const int w = std::max(1, (hi - lo) / 512);
-  double    run = 0;
-  for (int i = 0; i < 65536 + w; ++i) { // box filter of width 2w+1
+  double              run = 0;
+  for (int i = 0; i < 65536 + w; ++i) {
     if (i < 65536) run += (double)h[i];
     if (i - 2 * w - 1 >= 0) run -= (double)h[i - 2 * w - 1];
     if (i - w >= 0 && i - w < 65536) sm[i - w] = run;
   }
+  return sm;
+}
+
+// Half-way between the largest modes of the smoothed histogram either side of t.
+PetscErrorCode HistMidpoint(const std::vector<std::int64_t> &h, const Volume &vol, double t, double *tmid)
+{
+  PetscFunctionBegin;
+  int lo = 0, hi = 65535;
+  while (lo < 65535 && !h[lo]) ++lo;
+  while (hi > 0 && !h[hi]) --hi;
+  const std::vector<double> sm = HistSmooth(h, std::max(1, (hi - lo) / 512));
   const int ti = (int)std::floor(t);
   int       m0 = lo, m1 = hi;
   for (int i = lo; i <= ti && i <= 65535; ++i)
@@ -310,26 +316,45 @@ PetscErrorCode VolumeSampleThreshold(const Volume &vol, int shell, double *t, do
   PetscFunctionBegin;
   PetscCheck(vol.size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Threshold of an empty volume");
   PetscCheck(shell >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_threshold_shell %d; valid widths are >= 1 voxel", shell);
-  double t0;
-  PetscCall(VolumeOtsu(vol, &t0));
-  if (tcoarse) *tcoarse = t0;
-  double tr = t0;
-  Mask   m;
-  m.n = vol.n;
-  for (int round = 0; round < 2; ++round) {
-    PetscCallCXX(m.v.resize((size_t)vol.size()));
-    for (std::int64_t i = 0; i < vol.size(); ++i) m.v[(size_t)i] = vol.v[(size_t)i] > tr;
-    DilateBox(&m, shell);
-    std::vector<std::int64_t> hist(65536, 0);
-    for (std::int64_t i = 0; i < vol.size(); ++i)
-      if (m.v[(size_t)i]) ++hist[vol.v[(size_t)i]];
-    double to;
-    PetscCall(HistOtsu(hist, vol, &to));
-    PetscCall(HistMidpoint(hist, vol, to, t));
-    // A coarse split of air from everything else makes the region the whole container: once more from its threshold.
-    if (std::fabs(to - tr) < 0.05 * 65535) break;
-    tr = to;
+  const std::vector<std::int64_t> all = Histogram(vol);
+  double                          tr;
+  PetscCall(HistOtsu(all, vol, &tr));
+  int lo = 0, hi = 65535;
+  while (lo < 65535 && !all[lo]) ++lo;
+  while (hi > 0 && !all[hi]) --hi;
+  const int w = std::max(1, (hi - lo) / 512);
+  // The solid is the brightest phase: while the voxels above the split hold two phases themselves
+  // (a valley deeper than half the lower of their two modes at their own Otsu split), the split
+  // separated air (or wall) from the rest: split those voxels again.
+  for (int round = 0; round < 3; ++round) {
+    std::vector<std::int64_t> up(all);
+    const int                 ti = (int)std::floor(tr);
+    std::fill(up.begin(), up.begin() + ti + 1, 0);
+    int ulo = ti + 1;
+    while (ulo < 65535 && !up[ulo]) ++ulo;
+    if (hi - ulo < 2 * w + 2) break;
+    double tu;
+    PetscCall(HistOtsu(up, vol, &tu));
+    const std::vector<double> sm = HistSmooth(up, w);
+    const int                 tui = (int)std::floor(tu);
+    double                    pl = 0, ph = 0;
+    for (int i = ulo; i <= tui; ++i) pl = std::max(pl, sm[i]);
+    for (int i = tui + 1; i <= hi; ++i) ph = std::max(ph, sm[i]);
+    if (!(sm[tui] < 0.5 * std::min(pl, ph))) break;
+    tr = tu;
   }
+  if (tcoarse) *tcoarse = tr;
+  Mask m;
+  m.n = vol.n;
+  PetscCallCXX(m.v.resize((size_t)vol.size()));
+  for (std::int64_t i = 0; i < vol.size(); ++i) m.v[(size_t)i] = vol.v[(size_t)i] > tr;
+  DilateBox(&m, shell);
+  std::vector<std::int64_t> hist(65536, 0);
+  for (std::int64_t i = 0; i < vol.size(); ++i)
+    if (m.v[(size_t)i]) ++hist[vol.v[(size_t)i]];
+  double to;
+  PetscCall(HistOtsu(hist, vol, &to));
+  PetscCall(HistMidpoint(hist, vol, to, t));
   PetscFunctionReturn(0);
 }
 

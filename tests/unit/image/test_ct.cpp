@@ -180,27 +180,30 @@ TEST(Filters, SampleThresholdIgnoresAirRoundTheContainer)
 {
   // A solid ball in a gel-filled cylinder that covers a tenth of the field of view, air round it:
   // the whole-volume midpoint takes its lower mode from the air; the sample threshold lands
-  // half-way between gel and solid, as on a scan cropped to the container.
-  const double air = 0.08 * 65535, gel = 0.22 * 65535, solid = 0.80 * 65535;
-  Volume       v;
-  v.resize({96, 96, 40}, 0);
-  v.h = 1e-4;
-  std::mt19937                     g(7);
-  std::normal_distribution<double> nd(0, 0.02 * 65535);
-  for (std::int64_t k = 0; k < 40; ++k)
-    for (std::int64_t j = 0; j < 96; ++j)
-      for (std::int64_t i = 0; i < 96; ++i) {
-        const double x = i - 47.5, y = j - 47.5, z = k - 19.5, rc = std::hypot(x, y), rs = std::sqrt(x * x + y * y + z * z);
-        const double base = rc < 17 ? gel : air;
-        v.v[(size_t)v.idx(i, j, k)] = (std::uint16_t)std::clamp((rs < 10 ? solid : base) + nd(g), 0.0, 65535.0);
-      }
-  double tmid, totsu, tsample, tcoarse;
-  ASSERT_EQ(VolumeOtsu(v, &totsu), 0);
-  ASSERT_EQ(VolumeMidpointThreshold(v, totsu, &tmid), 0);
-  ASSERT_EQ(VolumeSampleThreshold(v, 4, &tsample, &tcoarse), 0);
-  std::printf("air-dominated field: otsu %.0f midpoint %.0f sample %.0f, ideal %.0f\n", totsu, tmid, tsample, 0.5 * (gel + solid));
-  EXPECT_NEAR(tsample, 0.5 * (gel + solid), 0.01 * 65535);
-  EXPECT_GT(std::fabs(tmid - 0.5 * (gel + solid)), 0.03 * 65535); // what the sample threshold avoids
+  // half-way between gel and solid, as on a scan cropped to the container. With the smaller ball
+  // Otsu's whole-volume split separates air from the rest, and the region is taken a second time.
+  const double air = 0.08 * 65535, gel = 0.22 * 65535, solid = 0.80 * 65535, ideal = 0.5 * (gel + solid);
+  for (double rball : {10.0, 5.0}) {
+    Volume v;
+    v.resize({96, 96, 40}, 0);
+    v.h = 1e-4;
+    std::mt19937                     g(7);
+    std::normal_distribution<double> nd(0, 0.02 * 65535);
+    for (std::int64_t k = 0; k < 40; ++k)
+      for (std::int64_t j = 0; j < 96; ++j)
+        for (std::int64_t i = 0; i < 96; ++i) {
+          const double x = i - 47.5, y = j - 47.5, z = k - 19.5, rc = std::hypot(x, y), rs = std::sqrt(x * x + y * y + z * z);
+          const double base = rc < 17 ? gel : air;
+          v.v[(size_t)v.idx(i, j, k)] = (std::uint16_t)std::clamp((rs < rball ? solid : base) + nd(g), 0.0, 65535.0);
+        }
+    double tmid, totsu, tsample, tcoarse;
+    ASSERT_EQ(VolumeOtsu(v, &totsu), 0);
+    ASSERT_EQ(VolumeMidpointThreshold(v, totsu, &tmid), 0);
+    ASSERT_EQ(VolumeSampleThreshold(v, 4, &tsample, &tcoarse), 0);
+    std::printf("air-dominated field, ball radius %g: otsu %.0f midpoint %.0f sample %.0f, ideal %.0f\n", rball, totsu, tmid, tsample, ideal);
+    EXPECT_NEAR(tsample, ideal, 0.01 * 65535);
+    EXPECT_GT(std::fabs(tmid - ideal), 0.03 * 65535); // what the sample threshold avoids
+  }
 }
 
 TEST(Label, ConnectivityAndBoxes)
