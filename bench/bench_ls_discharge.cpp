@@ -6,12 +6,18 @@
 // Cundall local damping 0.3, dt = 25 us. ReefDEM uses the feng law (YADE: a
 // linear Cundall-Strack law on one contact point); particles start on a lattice
 // (YADE: a random cloud) with the same column height.
-//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20]
+// -positions FILE takes the centres from YADE's saved cloud (discharge.spheres:
+// x y z r per line) and the orientations from its spaceRot(i, n) (z axis onto
+// the i-th direction of a spiral), so both codes start from the same column
+// (up to each template's own frame: ReefDEM sorts the axes by extent).
+//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-positions FILE]
 // Prints one line per chunk: ms per step (wall clock) and the contacts.
 #include <reef/ls.hpp>
 #include <reef/reef.hpp>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 using namespace reef;
 
@@ -24,6 +30,8 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &n, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-nodes", &nodes, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-cells", &cells, NULL));
+  char pos[PETSC_MAX_PATH_LEN] = "";
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-positions", pos, sizeof(pos), NULL));
   PetscCheck(nsteps > 0 && chunk > 0 && n > 0 && nodes > 0 && cells >= 4, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-nsteps, -chunk, -n, -nodes must be positive and -cells >= 4; got %d %d %d %d %d", (int)nsteps, (int)chunk, (int)n, (int)nodes, (int)cells);
   const double base = 0.25, rcar = 0.01, kn = 1e5, kt = 7e4, mu = std::tan(25 * M_PI / 180), dt = 25e-6;
@@ -46,8 +54,8 @@ static PetscErrorCode Run()
   PetscCall(set("-steps", buf));
   // The column: YADE's cloud is about 0.9 m tall; the lattice below is as tall.
   const double rmax = rcar * std::sqrt(0.58 * 0.58 + 1 + 0.83 * 0.83), h = 2.1 * rmax;
-  const int    per = (int)std::floor((base / 1.1 - 2 * rmax) / h) + 1, layers = (int)((n + per * per - 1) / (per * per));
-  const double top = 2 * rmax + layers * h + 0.05;
+  const int    per = (int)std::floor((base / 1.1 - 2 * rmax) / h) + 1;
+  const double top = 1.2; // above YADE's cloud (0.93 m) and the lattice
   snprintf(buf, sizeof(buf), "%g,%g,0", -base / 2, -base / 2);
   PetscCall(set("-domain_lo", buf));
   PetscCall(set("-wall_box_lo", buf));
@@ -75,12 +83,30 @@ static PetscErrorCode Run()
   if (rank == 0) {
     uint64_t z = 88172645463325252ull;
     auto     U = [&]() { z ^= z << 13, z ^= z >> 7, z ^= z << 17; return (double)(z >> 11) * (1.0 / 9007199254740992.0); };
+    std::vector<Eigen::Vector3d> xs;
+    if (pos[0]) {
+      std::ifstream in(pos);
+      PetscCheck(in, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open -positions %s", pos);
+      std::string line;
+      while (std::getline(in, line)) {
+        std::istringstream ls(line);
+        double x, y, zz;
+        if (ls >> x >> y >> zz) xs.emplace_back(x, y, zz);
+      }
+      PetscCheck((PetscInt)xs.size() >= n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ, "-positions %s holds %d centres, fewer than -n %d", pos, (int)xs.size(), (int)n);
+    }
     for (PetscInt i = 0; i < n; ++i) {
       ParticleRecord p;
       const int ix = (int)(i % per), iy = (int)((i / per) % per), iz = (int)(i / (per * per));
       p.shape = i % 5;
       p.x[0] = -base / 2.2 + rmax + ix * h, p.x[1] = -base / 2.2 + rmax + iy * h, p.x[2] = rmax + 0.005 + iz * h;
       Eigen::Quaterniond q(U() - 0.5, U() - 0.5, U() - 0.5, U() - 0.5);
+      if (pos[0]) {
+        for (int a = 0; a < 3; ++a) p.x[a] = xs[i][a];
+        const double          phi = i * M_PI * (3 - std::sqrt(5.0)), th = std::acos(-1.0 + (2.0 * i + 1.0) / n);
+        const Eigen::Vector3d v(std::sin(th) * std::cos(phi), std::sin(th) * std::sin(phi), std::cos(th));
+        q = Eigen::Quaterniond(Eigen::AngleAxisd(th, Eigen::Vector3d::UnitZ().cross(v).normalized()));
+      }
       q.normalize();
       p.q[0] = q.x(), p.q[1] = q.y(), p.q[2] = q.z(), p.q[3] = q.w();
       parts.push_back(p);

@@ -4,7 +4,8 @@
 # the same scene in ReefDEM (bench/bench_ls_discharge.cpp): 1,000 superellipsoids
 # of YADE's 5 shapes, 2,000 nodes each, 20 cells across, kn 1e5, kt 7e4 N/m,
 # 25 deg friction, local damping 0.3, dt 25 us. Both report ms per step every CHUNK
-# steps; the ratio is printed per chunk.
+# steps; the ratio is printed per chunk. ReefDEM starts from the cloud YADE
+# saved (discharge.spheres) with YADE's orientations.
 # Usage: NSTEPS=16000 CHUNK=4000 bench/ls_vs_yade.sh [build-dir]   (needs: apt-get install -y yade)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ w=$(mktemp -d)
 echo "== YADE $(dpkg-query -W -f='${Version}' yade) (-j2)"
 WORK="$w" NSTEPS=$NSTEPS CHUNK=$CHUNK bash "$peer" 2>&1 | tee "$out/yade.log" | grep YADE_LS_BENCH
 echo "== ReefDEM (one rank)"
-"$b/bin/bench_ls_discharge" -nsteps "$NSTEPS" -chunk "$CHUNK" 2>&1 | tee "$out/reef.log" | grep REEF_LS_BENCH
+"$b/bin/bench_ls_discharge" -nsteps "$NSTEPS" -chunk "$CHUNK" -positions "$w/discharge.spheres" 2>&1 | tee "$out/reef.log" | grep REEF_LS_BENCH
 /usr/bin/python3 - "$out/yade.log" "$out/reef.log" <<'PY'
 import re, sys
 def rows(path, tag):
