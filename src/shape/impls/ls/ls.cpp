@@ -4,6 +4,8 @@
 // in the requested precision.
 #include <reef/ls.hpp>
 
+#include <hdf5.h>
+
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -101,6 +103,51 @@ static PetscErrorCode LSGridRead(const std::string &path, LSGrid<double> *g)
   PetscFunctionReturn(0);
 }
 
+// A group of an HDF5 shape library as reef-ct writes it ("FILE.h5:/p0003", or
+// ".../p0003/ls_200um"): attributes spacing, origin, dims and the dataset phi
+// (z, y, x; x fastest), Phi > 0 inside.
+static PetscErrorCode LSGridReadLibrary(const std::string &spec, LSGrid<double> *g)
+{
+  PetscFunctionBegin;
+  const size_t colon = spec.rfind(".h5:");
+  PetscCheck(colon != std::string::npos, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-shape_ls_file %s: a shape library entry is FILE.h5:/GROUP", spec.c_str());
+  const std::string file = spec.substr(0, colon + 3), group = spec.substr(colon + 4);
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open shape library %s (-shape_ls_file)", file.c_str());
+  hid_t gr = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+  if (gr < 0) H5Fclose(f);
+  PetscCheck(gr >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Shape library %s has no group %s (-shape_ls_file)", file.c_str(), group.c_str());
+  double    h = 0, origin[3] = {0, 0, 0};
+  long long dims[3] = {0, 0, 0};
+  auto      attr = [&](const char *name, hid_t type, void *buf) {
+    if (H5Aexists(gr, name) <= 0) return false;
+    hid_t a = H5Aopen(gr, name, H5P_DEFAULT);
+    const bool ok = a >= 0 && H5Aread(a, type, buf) >= 0;
+    if (a >= 0) H5Aclose(a);
+    return ok;
+  };
+  const bool okh = attr("spacing", H5T_NATIVE_DOUBLE, &h), oko = attr("origin", H5T_NATIVE_DOUBLE, origin), okd = attr("dims", H5T_NATIVE_LLONG, dims);
+  bool       okv = false;
+  if (okh && oko && okd && h > 0 && dims[0] > 1 && dims[1] > 1 && dims[2] > 1) {
+    for (int a = 0; a < 3; ++a) g->n[a] = (int)dims[a], g->origin[a] = origin[a];
+    g->h = h, g->inv_h = 1 / h;
+    g->v.assign(g->Size(), 0.0);
+    hid_t d = H5Dopen2(gr, "phi", H5P_DEFAULT);
+    if (d >= 0) {
+      hid_t         sp = H5Dget_space(d);
+      const hssize_t np = H5Sget_simple_extent_npoints(sp);
+      okv = np == (hssize_t)g->Size() && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, g->v.data()) >= 0;
+      H5Sclose(sp);
+      H5Dclose(d);
+    }
+  }
+  H5Gclose(gr);
+  H5Fclose(f);
+  PetscCheck(okh && oko && okd, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: group %s lacks the spacing, origin or dims attribute of a level-set entry", file.c_str(), group.c_str());
+  PetscCheck(okv, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: group %s has no phi dataset of %d x %d x %d values", file.c_str(), group.c_str(), g->n[0], g->n[1], g->n[2]);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode LSGridWrite(const std::string &path, const LSGrid<double> &g)
 {
   PetscFunctionBegin;
@@ -175,8 +222,9 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
     }
     PetscCall(LSGridFromVoxels(vox, n, sp.voxel, pad, &G0));
   } else if (from == "file") {
-    PetscCheck(!sp.file.empty(), comm, PETSC_ERR_ARG_WRONG, "-shape_ls_from file needs -shape_ls_file FILE (a reefls grid)");
-    PetscCall(LSGridRead(sp.file, &G0));
+    PetscCheck(!sp.file.empty(), comm, PETSC_ERR_ARG_WRONG, "-shape_ls_from file needs -shape_ls_file FILE (a reefls grid, or LIB.h5:/GROUP of a shape library)");
+    if (sp.file.find(".h5:") != std::string::npos) PetscCall(LSGridReadLibrary(sp.file, &G0));
+    else PetscCall(LSGridRead(sp.file, &G0));
   } else SETERRQ(comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "-shape_ls_from %s is unknown; valid: sphere, ellipsoid, superellipsoid, box, voxels, mesh, file", from.c_str());
 
   // Spacings: the source is built at hb, then averaged to h (h >= hb).

@@ -1,0 +1,27 @@
+"""CT particles run in the DEM: ex4 writes a shape library from a synthetic
+scan, and ex1 loads one of its level-set entries (-shape_ls_from file
+-shape_ls_file LIB.h5:/GROUP). The level set keeps the volumes the CT
+pipeline measured (solid and void-filled) and gives a contact that works."""
+import json
+import os
+import re
+import sys
+import tempfile
+
+from reeftest import run, close, check, finish
+
+ex4, ex1, opts = sys.argv[1], sys.argv[2], sys.argv[3]
+with tempfile.TemporaryDirectory() as d:
+    run(ex4, ["-options_file", opts, "-ex4_dir", d, "-summary", os.path.join(d, "s.json")])
+    ct = json.load(open(os.path.join(d, "s.json")))["particles"][0]
+    lib = os.path.join(d, "shapes.h5")
+    grp = f"/p{ct['label']:04d}/ls_100um"  # the scan resolution
+    _, out = run(ex1, ["-shape_type", "ls", "-shape_ls_from", "file", "-shape_ls_file", f"{lib}:{grp}", "-shape_view", "-shape_ls_nodes", 2000,
+                       "-contact_type", "feng", "-contact_kn", 1e4, "-push_target", "wall", "-push_speed", 0.01, "-summary", os.path.join(d, "e1.json")])
+    m = re.search(r"volume ([0-9.eE+-]+) m\^3 \(apparent ([0-9.eE+-]+)\)", out)
+    check("shape view reports the volumes", m is not None, out[-500:])
+    close("LS solid volume = CT solid volume", float(m.group(1)), ct["solid_volume"], rtol=0.02)
+    close("LS void-filled volume = CT apparent volume", float(m.group(2)), ct["apparent_volume"], rtol=0.02)
+    e1 = json.load(open(os.path.join(d, "e1.json")))
+    check("the CT particle meets a wall with a near-linear force", e1["r2"] > 0.95 and e1["stiffness_fit"] > 0, str(e1))
+finish()
