@@ -1,6 +1,8 @@
-// The fast sphere path: point laws evaluate sphere-sphere and sphere-wall
-// contacts straight from the particle arrays, one fused loop per step, with
-// no intrusion records. A law supplies its normal force as an inline functor
+// Point laws (linear, hertz) in two loops sharing one normal-force functor:
+// PointLawPairs over the pairs of the node path (one point per pair from its
+// intrusion records), and SphereBatchKernel, the fast sphere path, which
+// evaluates sphere-sphere and sphere-wall contacts straight from the particle
+// arrays with no records. A law supplies its normal force as an inline functor
 //   double operator()(double d, double vn, double mstar, double Rs, double Es, double Gs, double *kt, double *pe) const
 // (force, and the tangential stiffness in *kt, the stored energy in *pe).
 #pragma once
@@ -139,6 +141,40 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
     }
   }
   b.potential = pe;
+}
+
+// The node-path pairs of a step: each pair reduced to one contact point.
+template <class Normal>
+void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk)
+{
+  double pe = 0;
+  for (size_t k = 0; k < wk.pairs->size(); ++k) {
+    ContactPair     &pr = (*wk.pairs)[k];
+    const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
+    PointContact     pc;
+    if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+    const double Ea = A.E > 0 ? A.E : Elaw, na = A.E > 0 ? A.nu : nulaw, Eb = B.E > 0 ? B.E : Elaw, nb = B.E > 0 ? B.nu : nulaw;
+    const double Es    = Ea > 0 && Eb > 0 ? 1.0 / ((1 - na * na) / Ea + (1 - nb * nb) / Eb) : 0;
+    const double Gs    = Ea > 0 && Eb > 0 ? 1.0 / (2 * (2 - na) * (1 + na) / Ea + 2 * (2 - nb) * (1 + nb) / Eb) : 0;
+    const double Rs    = A.radius > 0 ? A.radius * B.radius / (A.radius + B.radius) : B.radius;
+    const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
+    double       vr[3];
+    RelativeVelocity(A, B, pc.p, vr);
+    const double vn = vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2];
+    double       kt = 0, pe_c = 0;
+    const double fn = law(pc.d, vn, mstar, Rs, Es, Gs, &kt, &pe_c);
+    double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
+    if (tangential && kt > 0) {
+      ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
+      if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+      double ft[3];
+      TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, kt, fn, mu, ft);
+      for (int c = 0; c < 3; ++c) f[c] += ft[c];
+    }
+    PairAddForce(pr, A, B, pc.p, f);
+    pe += pr.share * pe_c;
+  }
+  wk.potential_energy = pe;
 }
 
 } // namespace reef

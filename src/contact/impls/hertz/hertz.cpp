@@ -58,54 +58,29 @@ public:
     return M_PI * R * std::sqrt(rho / G) / (0.1631 * nu + 0.8766);
   }
   bool           HasSphereBatch() const override { return true; }
-  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  // Fn = 4/3 E* a d - 2 zeta sqrt(kn m*) vn with a = sqrt(R* d), kn = 2 E* a; Mindlin kt = 8 G* a.
+  auto Normal() const
   {
     const double z = zeta_;
     const bool   tan = tangential_;
-    auto normal = [z, tan](double d, double vn, double mstar, double Rs, double Es, double Gs, double *ktp, double *pe) {
+    return [z, tan](double d, double vn, double mstar, double Rs, double Es, double Gs, double *ktp, double *pe) {
       const double a = std::sqrt(Rs * d), kn = 2 * Es * a;
       *ktp = tan ? 8 * Gs * a : 0;
       *pe += 8.0 / 15.0 * Es * a * d * d;
       return 4.0 / 3.0 * Es * a * d - 2 * z * std::sqrt(kn * mstar) * vn;
     };
-    SphereBatchKernel(normal, E_, nu_, mu_, NeedsHistory() && b.table, b);
+  }
+  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  {
+    SphereBatchKernel(Normal(), E_, nu_, mu_, NeedsHistory() && b.table, b);
     return 0;
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PetscFunctionBegin;
-    const bool hist = wk.history && NeedsHistory();
-    double     pe   = 0;
-    for (size_t k = 0; k < wk.pairs->size(); ++k) {
-      ContactPair     &pr = (*wk.pairs)[k];
-      const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
-      PointContact     pc;
-      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
-      const double Ea = A.E > 0 ? A.E : E_, na = A.E > 0 ? A.nu : nu_, Eb = B.E > 0 ? B.E : E_, nb = B.E > 0 ? B.nu : nu_;
-      const double Es    = 1.0 / ((1 - na * na) / Ea + (1 - nb * nb) / Eb);
-      const double Gs    = 1.0 / (2 * (2 - na) * (1 + na) / Ea + 2 * (2 - nb) * (1 + nb) / Eb);
-      const double Rs    = A.radius > 0 ? A.radius * B.radius / (A.radius + B.radius) : B.radius;
-      const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
-      const double a     = std::sqrt(Rs * pc.d); // contact radius
-      const double kn    = 2 * Es * a;           // tangent normal stiffness dFn/dd
-      double       vr[3];
-      RelativeVelocity(A, B, pc.p, vr);
-      const double vn = vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2];
-      const double fn = 4.0 / 3.0 * Es * a * pc.d - 2 * zeta_ * std::sqrt(kn * mstar) * vn;
-      double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
-      if (hist) {
-        ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
-        if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
-        double ft[3];
-        TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, 8 * Gs * a, fn, mu_, ft);
-        for (int c = 0; c < 3; ++c) f[c] += ft[c];
-      }
-      PairAddForce(pr, A, B, pc.p, f);
-      pe += pr.share * 8.0 / 15.0 * Es * a * pc.d * pc.d;
-    }
-    wk.potential_energy = pe;
-    PetscFunctionReturn(0);
+    PointLawPairs(Normal(), E_, nu_, mu_, NeedsHistory() && wk.history, wk);
+    return 0;
   }
+
 
 private:
   double    E_ = 1e7, nu_ = 0.3, zeta_ = 0, mu_ = 0.5;

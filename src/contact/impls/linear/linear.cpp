@@ -50,46 +50,27 @@ public:
     return 2.0 / w * (std::sqrt(1 + zeta_ * zeta_) - zeta_);
   }
   bool           HasSphereBatch() const override { return true; }
-  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  // Fn = kn d - 2 zeta sqrt(kn m*) vn; constant kt.
+  auto Normal() const
   {
     const double kn = kn_, kt = kt_, z = zeta_;
-    auto normal = [kn, kt, z](double d, double vn, double mstar, double, double, double, double *ktp, double *pe) {
+    return [kn, kt, z](double d, double vn, double mstar, double, double, double, double *ktp, double *pe) {
       *ktp = kt;
       *pe += 0.5 * kn * d * d;
       return kn * d - 2 * z * std::sqrt(kn * mstar) * vn;
     };
-    SphereBatchKernel(normal, 0, 0, mu_, NeedsHistory() && b.table, b);
+  }
+  PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
+  {
+    SphereBatchKernel(Normal(), 0, 0, mu_, NeedsHistory() && b.table, b);
     return 0;
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PetscFunctionBegin;
-    const bool hist = wk.history && NeedsHistory();
-    double     pe   = 0;
-    for (size_t k = 0; k < wk.pairs->size(); ++k) {
-      ContactPair     &pr = (*wk.pairs)[k];
-      const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
-      PointContact     pc;
-      if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
-      const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
-      double       vr[3];
-      RelativeVelocity(A, B, pc.p, vr);
-      const double vn = vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2];
-      const double fn = kn_ * pc.d - 2 * zeta_ * std::sqrt(kn_ * mstar) * vn;
-      double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
-      if (hist) {
-        ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
-        if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
-        double ft[3];
-        TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, kt_, fn, mu_, ft);
-        for (int c = 0; c < 3; ++c) f[c] += ft[c];
-      }
-      PairAddForce(pr, A, B, pc.p, f);
-      pe += pr.share * 0.5 * kn_ * pc.d * pc.d;
-    }
-    wk.potential_energy = pe;
-    PetscFunctionReturn(0);
+    PointLawPairs(Normal(), 0, 0, mu_, NeedsHistory() && wk.history, wk);
+    return 0;
   }
+
 
 private:
   double kn_ = 1e5, kt_ = 0, zeta_ = 0, mu_ = 0.5;
