@@ -123,7 +123,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         // node potential is dw/dd grad Phi, whose length differs from dw/dd where Phi is
         // not a unit-gradient distance (a trilinear interpolant between grid nodes).
         fi[m] = c * (S + x * q * q * q) * rec.g[r];
-        pe += c * S * d;
+        pe += pr.share * c * S * d; // a pair shared with another rank counts half here
         fsum += fi[m];
         wdir[dir] += rec.w[r];
       }
@@ -178,7 +178,7 @@ PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, co
                d / dn, dmax_);
     const double g = lam * 4 * Rs / dn * kn_, X = cs_ * d / dn;
     f += g * d * X / std::sqrt(1 + X * X);
-    *pe += g * (dn / cs_) * (dn / cs_) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
+    *pe += pr.share * g * (dn / cs_) * (dn / cs_) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
   }
   double vr[3];
   RelativeVelocity(A, B, p, vr);
