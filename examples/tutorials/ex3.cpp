@@ -88,9 +88,12 @@ static PetscErrorCode Run(AppCtx *ctx)
   PetscCall(sim.Stats(&st));
   std::vector<ParticleRecord> parts;
   PetscCall(sim.Gather(parts));
-  double top = 0;
-  for (auto &p : parts) top = std::max(top, p.x[2] + sim.Shapes()[p.shape].bounding_radius);
-  const double floor = sim.Walls().empty() ? 0.0 : sim.DomainLo()[2] * 0 + 0.0;
+  // Bed thickness: from the lowest particle bottom to the highest particle top.
+  double top = -PETSC_MAX_REAL, floor = PETSC_MAX_REAL;
+  for (auto &p : parts) {
+    const double r = sim.Shapes()[p.shape].bounding_radius;
+    top = std::max(top, p.x[2] + r), floor = std::min(floor, p.x[2] - r);
+  }
   if (ctx->final_state[0]) {
     std::ostringstream o;
     o.precision(17);

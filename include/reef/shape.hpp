@@ -79,7 +79,6 @@ PetscErrorCode ShapeRegister(const char name[], ShapeCreateFn create);
 PetscErrorCode ShapeCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Shape> *shape);
 // Same with the type given in code (option -shape_type still overrides).
 PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const char type[], std::unique_ptr<Shape> *shape);
-PetscErrorCode ShapeListTypes(std::string *names);
 
 // Helpers for implementations: finish a template from its node set.
 // Groups nodes into clusters of about `per_cluster` nodes by spatial bisection

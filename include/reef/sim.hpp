@@ -156,7 +156,7 @@ private:
   void           FillBody(PetscInt i, BodyState &b) const;
   void           UpdateDerived();
   ParticleArrays Arrays();
-  PetscErrorCode Monitor(bool force);
+  PetscErrorCode Monitor();
   PetscErrorCode ReadCheckpoint(const std::string &path);
 
   MPI_Comm    comm_;
@@ -194,7 +194,7 @@ private:
   std::vector<double>   plane_pts_, plane_vel_;
   double   t_rebuild_ = 0;
   bool     record_contacts_ = false;
-  std::vector<PetscInt> jobs_[(int)ShapeKind::Count], generic_cand_;
+  std::vector<PetscInt> jobs_[(int)ShapeKind::Count];
   std::vector<int64_t>  bw_gid_;
   std::vector<double>   bw_point_, bw_normal_, bw_vel_, bw_E_, bw_nu_, bw_f_, bw_depth_;
   std::vector<double>   plane_E_, plane_nu_;
@@ -225,7 +225,7 @@ private:
   PetscInt n_contacts_local_ = 0;
   double   max_velocity_ = 1e3;
 
-  PetscInt monitor_interval_ = 0, output_interval_ = 0, checkpoint_interval_ = 0, snapshots_ = 0;
+  PetscInt monitor_interval_ = 0, output_interval_ = 0, checkpoint_interval_ = 0;
   std::string output_file_, checkpoint_file_, restart_file_;
   std::vector<std::string> output_fields_;
   bool     setup_ = false;

@@ -34,8 +34,6 @@ PetscErrorCode ReefFinalize();
 // Writes text to path atomically (temporary file + rename) on rank 0 of comm.
 PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std::string &text);
 
-// Parses "a,b,c" style real lists from an option; n in: capacity, out: count read.
-PetscErrorCode OptionsGetRealArray(const char prefix[], const char name[], PetscReal v[], PetscInt *n, PetscBool *set);
 
 // Base of every ReefDEM object: communicator, registered type name, options prefix.
 class Object {

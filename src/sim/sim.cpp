@@ -331,7 +331,6 @@ PetscErrorCode Sim::ComputeForces()
   bodies_.clear();
   rec_.clear();
   for (auto &j : jobs_) j.clear();
-  generic_cand_.clear();
   for (size_t c = 0; c < nc; ++c) {
     if (cand_slot_[c] >= 0) continue; // sphere pair: the fused kernel below
     const PetscInt i = cand_[c].first, j = cand_[c].second;
@@ -490,12 +489,12 @@ PetscErrorCode Sim::Run()
   const double   t0 = MPI_Wtime();
   run_total_        = n;
   monitor_t0_ = t0, monitor_step0_ = step_;
-  if (monitor_interval_ > 0) PetscCall(Monitor(true));
+  if (monitor_interval_ > 0) PetscCall(Monitor());
   stop_ = false;
   for (PetscInt s = 0; s < n && !stop_; ++s) {
     PetscCall(Step());
     if (hook_) PetscCall(hook_(*this));
-    if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor(false));
+    if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor());
     if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(WriteSnapshot());
     if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0) PetscCall(WriteCheckpoint(checkpoint_file_));
   }
@@ -505,7 +504,7 @@ PetscErrorCode Sim::Run()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Monitor(bool)
+PetscErrorCode Sim::Monitor()
 {
   SimStats s;
   PetscFunctionBegin;
@@ -626,6 +625,7 @@ PetscErrorCode Sim::View(PetscViewer v) const
   if (integ_) PetscCall(integ_->View(v));
   if (det_) PetscCall(det_->View(v));
   for (auto &w : walls_) PetscCall(w->View(v));
+  PetscCall(PetscViewerASCIIPrintf(v, "neighbour-list rebuilds so far %" PetscInt_FMT "\n", rebuilds_));
   PetscCall(PetscViewerASCIIPrintf(v, "tangential history %s, rotations %s\n", use_history_ ? "kept" : "not allocated (frictionless)", rotate_ ? "integrated" : "skipped (no torque can arise)"));
   PetscCall(PetscViewerASCIIPopTab(v));
   PetscFunctionReturn(0);

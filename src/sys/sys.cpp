@@ -88,11 +88,4 @@ PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode OptionsGetRealArray(const char prefix[], const char name[], PetscReal v[], PetscInt *n, PetscBool *set)
-{
-  PetscFunctionBegin;
-  PetscCall(PetscOptionsGetRealArray(NULL, prefix, name, v, n, set));
-  PetscFunctionReturn(0);
-}
-
 } // namespace reef

@@ -18,7 +18,7 @@ fails_with("unknown type lists the valid ones", ex2, ["-contact_type", "nosuch"]
 fails_with("unknown shape type", ex2, ["-shape_type", "cube"], "cube", "-shape_type", "sphere")
 fails_with("negative dt", ex2, ["-dt", "-1e-6"], "-dt must be a positive")
 fails_with("dt above the critical step", ex2, ["-dt", "1e-2"], "critical time step", "-dt_force")
-fails_with("missing run length", ex3, ["-t_final", "-1", "-steps", "-1"], "-steps")
+fails_with("negative run length", ex3, ["-t_final", "-1", "-steps", "-1"], "-steps")
 fails_with("unreadable options file", ex2, ["-options_file", "/nonexistent/case.opts"], "/nonexistent/case.opts")
 fails_with("particle outside the domain", ex2, ["-domain_lo", "1,1,1", "-domain_hi", "2,2,2"], "outside the domain", "Particle 0")
 fails_with("non-finite state names step and particle", ex3, ["-n_particles", "8", "-generator_velocity", "nan,0,0", "-steps", "5"], "step 1", "not finite")

@@ -29,13 +29,6 @@ PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const cha
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ShapeListTypes(std::string *names)
-{
-  PetscFunctionBegin;
-  *names = ShapeList.Names();
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode Shape::View(PetscViewer viewer) const
 {
   PetscFunctionBegin;

@@ -94,6 +94,19 @@ TEST(Sim, MissingTimeStepIsAnError)
   PetscOptionsClear(NULL);
 }
 
+TEST(Sim, MissingRunLengthIsAnError)
+{
+  SetOptions({{"-dt", "1e-5"}});
+  ErrorGuard g;
+  Sim        sim(PETSC_COMM_WORLD);
+  ASSERT_EQ(sim.SetFromOptions(), 0);
+  ASSERT_EQ(sim.AddShapeFromOptions(NULL, NULL), 0);
+  EXPECT_NE(sim.SetUp(), 0);
+  EXPECT_NE(last_error.find("-steps"), std::string::npos) << last_error;
+  EXPECT_NE(last_error.find("-t_final"), std::string::npos) << last_error;
+  PetscOptionsClear(NULL);
+}
+
 TEST(Sim, NegativeTimeStepIsAnError)
 {
   SetOptions({{"-dt", "-1e-5"}, {"-steps", "10"}});
