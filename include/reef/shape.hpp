@@ -90,13 +90,23 @@ void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y
 // The shapes particles of a simulation are made from; particles store an index.
 class ShapeLibrary {
 public:
-  PetscInt Add(std::shared_ptr<const ShapeTemplate> t) { templates_.push_back(std::move(t)); return (PetscInt)templates_.size() - 1; }
+  // Adds a template with its draw weight (> 0; generators pick templates in proportion to it).
+  PetscInt Add(std::shared_ptr<const ShapeTemplate> t, double weight = 1.0)
+  {
+    templates_.push_back(std::move(t));
+    cumulative_.push_back((cumulative_.empty() ? 0.0 : cumulative_.back()) + weight);
+    return (PetscInt)templates_.size() - 1;
+  }
   PetscInt Size() const { return (PetscInt)templates_.size(); }
   const ShapeTemplate &operator[](PetscInt i) const { return *templates_[i]; }
   std::shared_ptr<const ShapeTemplate> Get(PetscInt i) const { return templates_[i]; }
+  double Weight(PetscInt i) const { return cumulative_[i] - (i ? cumulative_[i - 1] : 0.0); }
+  // The template drawn by a uniform number u in [0, 1), in proportion to the weights.
+  PetscInt Draw(double u) const;
   double MaxBoundingRadius() const;
 private:
   std::vector<std::shared_ptr<const ShapeTemplate>> templates_;
+  std::vector<double> cumulative_; // running sum of the draw weights
 };
 
 // Sphere geometry; its SDF is analytic.

@@ -105,6 +105,14 @@ void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y
   }
 }
 
+PetscInt ShapeLibrary::Draw(double u) const
+{
+  if (templates_.size() <= 1) return 0;
+  const double target = u * cumulative_.back();
+  const auto   it     = std::upper_bound(cumulative_.begin(), cumulative_.end(), target);
+  return std::min<PetscInt>((PetscInt)(it - cumulative_.begin()), Size() - 1);
+}
+
 double ShapeLibrary::MaxBoundingRadius() const
 {
   double r = 0;

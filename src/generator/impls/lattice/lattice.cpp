@@ -63,7 +63,7 @@ public:
       for (PetscInt i = 0; i < n_; ++i) {
         const PetscInt ix = i % m[0], iy = (i / m[0]) % m[1], iz = i / (m[0] * m[1]);
         ParticleRecord p;
-        p.shape = i % lib.Size();
+        p.shape = lib.Size() > 1 ? lib.Draw(std::uniform_real_distribution<double>(0, 1)(rng)) : 0; // by draw weight
         p.x[0]  = lo_[0] + rmax + ix * h + gap * U(rng);
         p.x[1]  = lo_[1] + rmax + iy * h + gap * U(rng);
         p.x[2]  = lo_[2] + rmax + iz * h + gap * U(rng);

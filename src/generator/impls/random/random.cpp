@@ -67,7 +67,7 @@ public:
               }
         }
         if (!ok) break; // reported on every rank below
-        p.shape = i % lib.Size();
+        p.shape = lib.Size() > 1 ? lib.Draw(std::uniform_real_distribution<double>(0, 1)(rng)) : 0; // by draw weight
         for (int k = 0; k < 3; ++k) p.v[k] = v0_[k];
         if (random_orientation_) RandomQuaternion(rng, p.q);
         grid[key(p.x, 0, 0, 0)].push_back((PetscInt)parts.size());
