@@ -9,6 +9,7 @@ class Sim;
 
 inline constexpr const char *GENERATOR_LATTICE = "lattice";
 inline constexpr const char *GENERATOR_RANDOM  = "random";
+inline constexpr const char *GENERATOR_INSERT  = "insert";
 
 class Generator : public Object {
 public:
@@ -17,6 +18,14 @@ public:
   // Number of particles to make (-generator_n); drivers may set it in code.
   void     SetCount(PetscInt n) { n_ = n; }
   PetscInt Count() const { return n_; }
+  // Region, initial velocity and seed set in code (before the options are read; -generator_* override).
+  void SetRegion(const double lo[3], const double hi[3])
+  {
+    for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
+  }
+  void SetSeed(PetscInt seed) { seed_ = seed; }
+  // Particles the last Generate() of the insert generator made (it may make fewer than Count()).
+  PetscInt Placed() const { return placed_; }
 
 protected:
   // Options every generator reads: count, region, initial velocity, seed, orientation.
@@ -26,11 +35,17 @@ protected:
   double    v0_[3] = {0, 0, 0};
   PetscInt  seed_ = 1;
   PetscBool random_orientation_ = PETSC_TRUE;
+  PetscInt  placed_ = 0;
 };
 
 using GeneratorCreateFn = PetscErrorCode (*)(std::unique_ptr<Generator> *);
 PetscErrorCode GeneratorRegister(const char name[], GeneratorCreateFn create);
 PetscErrorCode GeneratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Generator> *gen);
+// Life cycle in pieces: the type (option -generator_type, default deftype), then setters,
+// then GeneratorSetFromOptions.
+PetscErrorCode GeneratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Generator> *gen);
+PetscErrorCode GeneratorSetFromOptions(Generator &gen);
+PetscErrorCode GeneratorCreate_Insert(std::unique_ptr<Generator> *);
 PetscErrorCode GeneratorCreate_Lattice(std::unique_ptr<Generator> *);
 PetscErrorCode GeneratorCreate_Random(std::unique_ptr<Generator> *);
 

@@ -134,6 +134,38 @@ public:
   // Writes a checkpoint (-checkpoint FILE) / restarts from one (-restart FILE).
   PetscErrorCode WriteCheckpoint(const std::string &path);
 
+  // Scene set-up in code, for drivers (PETSc style: set in code, then
+  // SetFromOptions, where the options still override). Call before SetFromOptions:
+  // objects given here are used instead of creating them from -contact_type,
+  // -integrator_type, -detector_type; walls add to the one -wall_type makes.
+  void SetContactLaw(std::unique_ptr<ContactLaw> law) { law_ = std::move(law); }
+  void SetIntegrator(std::unique_ptr<Integrator> integ) { integ_ = std::move(integ); }
+  void AddWall(std::unique_ptr<Wall> wall) { walls_.push_back(std::move(wall)); }
+  // Default time step, density and domain (-dt, -material_density, -domain_lo/hi override them).
+  void SetDefaultTimeStep(double dt) { dt_ = dt; }
+  void SetDefaultDensity(double rho) { mat_.density = rho; }
+  void SetDomain(const double lo[3], const double hi[3])
+  {
+    for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
+    domain_set_ = true;
+  }
+  // Remove (and count) particles that leave the domain (-domain_remove_outside overrides).
+  void SetRemoveOutside(bool on) { remove_outside_ = on ? PETSC_TRUE : PETSC_FALSE; }
+  // Continue from this checkpoint at SetUp (as -restart FILE).
+  void SetRestartFile(const std::string &path) { restart_file_ = path; }
+  // Run length of the next Run(), in simulated time (absolute, s); clears -steps. Any time.
+  void SetFinalTime(double t) { t_final_ = t, steps_ = -1; }
+  double FinalTime() const { return t_final_; }
+  const std::string &OutputFile() const { return output_file_; }
+  // Whether SetUp restarted from a checkpoint.
+  bool Restarted() const { return restarted_; }
+  // Removes the particles for which pred is true (collective; pred sees each owned particle
+  // once) and recomputes the forces of the remaining state; *n gets the global count removed.
+  // Not counted by Removed(), which counts particles that left the domain.
+  PetscErrorCode RemoveParticles(const std::function<bool(const ParticleRecord &)> &pred, PetscInt *n);
+  // Removes every wall plane named `name` (e.g. "xmax" of a box) from the current time on.
+  PetscErrorCode RemoveWallPlane(const std::string &name);
+
 private:
   struct Fields {
     PetscReal *x = nullptr, *v = nullptr, *w = nullptr, *q = nullptr, *f = nullptr, *t = nullptr, *xref = nullptr;

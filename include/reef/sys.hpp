@@ -60,6 +60,47 @@ struct Registry {
   std::string    Names() const; // "a, b, c"
 };
 
+// The object life cycle, as PETSc has it, in pieces:
+//   ObjectCreateType     creates an object of the type named by option `option`
+//                        (default `deftype`, the type a driver chooses in code);
+//   setters              the driver's values for this scene (type-specific setters);
+//   ObjectSetFromOptions reads the type's options under the object's prefix, which
+//                        override the setters' values;
+//   SetUp                (objects that have one) checks and builds.
+// ObjectCreate does the first and third at once (all under one -help heading).
+template <class T>
+PetscErrorCode ObjectCreateType(MPI_Comm comm, const char prefix[], const char option[], const char deftype[], const char heading[], const Registry &reg,
+                                std::unique_ptr<T> *obj)
+{
+  using Factory = PetscErrorCode (*)(std::unique_ptr<T> *);
+  char      type[64];
+  PetscBool set;
+  Factory   create = nullptr;
+
+  PetscFunctionBegin;
+  PetscCall(PetscStrncpy(type, deftype, sizeof(type)));
+  PetscOptionsBegin(comm, prefix, heading, "ReefDEM");
+  PetscCall(PetscOptionsFList(option, heading, "ObjectCreate", reg.list, type, type, sizeof(type), &set));
+  PetscOptionsEnd();
+  PetscCall(PetscFunctionListFind(reg.list, type, &create));
+  PetscCheck(create, comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "Unknown type \"%s\" for option -%s%s; valid types are: %s", type, prefix ? prefix : "", option + 1,
+             reg.Names().c_str());
+  PetscCall(create(obj));
+  (*obj)->SetIdentity(comm, type, prefix ? prefix : "");
+  PetscFunctionReturn(0);
+}
+
+// Reads the options of an object made by ObjectCreateType, under its prefix.
+template <class T>
+PetscErrorCode ObjectSetFromOptions(T &obj, const char heading[])
+{
+  PetscFunctionBegin;
+  PetscOptionsBegin(obj.Comm(), obj.Prefix().empty() ? NULL : obj.Prefix().c_str(), heading, "ReefDEM");
+  PetscCall(obj.SetFromOptions(PetscOptionsObject));
+  PetscOptionsEnd();
+  PetscFunctionReturn(0);
+}
+
 // Creates an object of the type named by option `option` (default `deftype`),
 // then reads the type's options, all under one -help heading.
 template <class T>

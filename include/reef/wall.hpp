@@ -4,6 +4,7 @@
 
 #include <reef/sys.hpp>
 
+#include <string>
 #include <vector>
 
 namespace reef {
@@ -47,6 +48,8 @@ using WallCreateFn = PetscErrorCode (*)(std::unique_ptr<Wall> *);
 PetscErrorCode WallRegister(const char name[], WallCreateFn create);
 // Reads -wall_type under prefix; returns null in *wall when -wall_type is not given.
 PetscErrorCode WallCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Wall> *wall);
+// A wall made in code from the given planes (drivers: e.g. a box with a gate, several walls).
+PetscErrorCode WallCreateFromPlanes(MPI_Comm comm, const std::string &name, const std::vector<WallPlane> &planes, std::unique_ptr<Wall> *wall);
 PetscErrorCode WallCreate_Plane(std::unique_ptr<Wall> *);
 PetscErrorCode WallCreate_Box(std::unique_ptr<Wall> *);
 

@@ -48,11 +48,14 @@ PetscErrorCode Sim::SetFromOptions()
   n = 3;
   PetscCall(PetscOptionsRealArray("-domain_lo", "Lower corner of the domain x,y,z (m)", "Sim", lo_.data(), &n, &set));
   PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-domain_lo needs 3 values, got %" PetscInt_FMT, n);
-  domain_set_ = set;
-  n = 3;
-  PetscCall(PetscOptionsRealArray("-domain_hi", "Upper corner of the domain x,y,z (m)", "Sim", hi_.data(), &n, &set));
-  PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-domain_hi needs 3 values, got %" PetscInt_FMT, n);
-  PetscCheck(set == domain_set_, comm_, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
+  {
+    const PetscBool set_lo = set;
+    n                      = 3;
+    PetscCall(PetscOptionsRealArray("-domain_hi", "Upper corner of the domain x,y,z (m)", "Sim", hi_.data(), &n, &set));
+    PetscCheck(!set || n == 3, comm_, PETSC_ERR_ARG_SIZ, "-domain_hi needs 3 values, got %" PetscInt_FMT, n);
+    PetscCheck(set == set_lo || domain_set_, comm_, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
+    domain_set_ = domain_set_ || set; // a domain given in code (SetDomain) stays set
+  }
   n = 3;
   PetscCall(PetscOptionsIntArray("-domain_procs", "Ranks along x,y,z (default: all along x)", "Sim", procs_, &n, &set));
   PetscCall(PetscOptionsBool("-domain_remove_outside", "Remove (and count) particles that leave the domain instead of stopping", "Sim", remove_outside_, &remove_outside_, NULL));
@@ -91,14 +94,15 @@ PetscErrorCode Sim::SetFromOptions()
   restart_file_ = buf;
   PetscOptionsEnd();
 
-  PetscCall(ContactLawCreate(comm_, NULL, &law_));
+  // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
+  if (!law_) PetscCall(ContactLawCreate(comm_, NULL, &law_));
   PetscCall(law_->SetUp());
-  PetscCall(IntegratorCreate(comm_, NULL, &integ_));
-  PetscCall(DetectorCreate(comm_, NULL, &det_));
+  if (!integ_) PetscCall(IntegratorCreate(comm_, NULL, &integ_));
+  if (!det_) PetscCall(DetectorCreate(comm_, NULL, &det_));
   std::unique_ptr<Wall> w;
   PetscCall(WallCreate(comm_, NULL, &w));
   if (w) walls_.push_back(std::move(w));
-  planes_.clear();
+  planes_.clear(), plane_E_.clear(), plane_nu_.clear();
   for (auto &wall : walls_)
     for (const WallPlane &p : wall->Planes()) planes_.push_back(p), plane_E_.push_back(wall->E()), plane_nu_.push_back(wall->Nu());
   PetscFunctionReturn(0);
@@ -483,7 +487,8 @@ PetscErrorCode Sim::Run()
   PetscLogStage stage;
   PetscFunctionBegin;
   PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before Run()");
-  PetscCall(PetscLogStageRegister("ReefTimeLoop", &stage));
+  PetscCall(PetscLogStageGetId("ReefTimeLoop", &stage)); // Run() may be called once per phase
+  if (stage < 0) PetscCall(PetscLogStageRegister("ReefTimeLoop", &stage));
   PetscCall(PetscLogStagePush(stage));
   const PetscInt n  = StepsToRun();
   const double   t0 = MPI_Wtime();

@@ -23,6 +23,7 @@ PetscErrorCode ReefCoreRegisterAll()
   PetscCall(WallRegister(WALL_BOX, WallCreate_Box));
   PetscCall(GeneratorRegister(GENERATOR_LATTICE, GeneratorCreate_Lattice));
   PetscCall(GeneratorRegister(GENERATOR_RANDOM, GeneratorCreate_Random));
+  PetscCall(GeneratorRegister(GENERATOR_INSERT, GeneratorCreate_Insert));
   PetscFunctionReturn(0);
 }
 

@@ -20,6 +20,21 @@ PetscErrorCode GeneratorCreate(MPI_Comm comm, const char prefix[], std::unique_p
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode GeneratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Generator> *gen)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreateType(comm, prefix, "-generator_type", deftype, "Particle generator", GeneratorList, gen));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GeneratorSetFromOptions(Generator &gen)
+{
+  PetscFunctionBegin;
+  PetscCall(ObjectSetFromOptions(gen, "Particle generator"));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Generator::CommonOptions(PetscOptionItems *PetscOptionsObject)
 {
   PetscInt  n;
