@@ -5,3 +5,5 @@ foreach(f IN LISTS _ex)
   add_executable(${n} ${f})
   target_link_libraries(${n} PRIVATE reefdem)
 endforeach()
+# ex5 runs the plotting script of this source tree for -collapse_plot.
+target_compile_definitions(ex5 PRIVATE REEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,95 @@
+"""Tiny column collapse (ex5) of a few hundred spheres: mass conserved, no grain lost,
+the final profile monotone from crest to toe, repose angle and runout inside physical
+bounds, the same summary on 1 and 2 ranks and from a reused packing; bad scenes are
+refused before any long phase.
+
+usage: check_collapse.py EX5 [scripts/plot_collapse.py]
+"""
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from reeftest import check, close, finish, run  # noqa: E402
+
+ex5 = sys.argv[1]
+# 3 mm spheres in a 30 x 15 x 30 mm column (aspect ratio a = 1), linear springs soft
+# enough for dt = 4e-5 s (0.27 of the critical step), friction 0.5.
+SCENE = ["-collapse_length", 0.03, "-collapse_depth", 0.015, "-collapse_height", 0.03, "-collapse_runout", 0.09,
+         "-shape_type", "sphere", "-shape_sphere_radius", 0.0015, "-material_density", 2780,
+         "-contact_type", "linear", "-contact_kn", 2000, "-contact_mu", 0.5, "-contact_damping_ratio", 0.3,
+         "-integrator_local_damping", 0.3, "-dt", 4e-5, "-collapse_relax", 0.2, "-collapse_time", 1.5,
+         "-collapse_pack", 60, "-collapse_profile_times", "0,0.2"]
+# Keys that describe the collapse; they must not depend on the rank count or on reusing the packing.
+PHYSICS = ["n_particles", "initial_height", "final_height", "runout_length", "repose_angle", "repose_fit_r2",
+           "rest_time", "steps", "lost", "mass_initial", "mass_final", "contact_pairs", "wall_contacts"]
+
+with tempfile.TemporaryDirectory() as d:
+    pk = os.path.join(d, "packing.h5")
+
+    def ex5run(name, extra, np=1, expect_ok=True):
+        s = os.path.join(d, name + ".json")
+        args = SCENE + ["-collapse_packing", pk, "-output_file", os.path.join(d, name + ".h5"),
+                        "-collapse_profile", os.path.join(d, name + "_profile.csv"), "-summary", s] + extra
+        rc, out = run(ex5, args + ["-options_left_error"], np=np, check=expect_ok)
+        return (json.load(open(s)) if expect_ok else None), rc, out
+
+    t0 = time.time()
+    s1, _, out = ex5run("fresh", [])
+    check("phases in the progress lines", all(p in out for p in ("fill: pack", "relax:", "trim:", "packing: written", "collapse: gate")))
+    # Conservation and containment.
+    check("no grain lost", s1["lost"] == 0 and s1["n_particles"] == s1["n_initial"], f"lost {s1['lost']}, {s1['n_initial']} -> {s1['n_particles']}")
+    close("mass conserved", s1["mass_final"], s1["mass_initial"], rtol=1e-14)
+    rho, r = 2780, 0.0015
+    close("mass = n rho 4/3 pi r^3", s1["mass_initial"], s1["n_initial"] * rho * 4 / 3 * math.pi * r ** 3, rtol=1e-12)
+    check("a few hundred grains", 200 <= s1["n_particles"] <= 800, str(s1["n_particles"]))
+    # Column as asked: trimmed at H_i = 0.03 m (centres), so its surface lies within a radius of H_i.
+    check("initial height within one radius of H_i", abs(s1["initial_height"] - 0.03) <= r, f"{s1['initial_height']:.5f} m")
+    check("trim removed grains", s1["trimmed"] > 0, str(s1["trimmed"]))
+    # Physics bounds: the column spreads and lowers; frictional spheres rest at 15-35 deg
+    # (glass beads 22-28 deg); for a = 1, dL/L_i of granular collapses is about 1-1.5
+    # (Lajeunesse et al. 2005: 1.2 a for a < 3), so 0.3..2.5 bounds it loosely.
+    check("came to rest", s1["at_rest"] and 0 < s1["rest_time"] < 1.5, f"rest {s1['rest_time']:.3f} s")
+    check("H_f <= H_i", s1["final_height"] <= s1["initial_height"] + 1e-12, f"{s1['final_height']:.4f} vs {s1['initial_height']:.4f}")
+    check("repose angle in 15..35 deg", 15 <= s1["repose_angle"] <= 35, f"{s1['repose_angle']:.2f} deg")
+    check("straight flank (R^2 > 0.9)", s1["repose_fit_r2"] > 0.9 and s1["repose_fit_bins"] >= 5, f"R^2 {s1['repose_fit_r2']:.3f} over {s1['repose_fit_bins']} bins")
+    check("dL/L_i in 0.3..2.5", 0.3 <= s1["runout_ratio"] <= 2.5, f"{s1['runout_ratio']:.3f}")
+    check("toe short of the floor's end", s1["runout_length"] < 0.03 + 0.09 - 0.003, f"L_f {s1['runout_length']:.4f} m")
+    # Final profile: monotone from crest to toe up to grain-scale roughness (one radius).
+    rows = [l.split(",") for l in open(os.path.join(d, "fresh_profile.csv")).read().split("\n")[1:] if l]
+    tend = max(float(t) for t, _, _ in rows)
+    check("profiles at 0, 0.2 s and the end", sorted({float(t) for t, _, _ in rows}) == [0.0, 0.2, tend])
+    prof = [(float(x), float(h)) for t, x, h in rows if float(t) == tend]
+    crest = max(range(len(prof)), key=lambda k: prof[k][1])
+    toe = [k for k in range(len(prof)) if prof[k][0] < s1["runout_length"]][-1]
+    rises = [prof[k + 1][1] - prof[k][1] for k in range(crest, toe)]
+    check("profile monotone from crest to toe (rises < r)", max(rises) < r, f"largest rise {max(rises) * 1e3:.2f} mm over {toe - crest} bins")
+    close("H_f is the profile's crest", s1["final_height"], prof[crest][1], rtol=1e-8)
+    print(f"fresh run {time.time() - t0:.1f} s")
+
+    # The packing is reused (no fill) and gives the same collapse; so does a 2-rank run.
+    s2, _, out = ex5run("reuse", [])
+    check("packing reused", s2["packing_reused"] and "packing: reusing" in out and "fill: pack" not in out)
+    t0 = time.time()
+    s3, _, _ = ex5run("ranks2", [], np=2)
+    print(f"2-rank collapse {time.time() - t0:.1f} s")
+    for k in PHYSICS:
+        check(f"reuse: same {k}", s2[k] == s1[k], f"{s2[k]} vs {s1[k]}")
+        check(f"2 ranks: same {k}", s3[k] == s1[k], f"{s3[k]} vs {s1[k]}")
+
+    # Bad scenes: refused with a message naming the cause, before any phase runs.
+    def refused(name, extra, words, packing=None):
+        t0 = time.time()
+        args = SCENE + ["-collapse_packing", packing or os.path.join(d, name + ".h5"), "-summary", os.path.join(d, name + ".json")] + extra
+        rc, out = run(ex5, args, check=False)
+        ok = rc != 0 and all(w in out for w in words) and "fill: pack" not in out and not os.path.exists(os.path.join(d, name + ".json"))
+        check(f"refused: {name}", ok, f"rc {rc}, {time.time() - t0:.1f} s" + ("" if ok else "\n" + out[-1500:]))
+
+    refused("box too small", ["-collapse_depth", 0.0025], ["too small for one grain", "-collapse_depth"])
+    refused("height out of reach", ["-collapse_box_height", 0.035], ["cannot reach -collapse_height", "-collapse_box_height"])
+    refused("packing of another scene", ["-collapse_length", 0.04], ["made for another scene", "collapse_length"], packing=pk)
+    refused("packing of another grain", ["-shape_sphere_radius", 0.0014], ["made for another scene", "mean_template_volume"], packing=pk)
+finish()
