@@ -1,5 +1,5 @@
-static char help[] = "Gravity deposition of N spheres into a box: the default demo scene.\n\
-  -n_particles N       number of spheres (default 1000)\n\
+static char help[] = "Gravity deposition of N grains into a box (spheres of 2 mm by default; any -shape_type or -shape_library).\n\
+  -n_particles N       number of grains (default 1000)\n\
   -final_state FILE    CSV of every particle at the end, sorted by global id\n\
   -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height\n\
 The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
@@ -21,7 +21,7 @@ static PetscErrorCode ProcessOptions(AppCtx *ctx)
 {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, NULL, "Deposition options", "ex3");
-  PetscCall(PetscOptionsInt("-n_particles", "Number of spheres", "ex3", ctx->n, &ctx->n, NULL));
+  PetscCall(PetscOptionsInt("-n_particles", "Number of grains", "ex3", ctx->n, &ctx->n, NULL));
   PetscCall(PetscOptionsString("-final_state", "CSV of the final particles", "ex3", ctx->final_state, ctx->final_state, sizeof(ctx->final_state), NULL));
   PetscOptionsEnd();
   PetscCheck(ctx->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-n_particles must be positive, got %" PetscInt_FMT, ctx->n);
@@ -30,31 +30,44 @@ static PetscErrorCode ProcessOptions(AppCtx *ctx)
 
 // The built-in scene: 4 mm spheres, Hertz-Mindlin, a 0.1 m square box, as the
 // LIGGGHTS peer scene; every value can be overridden on the command line.
-static PetscErrorCode DefaultScene(const AppCtx *ctx)
+static PetscErrorCode DefaultScene(const AppCtx *ctx, double r)
 {
-  const char *defaults[][2] = {
-    {"-shape_type", "sphere"}, {"-shape_sphere_radius", "0.002"}, {"-material_density", "2500"}, {"-contact_type", "hertz"}, {"-contact_E", "1e7"},
-    {"-contact_nu", "0.3"}, {"-contact_mu", "0.5"}, {"-contact_restitution", "0.5"}, {"-wall_type", "box"}, {"-wall_box_lo", "0,0,0"}, {"-dt", "1e-5"},
-    {"-t_final", "0.3"}, {"-generator_type", "lattice"}, {"-generator_lo", "0,0,0"}};
-  PetscBool set;
+  // Defaults of a type apply only when that type is the one chosen (else they would be
+  // options no object reads: -contact_type feng -options_left_error must run).
+  const char *defaults[][2] = {{"-material_density", "2500"}, {"-contact_mu", "0.5"}, {"-wall_type", "box"}, {"-dt", "1e-5"}, {"-t_final", "0.3"}, {"-generator_type", "lattice"}};
+  const char *hertz[][2]    = {{"-contact_E", "1e7"}, {"-contact_nu", "0.3"}, {"-contact_restitution", "0.5"}};
+  PetscBool   set;
+  char        ctype[64] = "hertz", wtype[64] = "";
   PetscFunctionBeginUser;
   for (auto &d : defaults) {
     PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
     if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
   }
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-contact_type", ctype, sizeof(ctype), &set));
+  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-contact_type", "hertz"));
+  for (auto &d : hertz) {
+    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
+    if (!set && !std::strcmp(ctype, "hertz")) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
+  }
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-wall_type", wtype, sizeof(wtype), NULL));
+  const bool box = !std::strcmp(wtype, "box");
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_box_lo", &set));
+  if (!set && box) PetscCall(PetscOptionsSetValue(NULL, "-wall_box_lo", "0,0,0"));
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_lo", &set));
+  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-generator_lo", "0,0,0"));
   char gtype[64] = "";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-generator_type", gtype, sizeof(gtype), NULL));
   PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_jitter", &set));
   if (!set && !std::strcmp(gtype, "lattice")) PetscCall(PetscOptionsSetValue(NULL, "-generator_jitter", "0.5"));
-  // Box and release region tall enough for the lattice of N spheres.
-  PetscReal r = 0.002;
-  PetscCall(PetscOptionsGetReal(NULL, NULL, "-shape_sphere_radius", &r, NULL));
+  // Box and release region tall enough for the lattice of N grains of bounding radius r
+  // (from the shapes already built, so any shape fits and a bad shape is reported as such).
   const double   h = 2.1 * r, L = 0.1;
+  PetscCheck(L > 2 * r, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "The grains (bounding radius %g m) do not fit the %g m box of ex3", r, L);
   const PetscInt per_layer = (PetscInt)std::pow(std::floor((L - 2 * r) / h) + 1, 2);
   const double   H = (double)(ctx->n / per_layer + 2) * h + 2 * r;
   char           buf[128];
   PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_box_hi", &set));
-  if (!set) {
+  if (!set && box) {
     PetscCall(PetscSNPrintf(buf, sizeof(buf), "%g,%g,%g", L, L, H + 0.01));
     PetscCall(PetscOptionsSetValue(NULL, "-wall_box_hi", buf));
   }
@@ -69,10 +82,19 @@ static PetscErrorCode DefaultScene(const AppCtx *ctx)
 static PetscErrorCode Run(AppCtx *ctx)
 {
   PetscFunctionBeginUser;
-  PetscCall(DefaultScene(ctx));
   Sim sim(PETSC_COMM_WORLD);
-  PetscCall(sim.SetFromOptions());
+  {
+    // The shape's own default radius is not this scene's: 2 mm unless given.
+    PetscBool set, lib;
+    char      type[64] = "sphere";
+    PetscCall(PetscOptionsGetString(NULL, NULL, "-shape_type", type, sizeof(type), NULL));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-shape_library", &lib));
+    PetscCall(PetscOptionsHasName(NULL, NULL, "-shape_sphere_radius", &set));
+    if (!set && !lib && !std::strcmp(type, "sphere")) PetscCall(PetscOptionsSetValue(NULL, "-shape_sphere_radius", "0.002"));
+  }
   PetscCall(sim.AddShapeFromOptions(NULL, NULL));
+  PetscCall(DefaultScene(ctx, sim.Shapes().MaxBoundingRadius()));
+  PetscCall(sim.SetFromOptions());
   std::unique_ptr<Generator> gen;
   PetscCall(GeneratorCreate(PETSC_COMM_WORLD, NULL, &gen));
   PetscBool set;
@@ -115,7 +137,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   j["ranks"]                          = size;
   j["seconds_per_particle_step"]      = sim.WallSeconds() / std::max<double>(1.0, (double)st.n_particles * sim.StepIndex());
   PetscCall(SummaryWrite(PETSC_COMM_WORLD, j));
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "deposited %" PetscInt_FMT " spheres in %" PetscInt_FMT " steps (%.2f s, %.1f ns per particle-step): kinetic energy %.3e J, packing height %.4f m\n",
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "deposited %" PetscInt_FMT " grains in %" PetscInt_FMT " steps (%.2f s, %.1f ns per particle-step): kinetic energy %.3e J, packing height %.4f m\n",
                         st.n_particles, sim.StepIndex(), sim.WallSeconds(), 1e9 * j["seconds_per_particle_step"].get<double>(), st.kinetic, top - floor));
   PetscFunctionReturn(0);
 }

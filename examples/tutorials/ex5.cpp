@@ -67,7 +67,7 @@ PetscErrorCode ProcessOptions(AppCtx *c)
   PetscCall(PetscOptionsReal("-collapse_rest_speed", "Mean grain speed under which the collapse is at rest (m/s)", "ex5", c->rest_speed, &c->rest_speed, NULL));
   PetscCall(PetscOptionsReal("-collapse_rest_window", "Time the mean speed must stay under -collapse_rest_speed (s)", "ex5", c->rest_window, &c->rest_window, NULL));
   PetscCall(PetscOptionsReal("-collapse_rest_min_time", "No rest is declared before this time after the gate opens (s)", "ex5", c->rest_min_time, &c->rest_min_time, NULL));
-  PetscCall(PetscOptionsInt("-collapse_pack", "Grains per inserted pack (0: a fifth of what fills the insertion layer)", "ex5", c->pack, &c->pack, NULL));
+  PetscCall(PetscOptionsInt("-collapse_pack", "Grains per inserted pack (0: bounding spheres filling a quarter of the insertion layer)", "ex5", c->pack, &c->pack, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_speed", "Mean speed under which a pack has settled and the next is inserted (m/s)", "ex5", c->fill_speed, &c->fill_speed, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_interval", "Longest time between two packs (s)", "ex5", c->fill_interval, &c->fill_interval, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_min_interval", "Shortest time between two packs (s)", "ex5", c->fill_min_interval, &c->fill_min_interval, NULL));
@@ -465,7 +465,8 @@ PetscErrorCode Run(AppCtx *c)
       for (PetscInt i = 0; i < lib.Size(); ++i) wsum += lib.Weight(i);
       vmean /= wsum;
     }
-    gen->SetCount(c->pack > 0 ? c->pack : std::max<PetscInt>(1, (PetscInt)(0.2 * 0.5 * c->L * c->D * c->insert_thickness / vmean)));
+    // Default pack: bounding spheres filling a quarter of the insertion layer.
+    gen->SetCount(c->pack > 0 ? c->pack : std::max<PetscInt>(1, (PetscInt)(0.25 * c->L * c->D * c->insert_thickness / vmean)));
     PetscCall(GeneratorSetFromOptions(*gen));
     PetscCall(PetscPrintf(comm, "fill: packs of up to %" PetscInt_FMT " grains into [0, %g] x [0, %g] x [%g, %g] m until the surface passes H_i = %g m\n", gen->Count(), c->L, c->D, glo[2],
                           ghi[2], c->H));

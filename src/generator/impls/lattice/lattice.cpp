@@ -50,8 +50,10 @@ public:
     const double rmax = lib.MaxBoundingRadius();
     const double h    = spacing_ > 0 ? spacing_ : 2.1 * rmax;
     PetscCheck(h >= 2 * rmax, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sgenerator_spacing %g m is below the particle diameter %g m: particles would overlap", prefix_.c_str(), h, 2 * rmax);
-    PetscInt m[3];
-    for (int a = 0; a < 3; ++a) m[a] = (PetscInt)std::floor((hi_[a] - lo_[a] - 2 * rmax) / h) + 1;
+    // Sites keep the largest jitter inside the region: a particle never crosses its faces (walls there).
+    const double gap = 0.5 * (h - 2 * rmax) * jitter_;
+    PetscInt     m[3];
+    for (int a = 0; a < 3; ++a) m[a] = (PetscInt)std::floor((hi_[a] - lo_[a] - 2 * rmax - 2 * gap) / h) + 1;
     PetscCheck(m[0] > 0 && m[1] > 0 && m[2] > 0 && (double)m[0] * m[1] * m[2] >= (double)n_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "The region -%sgenerator_lo/-%sgenerator_hi holds %" PetscInt_FMT " lattice sites at spacing %g m, fewer than the %" PetscInt_FMT " particles asked for: enlarge it",
                prefix_.c_str(), prefix_.c_str(), std::max<PetscInt>(0, m[0] * m[1] * m[2]), h, n_);
@@ -59,14 +61,13 @@ public:
     if (rank == 0) {
       std::mt19937_64                        rng((uint64_t)seed_);
       std::uniform_real_distribution<double> U(-1, 1);
-      const double                           gap = 0.5 * (h - 2 * rmax) * jitter_;
       for (PetscInt i = 0; i < n_; ++i) {
         const PetscInt ix = i % m[0], iy = (i / m[0]) % m[1], iz = i / (m[0] * m[1]);
         ParticleRecord p;
         p.shape = lib.Size() > 1 ? lib.Draw(std::uniform_real_distribution<double>(0, 1)(rng)) : 0; // by draw weight
-        p.x[0]  = lo_[0] + rmax + ix * h + gap * U(rng);
-        p.x[1]  = lo_[1] + rmax + iy * h + gap * U(rng);
-        p.x[2]  = lo_[2] + rmax + iz * h + gap * U(rng);
+        p.x[0]  = lo_[0] + rmax + gap + ix * h + gap * U(rng);
+        p.x[1]  = lo_[1] + rmax + gap + iy * h + gap * U(rng);
+        p.x[2]  = lo_[2] + rmax + gap + iz * h + gap * U(rng);
         for (int k = 0; k < 3; ++k) p.v[k] = v0_[k];
         if (random_orientation_) RandomQuaternion(rng, p.q);
         parts.push_back(p);
