@@ -92,7 +92,7 @@ static PetscErrorCode Run(AppCtx *ctx)
     PetscCall(PetscOptionsHasName(NULL, NULL, "-shape_sphere_radius", &set));
     if (!set && !lib && !std::strcmp(type, "sphere")) PetscCall(PetscOptionsSetValue(NULL, "-shape_sphere_radius", "0.002"));
   }
-  PetscCall(sim.AddShapeFromOptions(NULL, NULL));
+  PetscCall(sim.AddShapesFromOptions(NULL));
   PetscCall(DefaultScene(ctx, sim.Shapes().MaxBoundingRadius()));
   PetscCall(sim.SetFromOptions());
   std::unique_ptr<Generator> gen;

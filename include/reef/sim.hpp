@@ -83,6 +83,9 @@ public:
   PetscErrorCode SetFromOptions();
   // Creates the shape given by -shape_type and its options, builds it and adds it to the library.
   PetscErrorCode AddShapeFromOptions(const char prefix[], PetscInt *index);
+  // The shapes of a run: every template of -shape_library FILE.h5 (built once each as
+  // -shape_library_as sh|ls|native, drawn by their weights), or else the one shape of -shape_type.
+  PetscErrorCode AddShapesFromOptions(const char prefix[]);
   PetscErrorCode AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index);
   // Adds the particles given on this rank (collective); global ids follow rank order.
   PetscErrorCode AddParticles(const std::vector<ParticleRecord> &parts);
@@ -201,6 +204,7 @@ private:
   PetscInt    n_owned_ = 0, n_ghost_ = 0;
 
   ShapeLibrary lib_;
+  std::string  lib_file_, lib_as_; // -shape_library and its representation (empty: shapes added one by one)
   Material     mat_;
   std::unique_ptr<ContactLaw> law_;
   std::unique_ptr<Integrator> integ_;

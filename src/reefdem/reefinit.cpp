@@ -8,6 +8,11 @@
 #if HAVE_REEF_LS
   #include <reef/ls.hpp>
 #endif
+#include <reef/shapelib.hpp>
+#if HAVE_REEF_RFSH
+  #include <reef/generator.hpp>
+  #include <reef/rfsh.hpp>
+#endif
 
 namespace reef {
 
@@ -26,6 +31,13 @@ PetscErrorCode ReefInitializePackage()
 #if HAVE_REEF_SH
   PetscCall(ShapeRegister(SHAPE_SH, ShapeCreate_SH));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Harmonic, IntrudeKernel<SHEval>));
+#endif
+  // Shape libraries: how a group becomes a template in each representation (-shape_library_as).
+  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SPHERE, ShapeLibraryBuild_Sphere));
+#if HAVE_REEF_RFSH
+  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SH, ShapeLibraryBuild_SH));
+  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_LS, ShapeLibraryBuild_LS));
+  PetscCall(GeneratorRegister(GENERATOR_RFSH, GeneratorCreate_RFSH));
 #endif
   PetscFunctionReturn(0);
 }

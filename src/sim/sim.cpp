@@ -3,6 +3,7 @@
 #include <reef/private/rigid.hpp>
 #include <reef/private/spherebatch.hpp>
 #include <reef/sim.hpp>
+#include <reef/shapelib.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -118,6 +119,25 @@ PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
   PetscCall(PetscOptionsGetBool(NULL, prefix, "-shape_view", &view, NULL));
   if (view) PetscCall(s->View(PETSC_VIEWER_STDOUT_(comm_)));
   PetscCall(AddShape(s->Template(), index));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::AddShapesFromOptions(const char prefix[])
+{
+  char      file[PETSC_MAX_PATH_LEN] = "", as[32] = "native";
+  PetscBool set;
+  PetscFunctionBegin;
+  PetscOptionsBegin(comm_, prefix, "Shapes of the run", "Sim");
+  PetscCall(PetscOptionsString("-shape_library", "Shape library (HDF5, docs/shape-library.md) whose every template the run uses", "Sim", file, file, sizeof file, &set));
+  PetscCall(PetscOptionsString("-shape_library_as", "Representation of the library's templates in the DEM: sh | ls | sphere | native", "Sim", as, as, sizeof as, NULL));
+  PetscOptionsEnd();
+  if (!set || !file[0]) {
+    PetscCall(AddShapeFromOptions(prefix, NULL));
+    PetscFunctionReturn(0);
+  }
+  ShapeLibraryLoadInfo info;
+  PetscCall(ShapeLibraryLoad(comm_, prefix, file, as, &lib_, &info));
+  lib_file_ = file, lib_as_ = as;
   PetscFunctionReturn(0);
 }
 
@@ -626,6 +646,15 @@ PetscErrorCode Sim::View(PetscViewer v) const
   PetscCall(PetscViewerASCIIPrintf(v, "ReefDEM simulation: %" PetscInt_FMT " shapes, dt %g s (critical %g s), domain [%g, %g] x [%g, %g] x [%g, %g], skin %g m\n", lib_.Size(), dt_,
                                    dt_crit_, lo_[0], hi_[0], lo_[1], hi_[1], lo_[2], hi_[2], skin_));
   PetscCall(PetscViewerASCIIPushTab(v));
+  {
+    size_t   bytes = 0, nodes = 0;
+    PetscInt np = n_owned_, ntot = 0;
+    PetscCallMPI(MPI_Allreduce(&np, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
+    for (PetscInt s = 0; s < lib_.Size(); ++s) bytes += lib_[s].geometry_bytes, nodes += (size_t)lib_[s].nodes.size();
+    PetscCall(PetscViewerASCIIPrintf(v, "shape library%s%s%s%s: %" PetscInt_FMT " templates shared by %" PetscInt_FMT " particles, geometry memory %zu bytes (%.3g MB), %zu surface nodes\n",
+                                     lib_file_.empty() ? "" : " ", lib_file_.c_str(), lib_as_.empty() ? "" : " as ", lib_as_.c_str(), lib_.Size(), ntot, bytes,
+                                     bytes / 1e6, nodes));
+  }
   if (law_) PetscCall(law_->View(v));
   if (integ_) PetscCall(integ_->View(v));
   if (det_) PetscCall(det_->View(v));
