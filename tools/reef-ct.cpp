@@ -8,11 +8,11 @@ static const char help[] = "CT image pipeline: filters, binarisation, labelling,
 #include <reef/ctpipeline.hpp>
 #include <reef/sh.hpp>
 
-#include <hdf5.h>
+#include <reef/shapelib.hpp>
 
 // Spherical-harmonic fit of the void-filled surface (-ct_sh_degree N): coefficients a_n^m of
-// eq. 15 about the apparent centroid, into the library group as dataset "sh_coeffs".
-static PetscErrorCode FitSH(PetscInt N, reef::ParticleResult &r, const reef::Mesh &surf, std::int64_t g)
+// eq. 15 about the apparent centroid, into the particle's library entry (sh_coeffs, sh_offset).
+static PetscErrorCode FitSH(PetscInt N, reef::ParticleResult &r, const reef::Mesh &surf, reef::ShapeLibraryEntry *e)
 {
   PetscFunctionBeginUser;
   if (N <= 0 || surf.nv() == 0) PetscFunctionReturn(0);
@@ -28,26 +28,10 @@ static PetscErrorCode FitSH(PetscInt N, reef::ParticleResult &r, const reef::Mes
   r.extra["sh_degree"]       = N;
   r.extra["sh_rms_residual"] = rep.rms_residual;
   r.extra["sh_max_residual"] = rep.max_residual;
-  if (g >= 0) {
-    hsize_t n  = c.a.size();
-    hid_t   sp = H5Screate_simple(1, &n, nullptr);
-    hid_t   d  = H5Dcreate2((hid_t)g, "sh_coeffs", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t  e  = H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.a.data());
-    long long deg = N;
-    hid_t     as  = H5Screate(H5S_SCALAR);
-    hid_t     a   = H5Acreate2(d, "degree", H5T_NATIVE_LLONG, as, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(a, H5T_NATIVE_LLONG, &deg);
-    hsize_t three = 3;
-    hid_t   s3    = H5Screate_simple(1, &three, nullptr);
-    hid_t   a2    = H5Acreate2(d, "centre", H5T_NATIVE_DOUBLE, s3, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(a2, H5T_NATIVE_DOUBLE, rep.centre);
-    H5Aclose(a2);
-    H5Sclose(s3);
-    H5Aclose(a);
-    H5Sclose(as);
-    H5Dclose(d);
-    H5Sclose(sp);
-    PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing SH coefficients of particle %u failed", r.label);
+  if (e) {
+    e->sh_degree = (int)N;
+    e->sh_coeffs = c.a;
+    for (int a = 0; a < 3; ++a) e->sh_offset[a] = rep.centre[a];
   }
   PetscFunctionReturn(0);
 }
@@ -65,7 +49,7 @@ static PetscErrorCode Run()
   PetscCheck(!opt.input.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
              "reef-ct needs -input HEADER.json | FILE.tif | FILE.h5[:/dataset] (see -help)");
   reef::PipelineParticleHook hook = nullptr;
-  if (shdeg > 0) hook = [shdeg](reef::ParticleResult &r, const reef::Mesh &m, std::int64_t g) { return FitSH(shdeg, r, m, g); };
+  if (shdeg > 0) hook = [shdeg](reef::ParticleResult &r, const reef::Mesh &m, reef::ShapeLibraryEntry *e) { return FitSH(shdeg, r, m, e); };
   PetscCall(reef::PipelineRun(opt, &res, &st, hook));
   PetscCall(PetscPrintf(PETSC_COMM_SELF, "reef-ct: %zu particles (%lld components, %lld specks removed), threshold %g, scheme %s\n", res.size(),
                         (long long)st.components, (long long)st.specks, st.threshold, opt.scheme.c_str()));

@@ -65,9 +65,9 @@ static PetscErrorCode Run()
   // Reference geometry where the source has one: the mesh itself, or the analytic volume.
   double Vref = 0, Aref = 0;
   if (!std::strcmp(from, "mesh")) {
-    TriMesh m;
+    Mesh m;
     PetscCall(TriMeshRead(file, &m));
-    for (double &v : m.v) v *= scale;
+    for (double &v : m.x) v *= scale;
     SHMassProperties mp;
     TriMeshMassProperties(m, &mp);
     Vref = mp.volume, Aref = mp.area;

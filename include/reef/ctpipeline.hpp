@@ -43,10 +43,12 @@ struct PipelineOptions {
 };
 
 struct ParticleResult;
+struct ShapeLibraryEntry;
 // Called once per particle with its void-filled surface mesh and, when a library is written,
-// its HDF5 group id (else -1); extra values go into ParticleResult::extra. Lets tools add
-// fits from other modules (e.g. spherical harmonics) without the image module linking them.
-using PipelineParticleHook = std::function<PetscErrorCode(ParticleResult &, const Mesh &surface, std::int64_t h5group)>;
+// the particle's library entry before it is written (else null); extra values go into
+// ParticleResult::extra. Lets tools add fits from other modules (e.g. spherical harmonics
+// into entry->sh_*) without the image module linking them.
+using PipelineParticleHook = std::function<PetscErrorCode(ParticleResult &, const Mesh &surface, ShapeLibraryEntry *entry)>;
 
 struct ParticleResult {
   std::uint32_t label = 0;        // 1..N in raster order of the particle's first voxel

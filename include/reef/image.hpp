@@ -7,6 +7,8 @@
 // 64-bit: 1250^3 exceeds a 32-bit PetscInt.
 #pragma once
 
+#include <reef/geom.hpp>
+
 #include <petscsys.h>
 
 #include <array>
@@ -15,29 +17,6 @@
 #include <vector>
 
 namespace reef {
-
-using Index3 = std::array<std::int64_t, 3>;
-
-// A box of voxels. origin is the index of voxel (0,0,0) in the parent volume
-// (zero for a whole volume, the crop corner for a per-particle crop).
-template <class T>
-struct Grid {
-  Index3         n{0, 0, 0};
-  Index3         origin{0, 0, 0};
-  double         h = 0; // voxel edge (m)
-  std::vector<T> v;
-  std::int64_t size() const { return n[0] * n[1] * n[2]; }
-  std::int64_t idx(std::int64_t i, std::int64_t j, std::int64_t k) const { return i + n[0] * (j + n[1] * k); }
-  void         resize(const Index3 &m, T fill = T())
-  {
-    n = m;
-    v.assign((size_t)size(), fill);
-  }
-};
-
-using Mask   = Grid<std::uint8_t>;
-using Labels = Grid<std::uint32_t>;
-using Field  = Grid<float>;
 
 // Grey volume; the physical grey value of a voxel is offset + scale * v[i].
 struct Volume : Grid<std::uint16_t> {
@@ -103,9 +82,7 @@ PetscErrorCode LabelComponents(const Mask &mask, int connectivity, Labels *label
 PetscErrorCode LabelsExtract(const Labels &labels, const Component &comp, std::int64_t pad, Mask *crop);
 
 // ---------------------------------------------------------------- distance transforms and morphology
-// Exact squared Euclidean distance (in voxels^2) from every voxel to the nearest voxel with
-// m == target (Felzenszwalb-Huttenlocher); voxels with m == target get 0. No target: 1e30.
-PetscErrorCode SquaredEDT(const Mask &m, std::uint8_t target, std::vector<float> *d2);
+// SquaredEDT (reef/geom.hpp) is the distance transform these are built on.
 // Dilation and erosion by a ball of radius r voxels (EDT thresholding), closing = dilate then erode.
 PetscErrorCode MaskDilate(Mask *m, double r);
 PetscErrorCode MaskErode(Mask *m, double r);
@@ -121,21 +98,6 @@ PetscErrorCode MaskSignedDistance(const Mask &m, Field *phi);
 // Separable Gaussian smoothing of a field (sigma in voxels, kernel cut at 3 sigma), in place.
 PetscErrorCode FieldGaussian(Field *f, double sigma);
 
-// ---------------------------------------------------------------- surface meshes
-struct Mesh {
-  std::vector<double>        x;   // 3 per vertex (m)
-  std::vector<std::uint32_t> tri; // 3 per triangle, outward (counter-clockwise seen from outside)
-  std::size_t nv() const { return x.size() / 3; }
-  std::size_t nt() const { return tri.size() / 3; }
-};
-// Iso-surface f = iso of a field (f > iso inside) by marching tetrahedra (each cube split into
-// six tetrahedra around its main diagonal: a marching-cubes variant without ambiguous cases),
-// vertices shared between faces. Coordinates: (origin + index + 0.5) * h, i.e. metres from the
-// parent volume's first voxel corner.
-PetscErrorCode MeshIsosurface(const Field &f, double iso, Mesh *mesh);
-double         MeshArea(const Mesh &mesh);
-double         MeshVolume(const Mesh &mesh); // divergence theorem; > 0 for outward orientation
-PetscErrorCode MeshWriteSTL(const std::string &path, const Mesh &mesh); // binary STL
-PetscErrorCode MeshWritePLY(const std::string &path, const Mesh &mesh); // binary little-endian PLY
+// Surface meshes (Mesh, MeshIsosurface, MeshWriteSTL/PLY): reef/geom.hpp.
 
 } // namespace reef

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <reef/private/narrowphase.hpp>
+#include <reef/geom.hpp>
 #include <reef/shape.hpp>
 
 #include <Eigen/Dense>
@@ -198,20 +199,19 @@ double LSSuperellipsoidF(const Vec3 &p, const Vec3 &r, double epsE, double epsN)
 // Samples f on nodes origin + h (i, j, k).
 PetscErrorCode LSGridSample(const std::function<double(const Vec3 &)> &f, const Vec3 &lo, const Vec3 &hi, double h, int pad, LSGrid<double> *g);
 
-// A closed triangle mesh.
-struct LSMesh {
-  std::vector<Vec3>               v;
-  std::vector<std::array<int, 3>> t;
-  double Area() const;
-  double Volume() const; // signed, > 0 for outward orientation
-};
-PetscErrorCode LSMeshRead(MPI_Comm comm, const std::string &path, LSMesh *m); // STL (ascii/binary), OBJ, PLY (ascii/binary LE)
+// Meshes are reef::Mesh (reef/geom.hpp); these give a vertex or a triangle's corner as a vector.
+inline Vec3 MeshVertex(const Mesh &m, size_t i) { return Vec3(m.x[3 * i], m.x[3 * i + 1], m.x[3 * i + 2]); }
+inline Vec3 MeshCorner(const Mesh &m, size_t t, int c) { return MeshVertex(m, m.tri[3 * t + c]); }
+// Reads a particle surface (MeshRead) and checks it is closed (MeshCheckClosed), naming -shape_ls_file.
+PetscErrorCode LSMeshRead(MPI_Comm comm, const std::string &path, Mesh *m);
 // Exact signed distance to a closed mesh on a grid: exact in a band, closest-
 // triangle propagation beyond, sign by ray parity along grid lines.
-PetscErrorCode LSGridFromMesh(const LSMesh &m, const Mat3 &Rot, const Vec3 &shift, double h, int pad, LSGrid<double> *g);
-// Zero level of the grid as triangles (marching tetrahedra, outward oriented).
+PetscErrorCode LSGridFromMesh(const Mesh &m, const Mat3 &Rot, const Vec3 &shift, double h, int pad, LSGrid<double> *g);
+// Zero level of the grid as triangles (IsoSurface of src/geom, outward oriented).
 // If label is non-null it receives, per triangle, the label of the outside node of its tetrahedron.
-void LSMarchingTets(const LSGrid<double> &g, LSMesh *m, const std::vector<int> *nodelabel = nullptr, std::vector<int> *trilabel = nullptr);
+void LSMarchingTets(const LSGrid<double> &g, Mesh *m, const std::vector<int> *nodelabel = nullptr, std::vector<int> *trilabel = nullptr);
+// Checks that a grid's values are finite and its size fits memory; `what` names the source.
+PetscErrorCode LSGridCheck(const LSGrid<double> &g, const std::string &what);
 // Exact signed Euclidean distance of a binary volume (Felzenszwalb-Huttenlocher),
 // distances between voxel centres, surface at the mid-point: phi = (d_out - d_in)/2-corrected.
 PetscErrorCode LSGridFromVoxels(const std::vector<uint8_t> &solid, const int n[3], double voxel, int pad, LSGrid<double> *g);
@@ -264,7 +264,14 @@ struct LSBuildSpec {
   int         vox_n[3] = {0, 0, 0};
   // Hollow sphere helper: inner radius (> 0 makes a closed spherical void).
   double      hollow = 0;
+  // Sources given in code: from "grid" (values of a grid, e.g. a shape-library entry) or
+  // from "mesh" with mesh set (a closed surface, e.g. an SH shape's); name: the template's name.
+  std::shared_ptr<const LSGrid<double>> grid;
+  std::shared_ptr<const Mesh>           mesh;
+  std::string                           name;
 };
+// Reads the -shape_ls_* options under prefix into spec, as -shape_type ls does.
+PetscErrorCode LSBuildSpecFromOptions(MPI_Comm comm, const char prefix[], LSBuildSpec *spec);
 // Builds a complete template in its principal frame.
 PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &spec, std::shared_ptr<ShapeTemplate> *t, LSMassProperties *mp = nullptr);
 // Converts a double grid to the storage precision.

@@ -29,6 +29,7 @@
 // dPhi/d|x-o| = -1 along every ray (docs/spherical-harmonics.md).
 #pragma once
 
+#include <reef/geom.hpp>
 #include <reef/shape.hpp>
 
 #include <array>
@@ -301,16 +302,19 @@ PetscErrorCode SHFitRadial(const SHRadialFn &r, int N, int nq, SHCoeffs *c, SHFi
 // on several layers along a ray and fails with a message naming them.
 PetscErrorCode SHFitPoints(const std::vector<double> &xyz, const double o[3], int N, SHCoeffs *c, SHFitReport *rep);
 
-// Surface sources for the fit.
-struct TriMesh {
-  std::vector<double> v;   // 3 per vertex
-  std::vector<int>    f;   // 3 per triangle
-};
-PetscErrorCode TriMeshRead(const std::string &path, TriMesh *m);  // .stl (ascii/binary), .obj, .off
+// Surface sources for the fit: reef::Mesh (reef/geom.hpp).
+// Reads a closed mesh (MeshRead + MeshCheckClosed), naming -shape_sh_file in messages.
+PetscErrorCode TriMeshRead(const std::string &path, Mesh *m); // .stl (ascii/binary), .ply, .obj, .off
 // Volume, centroid and inertia of a closed mesh (divergence theorem), and its area.
-void TriMeshMassProperties(const TriMesh &m, SHMassProperties *mp);
+void TriMeshMassProperties(const Mesh &m, SHMassProperties *mp);
 // Radius of the ray from o along u against the mesh (counts crossings).
-SHRaySample TriMeshRay(const TriMesh &m, const double o[3], const double u[3]);
+SHRaySample TriMeshRay(const Mesh &m, const double o[3], const double u[3]);
+// Closed triangle mesh of the surface (body frame): an icosahedron subdivided `level` times,
+// each vertex moved to the surface along its fit-space direction (the surface is star-shaped).
+PetscErrorCode SHSurfaceMesh(const SHGeometry &G, int level, Mesh *m);
+// Smallest radius r(u) over a dense set of directions (fit space): a negative or zero value
+// means the coefficients do not describe a closed star-shaped surface.
+double SHMinRadius(const SHGeometry &G, int ndir = 4000);
 // Ray of an SDF (> 0 inside) from o, sphere tracing with step floor h, out to rmax.
 SHRaySample SdfRay(const std::function<double(const double[3])> &phi, const double o[3], const double u[3], double rmax, double h);
 
@@ -350,6 +354,12 @@ PetscErrorCode SHWriteCSV(const std::string &path, const SHGeometry &G, const st
 PetscErrorCode SHReadCSV(const std::string &path, SHCoeffs *c, double A[9], double o[3]);
 PetscErrorCode SHWriteHDF5(const std::string &path, const ShapeTemplate &t, bool append);
 PetscErrorCode SHReadHDF5(const std::string &path, const std::string &name, SHCoeffs *c, double A[9], double o[3]);
+// The shape-library entry (type sh, coefficients, map, mass properties) of an SH template.
+struct ShapeLibraryEntry;
+PetscErrorCode SHLibraryEntry(const ShapeTemplate &t, ShapeLibraryEntry *e);
+
+// Reads the -shape_sh_* options under prefix into opt, as -shape_type sh does.
+PetscErrorCode SHTemplateOptionsFromOptions(MPI_Comm comm, const char prefix[], SHTemplateOptions *opt, PetscBool *degree_set = nullptr);
 
 PetscErrorCode ShapeCreate_SH(std::unique_ptr<Shape> *);
 

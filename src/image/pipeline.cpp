@@ -1,7 +1,7 @@
 // The CT pipeline: whole-volume stages in place, then per-particle crops.
 #include <reef/ctpipeline.hpp>
 
-#include <hdf5.h>
+#include <reef/shapelib.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -21,59 +21,6 @@ double PeakRSSGB()
   struct rusage u;
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1048576.0; // kB -> GB
-}
-
-// HDF5 helpers (serial use of the library PETSc links).
-void AttrD(hid_t g, const char *name, const double *v, hsize_t n)
-{
-  hid_t s = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
-  hid_t a = H5Acreate2(g, name, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(a, H5T_NATIVE_DOUBLE, v);
-  H5Aclose(a);
-  H5Sclose(s);
-}
-void AttrI(hid_t g, const char *name, const long long *v, hsize_t n)
-{
-  hid_t s = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
-  hid_t a = H5Acreate2(g, name, H5T_NATIVE_LLONG, s, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(a, H5T_NATIVE_LLONG, v);
-  H5Aclose(a);
-  H5Sclose(s);
-}
-void AttrS(hid_t g, const char *name, const std::string &v)
-{
-  hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, v.size() + 1);
-  hid_t s = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(g, name, t, s, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(a, t, v.c_str());
-  H5Aclose(a);
-  H5Sclose(s);
-  H5Tclose(t);
-}
-
-// One LS grid into group g: type, spacing, origin (m, first node = first voxel centre), dims, phi (z,y,x).
-herr_t WriteLS(hid_t g, const Field &phi, const double origin[3])
-{
-  AttrS(g, "type", "ls");
-  AttrD(g, "spacing", &phi.h, 1);
-  AttrD(g, "origin", origin, 3);
-  const long long dims[3] = {(long long)phi.n[0], (long long)phi.n[1], (long long)phi.n[2]};
-  AttrI(g, "dims", dims, 3);
-  hsize_t ext[3] = {(hsize_t)phi.n[2], (hsize_t)phi.n[1], (hsize_t)phi.n[0]};
-  hid_t   sp     = H5Screate_simple(3, ext, nullptr);
-  hid_t   dcpl   = H5Pcreate(H5P_DATASET_CREATE);
-  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-    hsize_t ch[3] = {std::min<hsize_t>(ext[0], 32), std::min<hsize_t>(ext[1], 32), std::min<hsize_t>(ext[2], 32)};
-    H5Pset_chunk(dcpl, 3, ch);
-    H5Pset_deflate(dcpl, 1);
-  }
-  hid_t  d   = H5Dcreate2(g, "phi", H5T_IEEE_F32LE, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  herr_t err = d >= 0 ? H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, phi.v.data()) : -1;
-  if (d >= 0) H5Dclose(d);
-  H5Pclose(dcpl);
-  H5Sclose(sp);
-  return err;
 }
 
 PetscErrorCode RealList(const char prefix[], const char name[], std::vector<double> *v)
@@ -241,13 +188,11 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
              "%s: no component of at least -ct_min_volume %g m^3 (%g voxels) after thresholding at %g (%lld smaller components); lower -ct_min_volume or change -ct_threshold",
              src.c_str(), o.min_volume, vmin, st->threshold, (long long)comps.size());
   // Per particle.
-  hid_t lib = -1;
+  ShapeLibraryWriter lib;
   if (!o.library.empty()) {
-    lib = H5Fcreate((o.library + ".tmp").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    PetscCheck(lib >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-ct_library %s: cannot create the file (does its folder exist?)", o.library.c_str());
-    AttrS(lib, "scheme", o.scheme);
-    AttrD(lib, "voxel_size", &h, 1);
-    AttrS(lib, "source", src);
+    char vs[32];
+    std::snprintf(vs, sizeof vs, "%.17g", h);
+    PetscCall(lib.Open(o.library, {{"scheme", o.scheme}, {"voxel_size", vs}, {"source", src}}));
   }
   const std::int64_t pad = (std::int64_t)std::ceil(o.close_radius / h) + 3;
   double             tcrop = 0, tclose = 0, tmorph = 0, tmesh = 0, tls = 0;
@@ -310,21 +255,20 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
     }
     tmesh += Now() - t;
     t = Now();
-    if (lib >= 0 || !o.ls_spacing.empty()) {
-      hid_t g = -1;
-      if (lib >= 0) {
+    if (lib.IsOpen() || !o.ls_spacing.empty()) {
+      ShapeLibraryEntry e;
+      if (lib.IsOpen()) {
         char gname[32];
         std::snprintf(gname, sizeof(gname), "p%04u", r.label);
-        g = H5Gcreate2(lib, gname, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        const double sc[] = {r.m.solid_volume, r.m.apparent_volume, r.m.porosity, r.m.equivalent_diameter, r.m.a_yx, r.m.a_zx, r.m.sphericity, r.m.roundness,
-                             r.m.area, r.m.r_ins};
-        const char  *nm[] = {"solid_volume", "apparent_volume", "porosity", "equivalent_diameter", "a_yx", "a_zx", "sphericity", "roundness", "surface_area",
-                             "r_ins"};
-        for (int a = 0; a < 10; ++a) AttrD(g, nm[a], &sc[a], 1);
-        AttrD(g, "centroid", r.m.centroid, 3);
-        AttrD(g, "principal_axes", &r.m.axes[0][0], 9);
-        const long long lab = r.label;
-        AttrI(g, "label", &lab, 1);
+        e.name       = gname;
+        e.type       = SHAPE_LS;
+        e.provenance = "ct";
+        e.source     = src;
+        e.label      = r.label;
+        e.volume     = o.scheme == "voids" ? r.m.solid_volume : r.m.apparent_volume;
+        e.apparent_volume = r.m.apparent_volume, e.equivalent_diameter = r.m.equivalent_diameter, e.surface_area = r.m.area;
+        e.morph      = {{"solid_volume", r.m.solid_volume}, {"porosity", r.m.porosity}, {"a_yx", r.m.a_yx}, {"a_zx", r.m.a_zx}, {"sphericity", r.m.sphericity},
+                        {"roundness", r.m.roundness}, {"r_ins", r.m.r_ins}};
       }
       for (size_t s = 0; s < o.ls_spacing.size(); ++s) {
         const int k = o.ls_spacing[s] <= 0 ? 1 : std::max(1, (int)std::round(o.ls_spacing[s] / h));
@@ -343,31 +287,27 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
         std::int64_t npos = 0;
         for (float x : phi.v) npos += x > 0;
         r.ls_volume.push_back({k * h, npos * std::pow(k * h, 3)});
-        if (g >= 0) {
+        if (lib.IsOpen()) {
           // First grid node = centre of the first coarse voxel, in metres from the volume's first voxel corner.
-          const double org[3] = {use.origin[0] * h + 0.5 * k * h, use.origin[1] * h + 0.5 * k * h, use.origin[2] * h + 0.5 * k * h};
-          hid_t        gg     = g;
-          if (s > 0) {
+          ShapeLibraryGrid L;
+          for (int a = 0; a < 3; ++a) L.dims[a] = (long long)phi.n[a], L.origin[a] = use.origin[a] * h + 0.5 * k * h;
+          L.spacing = phi.h;
+          L.phi     = std::move(phi.v);
+          if (s == 0) e.ls = std::move(L);
+          else {
             char sub[32];
             std::snprintf(sub, sizeof(sub), "ls_%dum", (int)std::round(k * h * 1e6));
-            gg = H5Gcreate2(g, sub, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+            e.ls_more.emplace_back(sub, std::move(L));
           }
-          const herr_t e = WriteLS(gg, phi, org);
-          if (gg != g) H5Gclose(gg);
-          PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "-ct_library %s: writing particle %u failed (disk full?)", o.library.c_str(), r.label);
         }
       }
-      if (hook) PetscCall(hook(r, surf, (std::int64_t)g));
-      if (g >= 0) H5Gclose(g);
-    } else if (hook) PetscCall(hook(r, surf, -1));
+      if (hook) PetscCall(hook(r, surf, lib.IsOpen() ? &e : nullptr));
+      if (lib.IsOpen()) PetscCall(lib.Add(e));
+    } else if (hook) PetscCall(hook(r, surf, nullptr));
     tls += Now() - t;
     res->push_back(std::move(r));
   }
-  if (lib >= 0) {
-    H5Fclose(lib);
-    PetscCheck(std::rename((o.library + ".tmp").c_str(), o.library.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename to %s",
-               o.library.c_str());
-  }
+  PetscCall(lib.Close());
   st->timing["crop"]       = tcrop;
   st->timing["fill_voids"] = tclose;
   st->timing["morphology"] = tmorph;

@@ -3,6 +3,7 @@
 // frame, computes mass properties and surface nodes, and stores the values
 // in the requested precision.
 #include <reef/ls.hpp>
+#include <reef/shapelib.hpp>
 
 #include <hdf5.h>
 
@@ -93,13 +94,32 @@ static PetscErrorCode LSGridRead(const std::string &path, LSGrid<double> *g)
   int         ver = 0;
   in >> w >> ver;
   PetscCheck(w == "reefls" && ver == 1, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s is not a ReefDEM level-set file (header \"reefls 1\" expected)", path.c_str());
-  in >> w >> g->n[0] >> g->n[1] >> g->n[2] >> w >> g->origin[0] >> g->origin[1] >> g->origin[2] >> w >> g->h >> w;
+  std::string kn, ko, ks, kd;
+  long long   n[3] = {0, 0, 0};
+  in >> kn >> n[0] >> n[1] >> n[2] >> ko >> g->origin[0] >> g->origin[1] >> g->origin[2] >> ks >> g->h >> kd;
   in.get();
-  PetscCheck(in && g->h > 0 && g->n[0] > 1 && g->n[1] > 1 && g->n[2] > 1, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: bad level-set header", path.c_str());
+  PetscCheck(in && kn == "n" && ko == "origin" && ks == "spacing" && kd == "data", PETSC_COMM_SELF, PETSC_ERR_FILE_READ,
+             "%s: bad level-set header (expected lines \"n N0 N1 N2\", \"origin X Y Z\", \"spacing H\", \"data\")", path.c_str());
+  for (int a = 0; a < 3; ++a)
+    PetscCheck(n[a] > 1 && n[a] < (1LL << 31), PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: grid size n %lld %lld %lld; each must lie in [2, 2^31)", path.c_str(), n[0], n[1], n[2]);
+  PetscCheck(std::isfinite(g->h) && g->h > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: spacing %g is not a positive length", path.c_str(), g->h);
+  PetscCall(ShapeCheckAllocation((double)n[0] * (double)n[1] * (double)n[2] * sizeof(double), path + ": level-set grid of " + std::to_string(n[0]) + " x " +
+                                                                                                 std::to_string(n[1]) + " x " + std::to_string(n[2]) + " nodes"));
+  {
+    const auto here = in.tellg();
+    in.seekg(0, std::ios::end);
+    const double left = (double)(in.tellg() - here);
+    in.seekg(here);
+    PetscCheck(left >= (double)n[0] * n[1] * n[2] * sizeof(double), PETSC_COMM_SELF, PETSC_ERR_FILE_READ,
+               "%s: the header announces %lld x %lld x %lld values (%.4g bytes) but the file holds %.4g bytes of data", path.c_str(), n[0], n[1], n[2],
+               (double)n[0] * n[1] * n[2] * sizeof(double), left);
+  }
+  for (int a = 0; a < 3; ++a) g->n[a] = (int)n[a];
   g->inv_h = 1 / g->h;
   g->v.resize(g->Size());
   in.read(reinterpret_cast<char *>(g->v.data()), g->v.size() * sizeof(double));
   PetscCheck(in, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: ended before its %zu values", path.c_str(), g->v.size());
+  PetscCall(LSGridCheck(*g, path));
   PetscFunctionReturn(0);
 }
 
@@ -128,7 +148,8 @@ static PetscErrorCode LSGridReadLibrary(const std::string &spec, LSGrid<double> 
   };
   const bool okh = attr("spacing", H5T_NATIVE_DOUBLE, &h), oko = attr("origin", H5T_NATIVE_DOUBLE, origin), okd = attr("dims", H5T_NATIVE_LLONG, dims);
   bool       okv = false;
-  if (okh && oko && okd && h > 0 && dims[0] > 1 && dims[1] > 1 && dims[2] > 1) {
+  if (okh && oko && okd && h > 0 && dims[0] > 1 && dims[1] > 1 && dims[2] > 1 && dims[0] < (1LL << 31) && dims[1] < (1LL << 31) && dims[2] < (1LL << 31) &&
+      ShapeCheckAllocation((double)dims[0] * dims[1] * dims[2] * sizeof(double), spec + ": level-set grid") == 0) {
     for (int a = 0; a < 3; ++a) g->n[a] = (int)dims[a], g->origin[a] = origin[a];
     g->h = h, g->inv_h = 1 / h;
     g->v.assign(g->Size(), 0.0);
@@ -144,7 +165,9 @@ static PetscErrorCode LSGridReadLibrary(const std::string &spec, LSGrid<double> 
   H5Gclose(gr);
   H5Fclose(f);
   PetscCheck(okh && oko && okd, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: group %s lacks the spacing, origin or dims attribute of a level-set entry", file.c_str(), group.c_str());
-  PetscCheck(okv, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: group %s has no phi dataset of %d x %d x %d values", file.c_str(), group.c_str(), g->n[0], g->n[1], g->n[2]);
+  PetscCheck(okv, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: group %s has no phi dataset of %lld x %lld x %lld values that fits memory", file.c_str(), group.c_str(), dims[0], dims[1],
+             dims[2]);
+  PetscCall(LSGridCheck(*g, spec));
   PetscFunctionReturn(0);
 }
 
@@ -160,7 +183,7 @@ PetscErrorCode LSGridWrite(const std::string &path, const LSGrid<double> &g)
 }
 
 // Surface of an implicit function as a mesh: marching tetrahedra on a fine grid.
-static PetscErrorCode MeshFromImplicit(const std::function<double(const Vec3 &)> &f, const Vec3 &ext, double hf, LSMesh *m)
+static PetscErrorCode MeshFromImplicit(const std::function<double(const Vec3 &)> &f, const Vec3 &ext, double hf, Mesh *m)
 {
   PetscFunctionBegin;
   LSGrid<double> g;
@@ -172,7 +195,7 @@ static PetscErrorCode MeshFromImplicit(const std::function<double(const Vec3 &)>
 PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::shared_ptr<ShapeTemplate> *out, LSMassProperties *mpout)
 {
   std::function<double(const Vec3 &)> phi; // exact SDF of analytic sources
-  LSMesh                              mesh;
+  Mesh                                mesh;
   bool                                use_mesh = false;
   Vec3                                ext      = Vec3::Zero(); // half extents of the source
   LSGrid<double>                      G0;
@@ -182,6 +205,7 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   const std::string &from = sp.from;
   if (from == "sphere") {
     PetscCheck(sp.radius > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_radius must be a positive length in m, got %g", sp.radius);
+    PetscCheck(std::isfinite(sp.radius), comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_radius must be a finite length in m, got %g", sp.radius);
     const double R = sp.radius, r = sp.hollow;
     PetscCheck(r >= 0 && r < R, comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_hollow %g must be in [0, radius %g)", r, R);
     phi = r > 0 ? std::function<double(const Vec3 &)>([R, r](const Vec3 &p) { return std::min(R - p.norm(), p.norm() - r); })
@@ -189,7 +213,7 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
     ext = Vec3::Constant(R);
   } else if (from == "ellipsoid" || from == "box" || from == "superellipsoid") {
     const Vec3 a = sp.axes;
-    PetscCheck(a.minCoeff() > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_axes must be three positive semi-axes a,b,c in m, got %g,%g,%g", a[0], a[1], a[2]);
+    PetscCheck(a.allFinite() && a[0] > 0 && a[1] > 0 && a[2] > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_axes must be three positive semi-axes a,b,c in m, got %g,%g,%g", a[0], a[1], a[2]);
     ext = a;
     if (from == "ellipsoid") phi = [a](const Vec3 &p) { return LSDistEllipsoid(p, a); };
     else if (from == "box") phi = [a](const Vec3 &p) { return LSDistBox(p, a); };
@@ -203,9 +227,13 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
       use_mesh = true;
     }
   } else if (from == "mesh") {
-    PetscCheck(!sp.file.empty(), comm, PETSC_ERR_ARG_WRONG, "-shape_ls_from mesh needs -shape_ls_file FILE.stl|.obj|.ply");
-    PetscCall(LSMeshRead(comm, sp.file, &mesh));
-    PetscCheck(mesh.Volume() != 0, comm, PETSC_ERR_ARG_WRONG, "-shape_ls_file %s: the mesh encloses no volume (is it closed?)", sp.file.c_str());
+    if (sp.mesh) {
+      mesh = *sp.mesh;
+      PetscCall(MeshCheckClosed(mesh, sp.name, "level-set source"));
+    } else {
+      PetscCheck(!sp.file.empty(), comm, PETSC_ERR_ARG_WRONG, "-shape_ls_from mesh needs -shape_ls_file FILE.stl|.obj|.ply");
+      PetscCall(LSMeshRead(comm, sp.file, &mesh));
+    }
     use_mesh = true;
   } else if (from == "voxels") {
     PetscCheck(sp.voxel > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-shape_ls_from voxels needs -shape_ls_voxel SIZE (m), got %g", sp.voxel);
@@ -221,6 +249,12 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
       PetscCheck(in, comm, PETSC_ERR_FILE_READ, "Voxel file %s holds fewer than %d x %d x %d bytes (-shape_ls_voxel_dims)", sp.file.c_str(), n[0], n[1], n[2]);
     }
     PetscCall(LSGridFromVoxels(vox, n, sp.voxel, pad, &G0));
+  } else if (from == "grid") {
+    PetscCheck(sp.grid, comm, PETSC_ERR_ARG_NULL, "Level-set source \"grid\" given without a grid");
+    G0 = *sp.grid;
+    PetscCheck(G0.n[0] > 1 + 2 * pad && G0.n[1] > 1 + 2 * pad && G0.n[2] > 1 + 2 * pad, comm, PETSC_ERR_ARG_WRONG, "%s: a level-set grid of %d x %d x %d nodes is too small",
+               sp.name.c_str(), G0.n[0], G0.n[1], G0.n[2]);
+    PetscCall(LSGridCheck(G0, sp.name));
   } else if (from == "file") {
     PetscCheck(!sp.file.empty(), comm, PETSC_ERR_ARG_WRONG, "-shape_ls_from file needs -shape_ls_file FILE (a reefls grid, or LIB.h5:/GROUP of a shape library)");
     if (sp.file.find(".h5:") != std::string::npos) PetscCall(LSGridReadLibrary(sp.file, &G0));
@@ -231,7 +265,7 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   double minext;
   if (use_mesh) {
     Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-    for (auto &v : mesh.v) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    for (size_t i = 0; i < mesh.nv(); ++i) lo = lo.cwiseMin(MeshVertex(mesh, i)), hi = hi.cwiseMax(MeshVertex(mesh, i));
     minext = (hi - lo).minCoeff();
   } else if (phi) minext = 2 * ext.minCoeff();
   else minext = (G0.n[0] - 1 - 2 * pad) * G0.h; // grid sources: their own spacing
@@ -290,17 +324,17 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   auto t  = std::make_shared<ShapeTemplate>();
   t->kind = ShapeKind::LevelSet;
   t->type = SHAPE_LS;
-  t->name = from == "mesh" || from == "file" || (from == "voxels" && !sp.file.empty()) ? sp.file : from;
+  t->name = !sp.name.empty() ? sp.name : from == "mesh" || from == "file" || (from == "voxels" && !sp.file.empty()) ? sp.file : from;
   t->volume              = mp.volume;
   t->apparent_volume     = mp.apparent_volume;
   t->inertia             = mp.inertia.diagonal();
   t->equivalent_diameter = std::cbrt(6 * mp.volume / M_PI);
   t->surface_area        = mp.area;
   {
-    LSMesh zl;
+    Mesh zl;
     LSMarchingTets(G, &zl);
     double rb = 0;
-    for (auto &v : zl.v) rb = std::max(rb, v.norm());
+    for (size_t i = 0; i < zl.nv(); ++i) rb = std::max(rb, MeshVertex(zl, i).norm());
     t->bounding_radius = rb + 0.25 * G.h;
   }
   double carried = 0;
@@ -371,9 +405,12 @@ public:
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
+  const LSBuildSpec &Spec() const { return sp_; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
+    PetscCheck(std::isfinite(sp_.spacing) && std::isfinite(sp_.build_spacing) && std::isfinite(sp_.voxel), comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%sshape_ls_spacing, -%sshape_ls_build_spacing and -%sshape_ls_voxel must be finite lengths (m)", prefix_.c_str(), prefix_.c_str(), prefix_.c_str());
     PetscCheck(sp_.nodes.n >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_ls_nodes must be >= 0, got %" PetscInt_FMT, prefix_.c_str(), sp_.nodes.n);
     PetscCheck(sp_.cells >= 4, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_ls_cells must be >= 4, got %" PetscInt_FMT, prefix_.c_str(), sp_.cells);
     PetscCheck(sp_.spacing >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_ls_spacing must be >= 0 m, got %g", prefix_.c_str(), sp_.spacing);
@@ -408,6 +445,18 @@ private:
 };
 
 } // namespace
+
+PetscErrorCode LSBuildSpecFromOptions(MPI_Comm comm, const char prefix[], LSBuildSpec *spec)
+{
+  ShapeLS s;
+  PetscFunctionBegin;
+  s.SetIdentity(comm, SHAPE_LS, prefix ? prefix : "");
+  PetscOptionsBegin(comm, prefix, "Level-set shape options", "ShapeLS");
+  PetscCall(s.SetFromOptions(PetscOptionsObject));
+  PetscOptionsEnd();
+  *spec = s.Spec();
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode ShapeCreate_LS(std::unique_ptr<Shape> *s)
 {

@@ -1,6 +1,7 @@
 // Level-set grids: analytic distances, sampling, voxel EDT, resampling, void
 // labels and mass properties with sub-cell accuracy.
 #include <reef/ls.hpp>
+#include <reef/shapelib.hpp>
 
 #include <algorithm>
 #include <limits>
@@ -57,6 +58,15 @@ double LSSuperellipsoidF(const Vec3 &p, const Vec3 &r, double epsE, double epsN)
 PetscErrorCode LSGridSample(const std::function<double(const Vec3 &)> &f, const Vec3 &lo, const Vec3 &hi, double h, int pad, LSGrid<double> *g)
 {
   PetscFunctionBegin;
+  PetscCheck(std::isfinite(h) && h > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Level-set spacing %g is not a positive length", h);
+  PetscCheck(lo.allFinite() && hi.allFinite(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Level-set box [%g, %g] x [%g, %g] x [%g, %g] is not finite", lo[0], hi[0], lo[1], hi[1],
+             lo[2], hi[2]);
+  {
+    double nodes = 1;
+    for (int a = 0; a < 3; ++a) nodes *= std::ceil((hi[a] - lo[a]) / h) + 1 + 2 * pad;
+    PetscCall(ShapeCheckAllocation(nodes * sizeof(double), "Level-set grid of spacing " + std::to_string(h) + " m over a box of " + std::to_string(hi[0] - lo[0]) + " x " +
+                                                             std::to_string(hi[1] - lo[1]) + " x " + std::to_string(hi[2] - lo[2]) + " m"));
+  }
   for (int a = 0; a < 3; ++a) {
     const int cells = (int)std::ceil((hi[a] - lo[a]) / h - 1e-9);
     g->n[a]         = cells + 1 + 2 * pad;
@@ -70,62 +80,20 @@ PetscErrorCode LSGridSample(const std::function<double(const Vec3 &)> &f, const 
   PetscFunctionReturn(0);
 }
 
-// ---- voxels: exact squared EDT (Felzenszwalb & Huttenlocher 2012) -----------
-
-static void EDT1D(const double *f, int n, double *d, int *v, double *z)
-{
-  const double INF = std::numeric_limits<double>::infinity();
-  int          k   = 0;
-  int          q0  = 0;
-  while (q0 < n && !(f[q0] < INF)) ++q0;
-  if (q0 == n) {
-    for (int q = 0; q < n; ++q) d[q] = INF;
-    return;
-  }
-  v[0] = q0, z[0] = -INF, z[1] = INF;
-  for (int q = q0 + 1; q < n; ++q) {
-    if (!(f[q] < INF)) continue;
-    double s;
-    while (true) {
-      s = ((f[q] + (double)q * q) - (f[v[k]] + (double)v[k] * v[k])) / (2.0 * q - 2.0 * v[k]);
-      if (s <= z[k] && k > 0) --k;
-      else break;
-    }
-    if (s <= z[k]) { // k == 0
-      v[0] = q, z[0] = -INF, z[1] = INF;
-      continue;
-    }
-    ++k, v[k] = q, z[k] = s, z[k + 1] = INF;
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[k + 1] < q) ++k;
-    d[q] = (double)(q - v[k]) * (q - v[k]) + f[v[k]];
-  }
-}
+// ---- voxels: exact squared EDT (SquaredEDT of src/geom) -------------------
 
 // Squared distance (in voxels) from every voxel to the nearest voxel where mask is set.
-static void EDT3D(const std::vector<uint8_t> &mask, const int n[3], std::vector<double> &d2)
+static PetscErrorCode EDT3D(const std::vector<uint8_t> &mask, const int n[3], std::vector<double> &d2)
 {
-  const double INF = std::numeric_limits<double>::infinity();
-  const size_t N   = (size_t)n[0] * n[1] * n[2];
-  d2.assign(N, INF);
-  for (size_t i = 0; i < N; ++i)
-    if (mask[i]) d2[i] = 0;
-  const int          m = std::max(n[0], std::max(n[1], n[2]));
-  std::vector<double> f(m), d(m), z(m + 1);
-  std::vector<int>    v(m);
-  const size_t        st[3] = {1, (size_t)n[0], (size_t)n[0] * n[1]};
-  for (int ax = 0; ax < 3; ++ax) {
-    const int a1 = (ax + 1) % 3, a2 = (ax + 2) % 3;
-    for (int j = 0; j < n[a1]; ++j)
-      for (int k = 0; k < n[a2]; ++k) {
-        const size_t base = j * st[a1] + k * st[a2];
-        for (int q = 0; q < n[ax]; ++q) f[q] = d2[base + q * st[ax]];
-        EDT1D(f.data(), n[ax], d.data(), v.data(), z.data());
-        for (int q = 0; q < n[ax]; ++q) d2[base + q * st[ax]] = d[q];
-      }
-  }
+  PetscFunctionBegin;
+  Mask m;
+  m.n = {n[0], n[1], n[2]};
+  m.v = mask;
+  std::vector<float> f;
+  PetscCall(SquaredEDT(m, 1, &f));
+  d2.resize(f.size());
+  for (size_t i = 0; i < f.size(); ++i) d2[i] = f[i] >= 1e30f ? std::numeric_limits<double>::infinity() : (double)f[i];
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode LSGridFromVoxels(const std::vector<uint8_t> &solid, const int n[3], double voxel, int pad, LSGrid<double> *g)
@@ -135,6 +103,7 @@ PetscErrorCode LSGridFromVoxels(const std::vector<uint8_t> &solid, const int n[3
              n[2]);
   int m[3];
   for (int a = 0; a < 3; ++a) m[a] = n[a] + 2 * pad;
+  PetscCall(ShapeCheckAllocation((double)m[0] * m[1] * m[2] * 26.0, "Level set of a " + std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) + " voxel volume"));
   std::vector<uint8_t> in((size_t)m[0] * m[1] * m[2], 0), out;
   size_t               count = 0;
   for (int k = 0; k < n[2]; ++k)
@@ -145,8 +114,8 @@ PetscErrorCode LSGridFromVoxels(const std::vector<uint8_t> &solid, const int n[3
   out.resize(in.size());
   for (size_t i = 0; i < in.size(); ++i) out[i] = !in[i];
   std::vector<double> dsolid, dvoid;
-  EDT3D(in, m, dsolid); // distance to the nearest solid voxel
-  EDT3D(out, m, dvoid); // distance to the nearest empty voxel
+  PetscCall(EDT3D(in, m, dsolid)); // distance to the nearest solid voxel
+  PetscCall(EDT3D(out, m, dvoid)); // distance to the nearest empty voxel
   g->n[0] = m[0], g->n[1] = m[1], g->n[2] = m[2];
   g->h = voxel, g->inv_h = 1 / voxel;
   for (int a = 0; a < 3; ++a) g->origin[a] = (-pad + 0.5) * voxel - 0.5 * n[a] * voxel; // centred volume, nodes at voxel centres
@@ -346,12 +315,12 @@ PetscErrorCode LSComputeMassProperties(const LSGrid<double> &g, int sub, LSMassP
   }
   if (mp->axes.determinant() < 0) mp->axes.col(2) *= -1;
   // Surface areas of all zero levels; void surfaces are those facing a closed void.
-  LSMesh           m;
+  Mesh             m;
   std::vector<int> tl;
   LSMarchingTets(g, &m, &lab, &tl);
   mp->area = 0, mp->void_area = 0;
-  for (size_t t = 0; t < m.t.size(); ++t) {
-    const double a = 0.5 * (m.v[m.t[t][1]] - m.v[m.t[t][0]]).cross(m.v[m.t[t][2]] - m.v[m.t[t][0]]).norm();
+  for (size_t t = 0; t < m.nt(); ++t) {
+    const double a = 0.5 * (MeshCorner(m, t, 1) - MeshCorner(m, t, 0)).cross(MeshCorner(m, t, 2) - MeshCorner(m, t, 0)).norm();
     mp->area += a;
     if (tl[t] >= 2) mp->void_area += a;
   }

@@ -65,12 +65,12 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
   PetscFunctionBegin;
   std::vector<int> lab, tl;
   LSLabelVoids(g, &lab);
-  LSMesh m;
+  Mesh m;
   LSMarchingTets(g, &m, &lab, &tl);
   // Which triangles carry nodes.
-  std::vector<char> keep(m.t.size(), 1);
+  std::vector<char> keep(m.nt(), 1);
   if (opt.voids != LSVoidNodes::All)
-    for (size_t t = 0; t < m.t.size(); ++t) keep[t] = tl[t] == 1;
+    for (size_t t = 0; t < m.nt(); ++t) keep[t] = tl[t] == 1;
   if (opt.voids == LSVoidNodes::None) {
     // Open pores: exterior surface that a closing of radius rho fills in. The
     // dilated set {Phi > -rho} is re-distanced; a point lies in a pore if it is
@@ -95,9 +95,9 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
     LSGrid<double> gd;
     PetscCall(LSGridFromVoxels(dil, dn, g.h, 0, &gd));
     for (int a = 0; a < 3; ++a) gd.origin[a] = g.origin[a] - pd * g.h;
-    for (size_t t = 0; t < m.t.size(); ++t) {
+    for (size_t t = 0; t < m.nt(); ++t) {
       if (!keep[t]) continue;
-      const Vec3 c = (m.v[m.t[t][0]] + m.v[m.t[t][1]] + m.v[m.t[t][2]]) / 3;
+      const Vec3 c = (MeshCorner(m, t, 0) + MeshCorner(m, t, 1) + MeshCorner(m, t, 2)) / 3;
       double     gr[3];
       if (gd.Eval(c.data(), gr) > rho + g.h) keep[t] = 0;
     }
@@ -105,9 +105,9 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
   std::vector<double> cum;
   std::vector<int>    tri;
   double              A = 0;
-  for (size_t t = 0; t < m.t.size(); ++t) {
+  for (size_t t = 0; t < m.nt(); ++t) {
     if (!keep[t]) continue;
-    A += 0.5 * (m.v[m.t[t][1]] - m.v[m.t[t][0]]).cross(m.v[m.t[t][2]] - m.v[m.t[t][0]]).norm();
+    A += 0.5 * (MeshCorner(m, t, 1) - MeshCorner(m, t, 0)).cross(MeshCorner(m, t, 2) - MeshCorner(m, t, 0)).norm();
     cum.push_back(A);
     tri.push_back((int)t);
   }
@@ -122,9 +122,9 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
   for (size_t i = 0; i < M; ++i) {
     const double u  = (i + rng.Next()) / M * A;
     const size_t t  = std::min(tri.size() - 1, (size_t)(std::lower_bound(cum.begin(), cum.end(), u) - cum.begin()));
-    const auto  &f  = m.t[tri[t]];
+    const size_t f  = (size_t)tri[t];
     double       r1 = std::sqrt(rng.Next()), r2 = rng.Next();
-    s[i]            = (1 - r1) * m.v[f[0]] + r1 * (1 - r2) * m.v[f[1]] + r1 * r2 * m.v[f[2]];
+    s[i]            = (1 - r1) * MeshCorner(m, f, 0) + r1 * (1 - r2) * MeshCorner(m, f, 1) + r1 * r2 * MeshCorner(m, f, 2);
   }
   // Initial centres: every (M/N)-th sample of a space-filling (cell) order.
   const double      a0 = std::sqrt(A / N);

@@ -171,111 +171,20 @@ PetscErrorCode SHFitPoints(const std::vector<double> &xyz, const double o[3], in
 
 // ---------------------------------------------------------------- triangle meshes
 
-static PetscErrorCode ReadSTL(const std::string &path, TriMesh *m)
+PetscErrorCode TriMeshRead(const std::string &path, Mesh *m)
 {
   PetscFunctionBegin;
-  std::ifstream in(path, std::ios::binary);
-  PetscCheck(in, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open mesh file %s", path.c_str());
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  bool        binary = true;
-  if (data.size() >= 84) {
-    uint32_t nt;
-    std::memcpy(&nt, data.data() + 80, 4);
-    binary = data.size() == 84 + 50 * (size_t)nt;
-  }
-  if (data.compare(0, 5, "solid") == 0 && !binary) binary = false;
-  std::map<std::array<double, 3>, int> ids;
-  auto addv = [&](const double p[3]) {
-    std::array<double, 3> k = {p[0], p[1], p[2]};
-    auto                  it = ids.find(k);
-    if (it != ids.end()) return it->second;
-    const int id = (int)(m->v.size() / 3);
-    m->v.insert(m->v.end(), p, p + 3);
-    ids[k] = id;
-    return id;
-  };
-  if (binary) {
-    PetscCheck(data.size() >= 84, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Mesh file %s is too short for binary STL", path.c_str());
-    uint32_t nt;
-    std::memcpy(&nt, data.data() + 80, 4);
-    for (uint32_t t = 0; t < nt; ++t) {
-      const char *p = data.data() + 84 + 50 * (size_t)t + 12;
-      for (int k = 0; k < 3; ++k) {
-        float  f[3];
-        double d[3];
-        std::memcpy(f, p + 12 * k, 12);
-        for (int a = 0; a < 3; ++a) d[a] = f[a];
-        m->f.push_back(addv(d));
-      }
-    }
-  } else {
-    std::istringstream ss(data);
-    std::string        w;
-    while (ss >> w)
-      if (w == "vertex") {
-        double d[3];
-        ss >> d[0] >> d[1] >> d[2];
-        m->f.push_back(addv(d));
-      }
-  }
+  PetscCall(MeshRead(path, "-shape_sh_file", m));
+  PetscCall(MeshCheckClosed(*m, path, "-shape_sh_file"));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode TriMeshRead(const std::string &path, TriMesh *m)
-{
-  PetscFunctionBegin;
-  m->v.clear(), m->f.clear();
-  const std::string ext = path.size() > 4 ? path.substr(path.size() - 4) : "";
-  if (ext == ".stl" || ext == ".STL") PetscCall(ReadSTL(path, m));
-  else if (ext == ".obj" || ext == ".OBJ" || ext == ".off" || ext == ".OFF") {
-    std::ifstream in(path);
-    PetscCheck(in, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open mesh file %s", path.c_str());
-    std::string line;
-    if (ext == ".obj" || ext == ".OBJ") {
-      while (std::getline(in, line)) {
-        std::istringstream ls(line);
-        std::string        t;
-        ls >> t;
-        if (t == "v") {
-          double d[3];
-          ls >> d[0] >> d[1] >> d[2];
-          m->v.insert(m->v.end(), d, d + 3);
-        } else if (t == "f") {
-          std::vector<int> ids;
-          std::string      tok;
-          while (ls >> tok) ids.push_back(std::atoi(tok.c_str()) - 1); // "i/j/k" reads i
-          for (size_t k = 1; k + 1 < ids.size(); ++k) m->f.insert(m->f.end(), {ids[0], ids[k], ids[k + 1]});
-        }
-      }
-    } else {
-      std::string hdr;
-      in >> hdr;
-      PetscCheck(hdr == "OFF", PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Mesh file %s does not start with OFF", path.c_str());
-      int nv, nf, ne;
-      in >> nv >> nf >> ne;
-      m->v.resize(3 * (size_t)nv);
-      for (auto &x : m->v) in >> x;
-      for (int k = 0; k < nf; ++k) {
-        int c;
-        in >> c;
-        std::vector<int> ids(c);
-        for (auto &i : ids) in >> i;
-        for (int q = 1; q + 1 < c; ++q) m->f.insert(m->f.end(), {ids[0], ids[q], ids[q + 1]});
-      }
-    }
-  } else SETERRQ(PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Mesh file %s: unknown format; valid extensions are .stl, .obj, .off", path.c_str());
-  const int nv = (int)(m->v.size() / 3);
-  PetscCheck(!m->f.empty(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Mesh file %s holds no triangles", path.c_str());
-  for (int id : m->f) PetscCheck(id >= 0 && id < nv, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Mesh file %s refers to vertex %d of %d", path.c_str(), id + 1, nv);
-  PetscFunctionReturn(0);
-}
-
-void TriMeshMassProperties(const TriMesh &m, SHMassProperties *mp)
+void TriMeshMassProperties(const Mesh &m, SHMassProperties *mp)
 {
   // Signed tetrahedra from the origin (exact for closed, consistently oriented meshes).
   double V = 0, s1[3] = {0, 0, 0}, s2[9] = {0}, A = 0;
-  for (size_t t = 0; t < m.f.size() / 3; ++t) {
-    const double *a = &m.v[3 * m.f[3 * t]], *b = &m.v[3 * m.f[3 * t + 1]], *c = &m.v[3 * m.f[3 * t + 2]];
+  for (size_t t = 0; t < m.nt(); ++t) {
+    const double *a = &m.x[3 * (size_t)m.tri[3 * t]], *b = &m.x[3 * (size_t)m.tri[3 * t + 1]], *c = &m.x[3 * (size_t)m.tri[3 * t + 2]];
     const double  cr[3] = {b[1] * c[2] - b[2] * c[1], b[2] * c[0] - b[0] * c[2], b[0] * c[1] - b[1] * c[0]};
     const double  dv = (a[0] * cr[0] + a[1] * cr[1] + a[2] * cr[2]) / 6;
     const double  e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -302,13 +211,13 @@ void TriMeshMassProperties(const TriMesh &m, SHMassProperties *mp)
   for (int i = 0; i < 9; ++i) mp->inertia[i] = (i % 4 == 0 ? tr : 0) - J[i];
 }
 
-SHRaySample TriMeshRay(const TriMesh &m, const double o[3], const double u[3])
+SHRaySample TriMeshRay(const Mesh &m, const double o[3], const double u[3])
 {
   // Moller-Trumbore against every triangle; exits and entries counted apart,
   // hits closer than a tolerance merged (rays through shared edges and vertices).
   std::vector<std::pair<double, int>> hits;
-  for (size_t t = 0; t < m.f.size() / 3; ++t) {
-    const double *a = &m.v[3 * m.f[3 * t]], *b = &m.v[3 * m.f[3 * t + 1]], *c = &m.v[3 * m.f[3 * t + 2]];
+  for (size_t t = 0; t < m.nt(); ++t) {
+    const double *a = &m.x[3 * (size_t)m.tri[3 * t]], *b = &m.x[3 * (size_t)m.tri[3 * t + 1]], *c = &m.x[3 * (size_t)m.tri[3 * t + 2]];
     const double  e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     const double  pv[3] = {u[1] * e2[2] - u[2] * e2[1], u[2] * e2[0] - u[0] * e2[2], u[0] * e2[1] - u[1] * e2[0]};
     const double  det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];

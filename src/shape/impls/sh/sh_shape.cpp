@@ -66,6 +66,9 @@ public:
     PetscFunctionReturn(0);
   }
 
+  const SHTemplateOptions &Options() const { return opt_; }
+  PetscBool                DegreeSet() const { return degree_set_; }
+  bool                     Table() const { return table_ == 1; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
@@ -77,7 +80,7 @@ public:
     opt_.geom.table = table_ == 1;
     opt_.name = name_;
     SHSource src;
-    TriMesh  mesh;
+    Mesh     mesh;
     std::shared_ptr<const ShapeTemplate> lst;
     switch (from_) {
     case SH_FROM_SPHERE: {
@@ -103,14 +106,14 @@ public:
       PetscCheck(!file_.empty(), comm_, PETSC_ERR_ARG_WRONG, "-%sshape_sh_from mesh needs -%sshape_sh_file (.stl, .obj or .off)", pf, pf);
       PetscCheck(scale_ > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_scale must be positive, got %g", pf, scale_);
       PetscCall(TriMeshRead(file_, &mesh));
-      for (double &v : mesh.v) v *= scale_;
+      for (double &v : mesh.x) v *= scale_;
       SHMassProperties mp;
       TriMeshMassProperties(mesh, &mp);
       PetscCheck(mp.volume > 0, comm_, PETSC_ERR_ARG_WRONG, "Mesh %s encloses no volume", file_.c_str());
       std::copy(mp.centroid, mp.centroid + 3, src.centre_guess);
       src.extent = std::cbrt(mp.volume);
       src.what = "mesh " + file_;
-      auto m = std::make_shared<TriMesh>(std::move(mesh));
+      auto m = std::make_shared<Mesh>(std::move(mesh));
       src.ray = [m](const double o[3], const double u[3]) { return TriMeshRay(*m, o, u); };
     } break;
     case SH_FROM_LS: {
@@ -173,6 +176,22 @@ private:
 };
 
 } // namespace
+
+PetscErrorCode SHTemplateOptionsFromOptions(MPI_Comm comm, const char prefix[], SHTemplateOptions *opt, PetscBool *degree_set)
+{
+  ShapeSH s;
+  PetscFunctionBegin;
+  s.SetIdentity(comm, SHAPE_SH, prefix ? prefix : "");
+  PetscOptionsBegin(comm, prefix, "Spherical-harmonic shape options", "ShapeSH");
+  PetscCall(s.SetFromOptions(PetscOptionsObject));
+  PetscOptionsEnd();
+  *opt = s.Options();
+  opt->geom.table = s.Table();
+  if (degree_set) *degree_set = s.DegreeSet();
+  PetscCheck(opt->nodes >= 0 && opt->per_cluster > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_nodes must be >= 0 and -%sshape_sh_nodes_per_cluster > 0", prefix ? prefix : "",
+             prefix ? prefix : "");
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode ShapeCreate_SH(std::unique_ptr<Shape> *s)
 {

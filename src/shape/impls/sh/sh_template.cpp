@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 namespace reef {
@@ -273,6 +274,64 @@ PetscErrorCode SHTemplateCreateFromSource(const SHSource &src, const SHTemplateO
   if (rep) *rep = r0;
   PetscCall(SHTemplateCreate(c, A, o, opt, false, t));
   PetscFunctionReturn(0);
+}
+
+PetscErrorCode SHSurfaceMesh(const SHGeometry &G, int level, Mesh *m)
+{
+  PetscFunctionBegin;
+  PetscCheck(level >= 0 && level <= 8, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SH surface mesh level %d; valid levels are 0..8", level);
+  // Icosahedron, then each triangle split in four with midpoints pushed onto the unit sphere.
+  const double        t = (1 + std::sqrt(5.0)) / 2;
+  std::vector<double> u = {-1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, 0, 0, -1, t, 0, 1, t, 0, -1, -t, 0, 1, -t, t, 0, -1, t, 0, 1, -t, 0, -1, -t, 0, 1};
+  std::vector<std::uint32_t> f = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8,
+                                  3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  auto normalise = [&](size_t i) {
+    const double l = std::sqrt(u[3 * i] * u[3 * i] + u[3 * i + 1] * u[3 * i + 1] + u[3 * i + 2] * u[3 * i + 2]);
+    for (int a = 0; a < 3; ++a) u[3 * i + a] /= l;
+  };
+  for (size_t i = 0; i < u.size() / 3; ++i) normalise(i);
+  for (int l = 0; l < level; ++l) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+    auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
+      const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+      auto       it  = mid.find(key);
+      if (it != mid.end()) return it->second;
+      const std::uint32_t id = (std::uint32_t)(u.size() / 3);
+      for (int c = 0; c < 3; ++c) u.push_back(0.5 * (u[3 * a + c] + u[3 * b + c]));
+      normalise(id);
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<std::uint32_t> g;
+    for (size_t k = 0; k < f.size() / 3; ++k) {
+      const std::uint32_t a = f[3 * k], b = f[3 * k + 1], c = f[3 * k + 2], ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+      g.insert(g.end(), {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca});
+    }
+    f.swap(g);
+  }
+  m->x.resize(u.size());
+  for (size_t i = 0; i < u.size() / 3; ++i) {
+    double x[3], nrm[3];
+    SHSurfacePoint(G, &u[3 * i], x, nrm);
+    for (int a = 0; a < 3; ++a) m->x[3 * i + a] = x[a];
+  }
+  m->tri = f;
+  if (MeshVolume(*m) < 0) // a mirroring map (det A < 0) turns the triangles inside out
+    for (size_t k = 0; k < m->nt(); ++k) std::swap(m->tri[3 * k + 1], m->tri[3 * k + 2]);
+  PetscFunctionReturn(0);
+}
+
+double SHMinRadius(const SHGeometry &G, int ndir)
+{
+  std::vector<double> x, y, z;
+  SphereDirections(ndir, x, y, z);
+  double rmin = 1e300;
+  for (int i = 0; i < ndir; ++i) {
+    const double u[3] = {x[i], y[i], z[i]};
+    double       gR[3];
+    rmin = std::min(rmin, SHRadialExact(G, u, gR));
+  }
+  return rmin;
 }
 
 } // namespace reef
