@@ -74,6 +74,28 @@ struct TangentialSpring { PetscInt node; double s[3]; };
 struct ContactHistoryEntry {
   std::vector<TangentialSpring> springs;
   PetscInt stamp = -1; // last step it was in contact; older entries are dropped
+  // Elastic normal wrench of the pair at its last step (force on B, torque on B
+  // about B's centroid, world frame): the node-path dashpot acts on its rate.
+  bool   has_wrench = false;
+  double wrench[6]  = {0, 0, 0, 0, 0, 0};
+  void   Reset() { springs.clear(), has_wrench = false; }
+  // Serialisation as rows (node, v0, v1, v2): the springs, then the wrench
+  // under two reserved node ids (checkpoints and migration use these).
+  static constexpr PetscInt WRENCH_F = -(1 << 30), WRENCH_T = -(1 << 30) - 1;
+  template <class F>
+  void ForEachRow(F &&row) const
+  {
+    for (const TangentialSpring &s : springs) row(s.node, s.s);
+    if (has_wrench) row(WRENCH_F, wrench), row(WRENCH_T, wrench + 3);
+  }
+  void SetRow(PetscInt node, const double v[3])
+  {
+    if (node == WRENCH_F || node == WRENCH_T) {
+      for (int k = 0; k < 3; ++k) wrench[(node == WRENCH_T ? 3 : 0) + k] = v[k];
+      has_wrench = true;
+    } else springs.push_back({node, {v[0], v[1], v[2]}});
+  }
+  PetscInt Rows() const { return (PetscInt)springs.size() + (has_wrench ? 2 : 0); }
 };
 
 class ContactHistory {
@@ -82,7 +104,7 @@ public:
   ContactHistoryEntry &Get(int64_t ga, int64_t gb, PetscInt step)
   {
     auto &e = map_[Key(ga, gb)];
-    if (e.stamp < step - 1) e.springs.clear(); // contact was broken: start afresh
+    if (e.stamp < step - 1) e.Reset(); // contact was broken: start afresh
     e.stamp = step;
     return e;
   }
@@ -101,7 +123,7 @@ inline ContactHistoryEntry &PairHistory(ContactPair &pr, ContactHistory &h, Pets
 {
   if (!pr.history) return h.Get(pr.gid_a, pr.gid_b, step);
   ContactHistoryEntry &e = *pr.history;
-  if (e.stamp < step - 1) e.springs.clear();
+  if (e.stamp < step - 1) e.Reset();
   e.stamp = step;
   return e;
 }
@@ -125,6 +147,9 @@ public:
   virtual PetscErrorCode ComputeForces(ContactWork &work) const = 0;
   // Whether tangential springs must be stored (false with mu = 0 or kt = 0).
   virtual bool NeedsHistory() const = 0;
+  // Whether the law damps: node-path pairs then keep their last elastic wrench
+  // in the history (PairWrenchDamping); sphere-only scenes on the exact kernels do not.
+  virtual bool Damped() const { return false; }
   // Whether the law consumes per-node records (true) or one point per pair.
   virtual bool PerNode() const { return false; }
   // Estimated critical time step for a contact between two bodies of this
@@ -168,6 +193,23 @@ inline void RelativeVelocity(const BodyState &A, const BodyState &B, const doubl
 // kt: tangential stiffness; fn: normal force magnitude; mu: friction.
 void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3]);
 
+// Normal damping of a node-path pair: a dashpot on the rate of change of the
+// pair's elastic normal wrench W = (force on B, torque on B about B's centroid),
+//   W_d = (2 zeta / omega) dW/dt,  omega = sqrt(K / m*),
+// K the pair's secant normal stiffness (force over depth). For a point
+// spring W = K delta n, so this is the dashpot c d(delta)/dt with c = 2 zeta sqrt(K m*),
+// resisting approach and separation alike; on a
+// face it damps bouncing and rocking at the face's own stiffness; a body that
+// rolls or slides with a steady contact patch keeps W constant and feels no
+// damping (no numerical rolling resistance). dW/dt is the backward difference
+// over the step (the wrench of the last step is kept in the pair's history;
+// a new contact starts from W = 0). Fe, Te: this step's elastic wrench (updated
+// into e); Fd, Td: the damping force on B and torque on B about its centroid.
+void PairWrenchDamping(ContactHistoryEntry &e, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt, double Fd[3], double Td[3]);
+// Adds a damping wrench (Fd on B with torque Td on B about B's centroid) to a
+// pair, with the opposite wrench on A so that momentum and angular momentum balance.
+inline void PairAddWrench(ContactPair &pr, const struct BodyState &A, const struct BodyState &B, const double Fd[3], const double Td[3]);
+
 // Adds a force f applied at p to the pair's outputs (f acts on B, -f on A).
 inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B, const double p[3], const double f[3])
 {
@@ -176,6 +218,15 @@ inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B
   for (int k = 0; k < 3; ++k) pr.f[k] += f[k];
   pr.tb[0] += rb[1] * f[2] - rb[2] * f[1]; pr.tb[1] += rb[2] * f[0] - rb[0] * f[2]; pr.tb[2] += rb[0] * f[1] - rb[1] * f[0];
   pr.ta[0] -= ra[1] * f[2] - ra[2] * f[1]; pr.ta[1] -= ra[2] * f[0] - ra[0] * f[2]; pr.ta[2] -= ra[0] * f[1] - ra[1] * f[0];
+}
+
+inline void PairAddWrench(ContactPair &pr, const BodyState &A, const BodyState &B, const double Fd[3], const double Td[3])
+{
+  const double r[3] = {B.x[0] - A.x[0], B.x[1] - A.x[1], B.x[2] - A.x[2]};
+  for (int k = 0; k < 3; ++k) pr.f[k] += Fd[k], pr.tb[k] += Td[k];
+  pr.ta[0] -= Td[0] + r[1] * Fd[2] - r[2] * Fd[1];
+  pr.ta[1] -= Td[1] + r[2] * Fd[0] - r[0] * Fd[2];
+  pr.ta[2] -= Td[2] + r[0] * Fd[1] - r[1] * Fd[0];
 }
 
 } // namespace reef

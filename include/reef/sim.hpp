@@ -16,6 +16,7 @@
 
 #include <array>
 #include <functional>
+#include <set>
 
 namespace reef {
 
@@ -69,6 +70,11 @@ struct SimStats {
   double   potential_contact = 0;
   double   max_speed = 0;
 };
+
+// Values per particle of an -output_fields name (0: not a field).
+PetscInt OutputFieldWidth(const std::string &field);
+// Content hash (FNV-1a 64, hex) of a template: type, mass properties, nodes and SDF samples.
+std::string ShapeTemplateHash(const ShapeTemplate &t);
 
 class Sim {
 public:
@@ -136,6 +142,20 @@ public:
   PetscErrorCode WriteSnapshot();
   // Writes a checkpoint (-checkpoint FILE) / restarts from one (-restart FILE).
   PetscErrorCode WriteCheckpoint(const std::string &path);
+  // A checkpoint records its scene (shapes with content hashes, particle count,
+  // contact law and parameters, material, walls, gravity, domain, dt,
+  // integrator); a restart refuses any difference except the parts allowed
+  // here, a comma-separated list of those names or "all" (option -restart_allow;
+  // e.g. "law" for a new -contact_mu, "walls" for new walls). Call before SetUp().
+  PetscErrorCode AllowRestartChanges(const std::string &parts);
+  // The scene parts as (name, description) pairs, as a checkpoint stores them.
+  PetscErrorCode SceneDescription(std::vector<std::pair<std::string, std::string>> *parts) const;
+  // CSV of every particle (gid, position, velocity, angular velocity, quaternion x,y,z,w, shape), by gid.
+  PetscErrorCode WriteStateCSV(const std::string &path);
+  // Steps taken by the last Run() (after a restart: not counting the steps before it).
+  PetscInt StepsTaken() const { return steps_taken_; }
+  // Whether the last Run() was stopped early by SIGTERM or SIGINT.
+  bool     Interrupted() const { return InterruptSignal() != 0; }
 
   // Scene set-up in code, for drivers (PETSc style: set in code, then
   // SetFromOptions, where the options still override). Call before SetFromOptions:
@@ -193,6 +213,11 @@ private:
   ParticleArrays Arrays();
   PetscErrorCode Monitor();
   PetscErrorCode ReadCheckpoint(const std::string &path);
+  PetscErrorCode RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject);
+  PetscErrorCode CheckScene(const std::string &path, const std::vector<std::pair<std::string, std::string>> &stored, PetscInt n_stored);
+  PetscErrorCode CheckRunLength();
+  PetscErrorCode CatchSignals(bool on);
+  PetscErrorCode ReadSnapshotList();
 
   MPI_Comm    comm_;
   PetscMPIInt rank_ = 0, size_ = 1;
@@ -243,7 +268,10 @@ private:
   std::vector<double> cuts_[3]; // subdomain boundaries along each axis
   PetscInt nproc_[3] = {1, 1, 1};
   bool     restarted_ = false, stop_ = false;
-  struct SnapshotInfo { std::string group; double time; PetscInt n; };
+  struct SnapshotInfo { std::string group; double time; PetscInt n; std::vector<std::string> fields; };
+  std::set<std::string> restart_allow_;
+  PetscInt steps_taken_ = 0;
+  int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction
   std::vector<SnapshotInfo> snapshot_list_;
   PetscErrorCode WriteXdmf();
   std::vector<ContactPair> pairs_;

@@ -9,7 +9,8 @@ namespace reef {
 
 using json = nlohmann::json;
 
-// Writes j to the file named by option -summary, if given.
+// Writes j, with "complete" (false after SIGTERM/SIGINT), to the file named by option
+// -summary, if given; the file is written at ReefFinalize (see WriteFileAtFinalize).
 PetscErrorCode SummaryWrite(MPI_Comm comm, const json &j);
 
 } // namespace reef

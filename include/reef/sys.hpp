@@ -14,6 +14,16 @@
 #endif
 
 namespace reef {
+PetscErrorCode OptionsIntChecked(PetscOptionItems *, const char[], const char[], const char[], PetscInt, PetscInt *, PetscBool *, PetscInt, PetscInt);
+}
+#undef PetscOptionsInt
+#undef PetscOptionsBoundedInt
+#undef PetscOptionsRangeInt
+#define PetscOptionsInt(a, b, c, d, e, f)            ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, PETSC_MIN_INT, PETSC_MAX_INT)
+#define PetscOptionsBoundedInt(a, b, c, d, e, f, g)  ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, g, PETSC_MAX_INT)
+#define PetscOptionsRangeInt(a, b, c, d, e, f, g, h) ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, g, h)
+
+namespace reef {
 
 extern PetscClassId REEF_CLASSID;
 // One event per phase of the step (names <= 16 characters for -log_view).
@@ -27,12 +37,35 @@ PetscErrorCode ReefCoreInitialize();
 PetscErrorCode ReefInitializePackage();
 // PetscInitialize + ReefInitializePackage. Tutorials call this first, ReefFinalize last.
 PetscErrorCode ReefInitialize(int *argc, char ***argv, const char file[], const char help[]);
-// Reports options that were set but never used (an error with -options_left_error),
-// then PetscFinalize.
+// Reports options that were set but never used (an error with -options_left_error,
+// exit code 2), writes the files held by WriteFileAtFinalize, then PetscFinalize;
+// after a run stopped by a signal the exit code is 128 + the signal number.
 PetscErrorCode ReefFinalize();
 
 // Writes text to path atomically (temporary file + rename) on rank 0 of comm.
 PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std::string &text);
+// Same, but at ReefFinalize, after the unused-option check: with
+// -options_left_error and a misspelt option nothing is written.
+PetscErrorCode WriteFileAtFinalize(MPI_Comm comm, const std::string &path, const std::string &text);
+
+// Checks, before any work, that the output file `path` given by option `option`
+// can be written: its folder exists and is writable and the path is not a folder.
+PetscErrorCode CheckOutputPath(MPI_Comm comm, const char option[], const std::string &path);
+// Checks every output file named in the options database by one of the options
+// every ReefDEM program writes with (-summary, -final_state, -csv, -checkpoint,
+// -output_file); ReefInitialize calls it, so a bad path fails at start.
+PetscErrorCode CheckOutputOptions(MPI_Comm comm);
+
+// Integer options are parsed through a range check: PETSc's own conversion
+// wraps values beyond PetscInt (4294967297 -> 1). Used by PetscOptionsInt and
+// PetscOptionsBoundedInt/RangeInt below, so every ReefDEM object gets it.
+PetscErrorCode OptionsIntChecked(PetscOptionItems *items, const char opt[], const char text[], const char man[], PetscInt current, PetscInt *value, PetscBool *set,
+                                 PetscInt lb, PetscInt ub);
+
+// Runs stopped by SIGTERM or SIGINT (Sim::Run finishes the step, writes the
+// checkpoint and returns): 0 while none came, else the signal number.
+int  InterruptSignal();
+void SetInterruptSignal(int sig);
 
 
 // Base of every ReefDEM object: communicator, registered type name, options prefix.

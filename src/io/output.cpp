@@ -4,6 +4,11 @@
 
 #include <petscviewerhdf5.h>
 
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cstring>
+
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -61,6 +66,19 @@ std::string Basename(const std::string &p)
 
 } // namespace
 
+// The fields a snapshot holds: -output_fields, and for non-spherical grains
+// always the orientation and the shape index (a viewer needs them to draw the grains).
+static std::vector<std::string> SnapshotFields(const std::vector<std::string> &asked, const ShapeLibrary &lib)
+{
+  std::vector<std::string> f = asked;
+  bool                     round = true;
+  for (PetscInt s = 0; s < lib.Size(); ++s) round = round && lib[s].kind == ShapeKind::Sphere;
+  if (!round)
+    for (const char *need : {"quaternion", "shape"})
+      if (std::find(f.begin(), f.end(), need) == f.end()) f.push_back(need);
+  return f;
+}
+
 PetscErrorCode Sim::WriteSnapshot()
 {
   PetscViewer v;
@@ -70,11 +88,12 @@ PetscErrorCode Sim::WriteSnapshot()
   PetscCall(PetscLogEventBegin(REEF_Output, 0, 0, 0, 0));
   if (!held_) PetscCall(GetFields());
   PetscCall(PetscSNPrintf(grp, sizeof(grp), "/snapshot_%06" PetscInt_FMT, step_));
+  const std::vector<std::string> fields = SnapshotFields(output_fields_, lib_);
   PetscCall(PetscViewerHDF5Open(comm_, output_file_.c_str(), snapshot_list_.empty() ? FILE_MODE_WRITE : FILE_MODE_APPEND, &v));
   PetscCall(PetscViewerHDF5PushGroup(v, grp));
   const PetscInt n = n_owned_;
   PetscCall(WriteRows(comm_, v, "position", n, 3, [&](PetscInt i, PetscInt k) { return fl_.x[3 * i + k]; }));
-  for (const std::string &f : output_fields_) {
+  for (const std::string &f : fields) {
     const PetscReal *src = nullptr;
     PetscInt         bs  = 3;
     if (f == "velocity") src = fl_.v;
@@ -92,9 +111,97 @@ PetscErrorCode Sim::WriteSnapshot()
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   PetscCallMPI(MPI_Allreduce(&n, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
-  snapshot_list_.push_back({grp, time_, ntot});
+  snapshot_list_.push_back({grp, time_, ntot, fields});
   PetscCall(WriteXdmf());
   PetscCall(PetscLogEventEnd(REEF_Output, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// After a restart: the snapshots of -output_file up to the checkpoint's step
+// stay (later ones, from a run that went on past the checkpoint, are unlinked),
+// and new snapshots are appended to the same file and XDMF series.
+PetscErrorCode Sim::ReadSnapshotList()
+{
+  std::string packed; // group \t time \t n \t field,field \n ...
+  PetscFunctionBegin;
+  snapshot_list_.clear();
+  if (rank_ == 0) {
+    PetscBool exists;
+    PetscCall(PetscTestFile(output_file_.c_str(), 'r', &exists));
+    if (exists) {
+      const hid_t f = H5Fopen(output_file_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-restart: cannot open the snapshot file %s (-output_file) to append to it", output_file_.c_str());
+      std::vector<std::string> names;
+      H5Literate(
+        f, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+        [](hid_t, const char *name, const H5L_info_t *, void *data) -> herr_t {
+          if (!std::strncmp(name, "snapshot_", 9)) static_cast<std::vector<std::string> *>(data)->push_back(name);
+          return 0;
+        },
+        &names);
+      std::ostringstream o;
+      o.precision(17);
+      for (const std::string &g : names) {
+        const hid_t gid = H5Gopen2(f, g.c_str(), H5P_DEFAULT);
+        int         st  = -1;
+        double      t   = 0;
+        if (H5Aexists(gid, "step") > 0) {
+          const hid_t a = H5Aopen(gid, "step", H5P_DEFAULT);
+          H5Aread(a, H5T_NATIVE_INT, &st);
+          H5Aclose(a);
+        }
+        if (H5Aexists(gid, "time") > 0) {
+          const hid_t a = H5Aopen(gid, "time", H5P_DEFAULT);
+          H5Aread(a, H5T_NATIVE_DOUBLE, &t);
+          H5Aclose(a);
+        }
+        std::vector<std::string> ds;
+        H5Literate(
+          gid, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+          [](hid_t, const char *name, const H5L_info_t *, void *data) -> herr_t {
+            static_cast<std::vector<std::string> *>(data)->push_back(name);
+            return 0;
+          },
+          &ds);
+        hsize_t np = 0;
+        if (H5Lexists(gid, "position", H5P_DEFAULT) > 0) {
+          const hid_t d = H5Dopen2(gid, "position", H5P_DEFAULT), sp = H5Dget_space(d);
+          hsize_t     dims[2] = {0, 0};
+          H5Sget_simple_extent_dims(sp, dims, nullptr);
+          np = dims[0];
+          H5Sclose(sp), H5Dclose(d);
+        }
+        H5Gclose(gid);
+        if (st < 0 || st > step_ || np == 0) {
+          H5Ldelete(f, g.c_str(), H5P_DEFAULT); // written after the checkpoint by a run that did not finish
+          continue;
+        }
+        o << "/" << g << "\t" << t << "\t" << np << "\t";
+        for (const std::string &d : ds)
+          if (d != "position") o << d << ",";
+        o << "\n";
+      }
+      H5Fclose(f);
+      packed = o.str();
+    }
+  }
+  int len = (int)packed.size();
+  PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm_));
+  packed.resize(len);
+  PetscCallMPI(MPI_Bcast(packed.data(), len, MPI_CHAR, 0, comm_));
+  std::istringstream in(packed);
+  std::string        line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    SnapshotInfo       sn;
+    std::string        t, n, fl, f;
+    std::getline(ls, sn.group, '\t'), std::getline(ls, t, '\t'), std::getline(ls, n, '\t'), std::getline(ls, fl);
+    sn.time = std::stod(t), sn.n = (PetscInt)std::stoll(n);
+    std::istringstream fs(fl);
+    while (std::getline(fs, f, ','))
+      if (OutputFieldWidth(f) > 0) sn.fields.push_back(f);
+    snapshot_list_.push_back(sn);
+  }
   PetscFunctionReturn(0);
 }
 
@@ -110,8 +217,8 @@ PetscErrorCode Sim::WriteXdmf()
     s << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << sn.n << "\"/>\n";
     s << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << sn.n << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << sn.group
       << "/position</DataItem></Geometry>\n";
-    for (const std::string &f : output_fields_) {
-      const int bs = f == "quaternion" ? 4 : (f == "shape" || f == "gid") ? 1 : 3;
+    for (const std::string &f : sn.fields) {
+      const PetscInt bs = OutputFieldWidth(f);
       s << "    <Attribute Name=\"" << f << "\" AttributeType=\"" << (bs == 3 ? "Vector" : bs == 1 ? "Scalar" : "Matrix") << "\" Center=\"Node\"><DataItem Dimensions=\"" << sn.n;
       if (bs > 1) s << " " << bs;
       s << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << sn.group << "/" << f << "</DataItem></Attribute>\n";
@@ -152,7 +259,9 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   }));
   std::vector<std::array<double, 7>> springs;
   for (auto &[key, e] : history_.Map())
-    for (auto &s : e.springs) springs.push_back({(double)(int32_t)(key >> 32), (double)(int32_t)(key & 0xffffffffu), (double)e.stamp, (double)s.node, s.s[0], s.s[1], s.s[2]});
+    e.ForEachRow([&, key = key, stamp = e.stamp](PetscInt node, const double *s) {
+      springs.push_back({(double)(int32_t)(key >> 32), (double)(int32_t)(key & 0xffffffffu), (double)stamp, (double)node, s[0], s[1], s[2]});
+    });
   PetscInt nsp = (PetscInt)springs.size(), gsp;
   PetscCallMPI(MPI_Allreduce(&nsp, &gsp, 1, MPIU_INT, MPI_SUM, comm_));
   if (gsp) PetscCall(WriteRows(comm_, v, "history", nsp, 7, [&](PetscInt i, PetscInt k) { return springs[i][k]; }));
@@ -162,6 +271,16 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "step", PETSC_INT, &step_));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, &next));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "dt", PETSC_REAL, &dt_));
+  // The scene it belongs to: a restart compares these (Sim::AllowRestartChanges).
+  std::vector<std::pair<std::string, std::string>> scene;
+  PetscInt                                         ntot;
+  PetscCall(SceneDescription(&scene));
+  PetscCallMPI(MPI_Allreduce(&n, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "n_particles", PETSC_INT, &ntot));
+  for (auto &[name, text] : scene) {
+    const std::string key = "scene_" + name, val = name == "particles" ? std::to_string(ntot) : text;
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", key.c_str(), PETSC_STRING, val.c_str()));
+  }
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   if (rank_ == 0) PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename checkpoint %s to %s", tmp.c_str(), path.c_str());
@@ -179,6 +298,24 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   PetscFunctionBegin;
   PetscCall(PetscTestFile(path.c_str(), 'r', &exists));
   PetscCheck(exists, comm_, PETSC_ERR_FILE_OPEN, "-restart: cannot read checkpoint file %s", path.c_str());
+  {
+    int ok = 1;
+    if (rank_ == 0) {
+      H5E_auto2_t fn;
+      void       *data;
+      H5Eget_auto2(H5E_DEFAULT, &fn, &data);
+      H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // a damaged file is reported below, by name
+      ok = H5Fis_hdf5(path.c_str()) > 0;
+      if (ok) {
+        const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        ok            = f >= 0 && H5Lexists(f, "checkpoint", H5P_DEFAULT) > 0 && H5Lexists(f, "checkpoint/state", H5P_DEFAULT) > 0;
+        if (f >= 0) H5Fclose(f);
+      }
+      H5Eset_auto2(H5E_DEFAULT, fn, data);
+    }
+    PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
+    PetscCheck(ok, comm_, PETSC_ERR_FILE_UNEXPECTED, "-restart: %s is not a ReefDEM checkpoint (not HDF5, damaged, or without /checkpoint/state)", path.c_str());
+  }
   PetscCall(PetscViewerHDF5Open(comm_, path.c_str(), FILE_MODE_READ, &v));
   PetscCall(PetscViewerHDF5PushGroup(v, "/checkpoint"));
   PetscCall(ReadRows(comm_, v, "state", 22, st));
@@ -189,9 +326,29 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "step", PETSC_INT, NULL, &step_));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, NULL, &next));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "dt", PETSC_REAL, NULL, &dt));
+  std::vector<std::pair<std::string, std::string>> scene, stored;
+  PetscInt                                         nstored = 0;
+  PetscCall(SceneDescription(&scene));
+  for (auto &part : scene) {
+    const std::string key = "scene_" + part.first;
+    PetscBool         has;
+    PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", key.c_str(), &has));
+    if (!has) continue;
+    char *text = nullptr;
+    PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", key.c_str(), PETSC_STRING, NULL, &text));
+    stored.push_back({part.first, text});
+    PetscCall(PetscFree(text));
+  }
+  {
+    PetscBool has;
+    PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", "n_particles", &has));
+    if (has) PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "n_particles", PETSC_INT, NULL, &nstored));
+  }
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
-  PetscCheck(dt == dt_, comm_, PETSC_ERR_ARG_WRONG, "Checkpoint %s was written with dt %g s, but this run has -dt %g s: an exact restart needs the same dt", path.c_str(), dt, dt_);
+  PetscCheck(dt == dt_ || restart_allow_.count("dt") || restart_allow_.count("all"), comm_, PETSC_ERR_ARG_WRONG,
+             "Checkpoint %s was written with dt %g s, but this run has -dt %g s: an exact restart needs the same dt (-restart_allow dt to change it on purpose)", path.c_str(), dt, dt_);
+  PetscCall(CheckScene(path, stored, nstored));
   pending_.clear();
   for (size_t r = 0; r + 22 <= st.size(); r += 22) {
     ParticleRecord p;
@@ -216,7 +373,7 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   for (auto &[k, s] : springs) {
     auto &e = history_.Map()[k.first];
     e.stamp = (PetscInt)s[0];
-    e.springs.push_back({k.second, {s[1], s[2], s[3]}});
+    e.SetRow(k.second, &s[1]);
   }
   restarted_ = true;
   PetscFunctionReturn(0);

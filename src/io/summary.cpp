@@ -24,10 +24,14 @@ PetscErrorCode SummaryWrite(MPI_Comm comm, const json &j)
   PetscCall(PetscOptionsGetString(NULL, NULL, "-summary", file, sizeof(file), &set));
   if (!set) PetscFunctionReturn(0);
   PetscCheck(file[0], comm, PETSC_ERR_ARG_WRONG, "-summary needs a file name");
-  PetscCall(CheckFinite(j, "summary"));
+  json out = j;
+  // A run stopped by SIGTERM/SIGINT still writes its summary, marked incomplete.
+  out["complete"] = InterruptSignal() == 0;
+  if (InterruptSignal()) out["stopped_by_signal"] = InterruptSignal();
+  PetscCall(CheckFinite(out, "summary"));
   std::string text;
-  PetscCallCXX(text = j.dump(2) + "\n");
-  PetscCall(WriteFileAtomic(comm, file, text));
+  PetscCallCXX(text = out.dump(2) + "\n");
+  PetscCall(WriteFileAtFinalize(comm, file, text));
   PetscFunctionReturn(0);
 }
 

@@ -47,6 +47,7 @@ PetscErrorCode ReefInitialize(int *argc, char ***argv, const char file[], const 
   PetscFunctionBegin;
   PetscCall(PetscInitialize(argc, argv, file, help));
   PetscCall(ReefInitializePackage());
+  PetscCall(CheckOutputOptions(PETSC_COMM_WORLD)); // a bad output path fails now, not after the run
   PetscFunctionReturn(0);
 }
 

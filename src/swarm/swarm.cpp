@@ -369,8 +369,8 @@ PetscErrorCode Sim::MigrateHistory(const std::vector<PetscMPIInt> &dest)
     for (PetscMPIInt r : to) {
       if (r < 0 || r == rank_) continue;
       auto &o = out[r];
-      o.push_back((double)ga), o.push_back((double)gb), o.push_back((double)e.stamp), o.push_back((double)e.springs.size());
-      for (auto &s : e.springs) o.push_back((double)s.node), o.push_back(s.s[0]), o.push_back(s.s[1]), o.push_back(s.s[2]);
+      o.push_back((double)ga), o.push_back((double)gb), o.push_back((double)e.stamp), o.push_back((double)e.Rows());
+      e.ForEachRow([&o](PetscInt node, const double *s) { o.push_back((double)node), o.push_back(s[0]), o.push_back(s[1]), o.push_back(s[2]); });
     }
   }
   std::vector<PetscMPIInt> sc(size_), rc(size_), sd(size_ + 1, 0), rd(size_ + 1, 0);
@@ -386,8 +386,8 @@ PetscErrorCode Sim::MigrateHistory(const std::vector<PetscMPIInt> &dest)
     e.stamp          = (PetscInt)rbuf[k + 2];
     const size_t ns  = (size_t)rbuf[k + 3];
     k += 4;
-    e.springs.resize(ns);
-    for (size_t s = 0; s < ns; ++s, k += 4) e.springs[s].node = (PetscInt)rbuf[k], e.springs[s].s[0] = rbuf[k + 1], e.springs[s].s[1] = rbuf[k + 2], e.springs[s].s[2] = rbuf[k + 3];
+    e.Reset();
+    for (size_t s = 0; s < ns; ++s, k += 4) e.SetRow((PetscInt)rbuf[k], &rbuf[k + 1]);
   }
   PetscFunctionReturn(0);
 }

@@ -48,7 +48,7 @@ inline ContactHistoryEntry &Spring(ContactHistoryEntry *&slot, ContactHistory &t
 {
   if (!slot) slot = &t.Map()[ContactHistory::Key(ga, gb)];
   ContactHistoryEntry &e = *slot;
-  if (e.stamp < step - 1) e.springs.clear();
+  if (e.stamp < step - 1) e.Reset();
   e.stamp = step;
   if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
   return e;
@@ -143,7 +143,14 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
   b.potential = pe;
 }
 
-// The node-path pairs of a step: each pair reduced to one contact point.
+// The node-path pairs of a step: each pair reduced to one contact point. The
+// normal spring acts at that point; the dashpot acts on the rate of the pair's
+// elastic wrench (PairWrenchDamping), not on the velocity of the point, so a
+// face that rocks is damped and a grain that rolls is not braked by it. The
+// law's damping coefficient c at this depth is read off its functor (the
+// force at unit approach speed less the elastic one) and its tangent
+// stiffness K by a difference in depth, so that W_d = (c / K) dW/dt is the
+// law's own dashpot c d(delta)/dt for a point that does not move over the bodies.
 template <class Normal>
 void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk)
 {
@@ -160,15 +167,30 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
     double       vr[3];
     RelativeVelocity(A, B, pc.p, vr);
-    const double vn = vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2];
-    double       kt = 0, pe_c = 0;
-    const double fn = law(pc.d, vn, mstar, Rs, Es, Gs, &kt, &pe_c);
+    double       kt = 0, pe_c = 0, kt1, pe1;
+    // An exact sphere point keeps the law's dashpot on the normal velocity (-d(delta)/dt exactly).
+    const double vn = pr.analytic ? vr[0] * pc.n[0] + vr[1] * pc.n[1] + vr[2] * pc.n[2] : 0;
+    const double fn = law(pc.d, vn, mstar, Rs, Es, Gs, &kt, &pe_c); // elastic, but for exact spheres
     double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
-    if (tangential && kt > 0) {
-      ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
-      if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+    ContactHistoryEntry *he = wk.history ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
+    double       fnormal = fn;
+    if (he && !pr.analytic) {
+      const double c  = fn - law(pc.d, 1.0, mstar, Rs, Es, Gs, &kt1, &pe1);
+      const double dd = 1e-6 * pc.d, K = (law(pc.d + dd, 0, mstar, Rs, Es, Gs, &kt1, &pe1) - fn) / dd;
+      if (c > 0 && K > 0) {
+        const double rb[3] = {pc.p[0] - B.x[0], pc.p[1] - B.x[1], pc.p[2] - B.x[2]};
+        const double Te[3] = {rb[1] * f[2] - rb[2] * f[1], rb[2] * f[0] - rb[0] * f[2], rb[0] * f[1] - rb[1] * f[0]};
+        double       Fd[3], Td[3];
+        // (c/K) dW/dt through the shared helper: it scales by 2 zeta sqrt(m*/K), so pass zeta = c / (2 sqrt(K m*)).
+        PairWrenchDamping(*he, f, Te, K, mstar, c / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
+        PairAddWrench(pr, A, B, Fd, Td);
+        fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
+      }
+    }
+    if (tangential && kt > 0 && he) {
+      if (he->springs.empty()) he->springs.push_back({0, {0, 0, 0}});
       double ft[3];
-      TangentialUpdate(e.springs[0].s, pc.n, vr, wk.dt, kt, fn, mu, ft);
+      TangentialUpdate(he->springs[0].s, pc.n, vr, wk.dt, kt, fnormal, mu, ft); // capped by mu times the normal force applied
       for (int c = 0; c < 3; ++c) f[c] += ft[c];
     }
     PairAddForce(pr, A, B, pc.p, f);

@@ -63,6 +63,17 @@ void TangentialUpdate(double s[3], const double n[3], const double vr[3], double
   for (int k = 0; k < 3; ++k) ft[k] = s[k];
 }
 
+void PairWrenchDamping(ContactHistoryEntry &e, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt, double Fd[3], double Td[3])
+{
+  const double c = (zeta > 0 && K > 0 && mstar > 0) ? 2 * zeta * std::sqrt(mstar / K) / dt : 0;
+  for (int k = 0; k < 3; ++k) {
+    const double f0 = e.has_wrench ? e.wrench[k] : 0, t0 = e.has_wrench ? e.wrench[3 + k] : 0;
+    Fd[k] = c * (Fe[k] - f0), Td[k] = c * (Te[k] - t0);
+    e.wrench[k] = Fe[k], e.wrench[3 + k] = Te[k];
+  }
+  e.has_wrench = true;
+}
+
 bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc)
 {
   if (pr.analytic) { // one exact record, or none when apart

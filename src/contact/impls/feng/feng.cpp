@@ -14,10 +14,12 @@
 // -dw/dx and -dw/dtheta of eq. 6-7 for both bodies (exactly, on any grid). For two equal spheres the sum is F = kn delta S(delta)
 // (slope -> kn); for a sphere on a plane F = 2 kn delta S(delta).
 //
-// Damping (a documented choice): a pair dashpot c = 2 zeta sqrt(kn m*) acting
-// on the normal relative velocity of every intruding node, shared among the
-// nodes in proportion to their normal force, so zeta means what it means for
-// the linear law. Tangential: node i has stiffness kt w_i / W_dir lambda, W_dir the
+// Damping (docs/contact.md): a dashpot on the rate of change of the pair's
+// elastic normal wrench, c / K = 2 zeta sqrt(m* / K) with K the pair's secant
+// stiffness sum f_i / d_i (PairWrenchDamping), so zeta is the damping ratio of
+// the contact at its actual stiffness (a face is ~80 kn stiff at c_s 100) and
+// a grain rolling or sliding with a steady contact patch is not braked.
+// Tangential: node i has stiffness kt w_i / W_dir lambda, W_dir the
 // intruding area of its direction (the pair's tangential stiffness is kt
 // whatever the node count), and is capped by mu f_i.
 #include <reef/contact.hpp>
@@ -63,7 +65,9 @@ public:
                                      mu_, zeta_, dmax_));
     PetscFunctionReturn(0);
   }
-  bool   NeedsHistory() const override { return mu_ > 0 && kt_ > 0; }
+  bool   NeedsHistory() const override { return Tangential(); }
+  bool   Damped() const override { return zeta_ > 0; }
+  bool   Tangential() const { return mu_ > 0 && kt_ > 0; }
   bool   PerNode() const override { return true; }
   double Friction() const override { return mu_; }
   // Stiffest curved contact: d/d delta [kn delta S(delta)] <= 1.1 kn for a pair of
@@ -86,7 +90,8 @@ private:
 PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
 {
   PetscFunctionBegin;
-  const bool        hist = wk.history && NeedsHistory();
+  const bool        hist = wk.history != nullptr; // springs (friction) and/or the damping state
+  const bool        tang = hist && Tangential();
   const Intrusions &rec  = *wk.rec;
   double            pe   = 0;
   std::vector<TangentialSpring> fresh;
@@ -102,12 +107,11 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     }
     const bool   wall   = A.shape == nullptr;
     const double lambda = wall ? 1.0 : 0.5;
-    const double mstar  = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
-    const double cdamp  = 2 * zeta_ * std::sqrt(kn_ * mstar);
-    // Normal forces of the nodes, and their sum (for the damping and tangential shares).
+    // Elastic normal forces of the nodes; the pair's elastic wrench on B and its
+    // secant stiffness (sum of f_i / d_i) for the dashpot.
     fi.resize(nrec);
-    double   fsum = 0, wdir[2] = {0, 0};
-    PetscInt m    = 0;
+    double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0;
+    PetscInt m = 0;
     for (int dir = 0; dir < 2; ++dir) {
       const double dn = dir == 0 ? B.size : A.size; // size of the particle owning the nodes
       for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
@@ -124,12 +128,16 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         // not a unit-gradient distance (a trilinear interpolant between grid nodes).
         fi[m] = c * (S + x * q * q * q) * rec.g[r];
         pe += pr.share * c * S * d; // a pair shared with another rank counts half here
-        fsum += fi[m];
         wdir[dir] += rec.w[r];
+        K += fi[m] / d;
+        const double *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+        const double  rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]}, F[3] = {fi[m] * n[0], fi[m] * n[1], fi[m] * n[2]};
+        for (int c3 = 0; c3 < 3; ++c3) Fe[c3] += F[c3];
+        Te[0] += rb[1] * F[2] - rb[2] * F[1], Te[1] += rb[2] * F[0] - rb[0] * F[2], Te[2] += rb[0] * F[1] - rb[1] * F[0];
       }
     }
-    ContactHistoryEntry *he = hist ? &wk.history->Get(pr.gid_a, pr.gid_b, wk.step) : nullptr;
-    if (he) {
+    ContactHistoryEntry *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
+    if (tang) {
       std::sort(he->springs.begin(), he->springs.end(), [](const TangentialSpring &a, const TangentialSpring &b) { return a.node < b.node; });
       fresh.clear();
     }
@@ -137,12 +145,10 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     for (int dir = 0; dir < 2; ++dir)
       for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
         const double *n = &rec.n[3 * r], *p = &rec.p[3 * r];
-        double        f = fi[m];
-        double        vr[3];
-        if (cdamp > 0 || he) RelativeVelocity(A, B, p, vr);
-        if (cdamp > 0 && fsum > 0) f -= cdamp * (fi[m] / fsum) * (vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
-        double F[3] = {f * n[0], f * n[1], f * n[2]};
-        if (he) {
+        double        F[3] = {fi[m] * n[0], fi[m] * n[1], fi[m] * n[2]};
+        if (tang) {
+          double vr[3];
+          RelativeVelocity(A, B, p, vr);
           const PetscInt   node = rec.node[r];
           TangentialSpring sp{node, {0, 0, 0}};
           auto it = std::lower_bound(he->springs.begin(), he->springs.end(), node, [](const TangentialSpring &a, PetscInt b) { return a.node < b; });
@@ -155,7 +161,13 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         }
         PairAddForce(pr, A, B, p, F);
       }
-    if (he) he->springs.swap(fresh);
+    if (tang) he->springs.swap(fresh);
+    if (he && zeta_ > 0) {
+      const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
+      double       Fd[3], Td[3];
+      PairWrenchDamping(*he, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
+      PairAddWrench(pr, A, B, Fd, Td);
+    }
   }
   wk.potential_energy = pe;
   PetscFunctionReturn(0);
@@ -185,8 +197,8 @@ PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, co
   const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
   const double fn    = f - 2 * zeta_ * std::sqrt(kn_ * mstar) * (vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
   double       F[3]  = {fn * n[0], fn * n[1], fn * n[2]};
-  if (wk.history && NeedsHistory()) {
-    ContactHistoryEntry &e = wk.history->Get(pr.gid_a, pr.gid_b, wk.step);
+  if (wk.history && Tangential()) {
+    ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
     if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
     double ft[3];
     TangentialUpdate(e.springs[0].s, n, vr, wk.dt, kt_, f, mu_, ft);

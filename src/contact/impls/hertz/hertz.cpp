@@ -49,6 +49,7 @@ public:
     PetscFunctionReturn(0);
   }
   bool   NeedsHistory() const override { return mu_ > 0 && tangential_; }
+  bool   Damped() const override { return zeta_ > 0; }
   double Friction() const override { return mu_; }
   // Rayleigh time step pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
   double CriticalTimeStep(double mass, double R, double E, double nu, double) const override

@@ -43,6 +43,7 @@ public:
     PetscFunctionReturn(0);
   }
   bool   NeedsHistory() const override { return mu_ > 0 && kt_ > 0; }
+  bool   Damped() const override { return zeta_ > 0; }
   double Friction() const override { return mu_; }
   double CriticalTimeStep(double mass, double, double, double, double) const override
   {

@@ -1,0 +1,151 @@
+// Grains at rest stay at rest, and friction is what -contact_mu says: one
+// grain on a floor plane against the closed forms of rigid-body mechanics
+// (docs/contact.md). Level-set cubes of half side 4.5 mm (rho 2780, m 2.03 g),
+// kn 2e5, kt 1e5 N/m, damping ratio 0.3, dt 1e-5 s, as the column-collapse scene.
+#include "single.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace reeftest;
+
+namespace {
+
+const double g = 9.81, h = 0.0045;
+
+Opts Cube(const char *nodes) { return {{"-shape_type", "ls"}, {"-shape_ls_from", "box"}, {"-shape_ls_axes", "0.0045,0.0045,0.0045"}, {"-shape_ls_nodes", nodes}}; }
+// A degree-10 SH fit of the same cube: rounded edges and faces that ripple by
+// about 1 % of h, so it settles onto three of its ripples (a geometric roll of a
+// few um) before it rests. (A grain with a curved underside, e.g. an ellipsoid,
+// rocks about its lowest point like a pendulum: with no rolling resistance in
+// the model only the contacts of a pile damp that; see docs/contact.md.)
+Opts SHCube() { return {{"-shape_type", "sh"}, {"-shape_sh_from", "ls"}, {"-shsrc_shape_ls_from", "box"}, {"-shsrc_shape_ls_axes", "0.0045,0.0045,0.0045"}, {"-shape_sh_nodes", "2000"}}; }
+Opts Law(const char *type, double mu, double zeta = 0.3)
+{
+  return {{"-contact_type", type}, {"-contact_kn", "2e5"}, {"-contact_kt", "1e5"}, {"-contact_mu", std::to_string(mu)}, {"-contact_damping_ratio", std::to_string(zeta)}};
+}
+// Gravity tilted by atan(tan_theta) about y: the floor is an incline rising along -x.
+void Tilt(Single &s, double tan_theta)
+{
+  const double c = 1 / std::sqrt(1 + tan_theta * tan_theta);
+  s.gravity[0] = g * tan_theta * c, s.gravity[1] = 0, s.gravity[2] = -g * c;
+}
+
+// Least-squares slope of v_x(t) over samples with t in [t0, t1].
+double Acceleration(const std::vector<Sample> &o, double t0, double t1)
+{
+  double st = 0, sv = 0, stt = 0, stv = 0, n = 0;
+  for (auto &s : o)
+    if (s.t >= t0 - 1e-9 && s.t <= t1 + 1e-9) st += s.t, sv += s.v[0], stt += s.t * s.t, stv += s.t * s.v[0], n += 1;
+  return (n * stv - st * sv) / (n * stt - st * st);
+}
+
+} // namespace
+
+class Rest : public ::testing::Test {
+protected:
+  void SetUp() override { ASSERT_EQ(reef::ReefInitializePackage(), 0); }
+};
+
+// Set down 1 um above the floor: the landing is damped at the face's own
+// stiffness and nothing is left to rock or drift. Without a tangential load
+// the only sideways motion is round-off: the grain must not wander.
+static void SetDown(const Opts &shape, const char *law, double ke_max, double drift_max, double turn_max = 1e-3)
+{
+  Single s;
+  s.shape = shape, s.law = Law(law, 0.5), s.gap = 1e-6, s.t_final = 0.3;
+  std::vector<Sample> o;
+  Info                info;
+  ASSERT_EQ(RunSingle(s, 1000, o, &info), 0);
+  const Sample &e = o.back();
+  double       kmax_late = 0, wmax_late = 0;
+  for (auto &x : o)
+    if (x.t >= 0.2) kmax_late = std::max(kmax_late, x.ke), wmax_late = std::max(wmax_late, Norm3(x.w));
+  const double drift = std::hypot(e.x[0] - o[0].x[0], e.x[1] - o[0].x[1]);
+  printf("%s: KE after 0.2 s <= %.3g J (m g 1um = %.3g J), |w| <= %.3g rad/s, sideways drift %.3g m, turned %.3g rad\n", law, kmax_late, info.mass * g * 1e-6, wmax_late, drift,
+         TurnAngle(o[0].q, e.q));
+  EXPECT_LT(kmax_late, ke_max);
+  EXPECT_LT(drift, drift_max);
+  EXPECT_LT(TurnAngle(o[0].q, e.q), turn_max);
+}
+
+TEST_F(Rest, FengCubeSetDownComesToRest) { SetDown(Cube("2000"), "feng", 1e-12, 1e-7); }
+TEST_F(Rest, LinearCubeSetDownComesToRest) { SetDown(Cube("2000"), "linear", 1e-12, 1e-7); }
+TEST_F(Rest, FengSHGrainSetDownComesToRest) { SetDown(SHCube(), "feng", 1e-12, 1e-3 * h, 1e-3); }
+
+// On an incline below the friction angle (tan theta 0.4, mu 0.5) the cube sticks:
+// once it has landed it moves by less than the elastic tangential deflection
+// m g sin(theta) / kt = 0.07 um, at 2,000 and 6,000 nodes alike.
+static void Sticks(const Opts &shape, const char *law, double landing_max)
+{
+  Single s;
+  s.shape = shape, s.law = Law(law, 0.5), s.gap = 0, s.t_final = 0.3;
+  Tilt(s, 0.4);
+  std::vector<Sample> o;
+  Info                info;
+  ASSERT_EQ(RunSingle(s, 1000, o, &info), 0);
+  const double elastic = info.mass * g * 0.4 / std::sqrt(1.16) / 1e5;
+  double       x10 = 0;
+  for (auto &x : o)
+    if (std::fabs(x.t - 0.1) < 1e-9) x10 = x.x[0];
+  const double slip = o.back().x[0] - o[0].x[0], creep = std::fabs(o.back().x[0] - x10);
+  printf("%s: slip while landing %.3g m, creep from 0.1 to 0.3 s %.3g m (elastic deflection %.3g m), KE at the end %.3g J\n", law, slip, creep, elastic, o.back().ke);
+  EXPECT_LT(std::fabs(slip), landing_max); // landing on the incline (an SH grain rolls onto its ripples first)
+  EXPECT_LT(creep, elastic);                 // and then no creep at all
+}
+
+TEST_F(Rest, FengCubeSticksOnInclineBelowFrictionAngle) { Sticks(Cube("2000"), "feng", 1e-5); }
+TEST_F(Rest, FengCubeSticksOnInclineAt6000Nodes) { Sticks(Cube("6000"), "feng", 1e-5); }
+TEST_F(Rest, FengSHGrainSticksOnIncline) { Sticks(SHCube(), "feng", 1e-2 * h); }
+
+// Above the friction angle (tan theta 0.4, mu 0.3) it slides with
+// a = g (sin theta - mu cos theta) = 0.911 m/s^2; two node counts agree.
+TEST_F(Rest, FengCubeSlidesWithCoulombAcceleration)
+{
+  const double tt = 0.4, mu = 0.3, st = tt / std::sqrt(1 + tt * tt), ct = 1 / std::sqrt(1 + tt * tt), a_exact = g * (st - mu * ct);
+  double       a[2];
+  const char  *nodes[2] = {"2000", "6000"};
+  for (int k = 0; k < 2; ++k) {
+    Single s;
+    s.shape = Cube(nodes[k]), s.law = Law("feng", mu), s.gap = 0, s.t_final = 0.2;
+    Tilt(s, tt);
+    std::vector<Sample> o;
+    ASSERT_EQ(RunSingle(s, 1000, o), 0);
+    a[k] = Acceleration(o, 0.05, 0.2);
+    printf("%s nodes: a = %.5g m/s^2, g (sin - mu cos) = %.5g\n", nodes[k], a[k], a_exact);
+    EXPECT_NEAR(a[k], a_exact, 0.02 * a_exact);
+    EXPECT_LT(TurnAngle(o[0].q, o.back().q), 1e-2);
+  }
+  EXPECT_NEAR(a[0], a[1], 0.01 * a_exact);
+}
+
+// A cube launched sliding stops after v^2 / (2 mu g) and, with mu < b/h = 1,
+// does not tip; with mu = 1.5 > b/h it tips over its front edge.
+static void SlideAndStop(const char *law, double mu, double v0, double rtol)
+{
+  Single s;
+  s.shape = Cube("2000"), s.law = Law(law, mu), s.gap = 0, s.t_final = 1.2 * v0 / (mu * g) + 0.02, s.v[0] = v0;
+  std::vector<Sample> o;
+  ASSERT_EQ(RunSingle(s, 1000, o), 0);
+  const double dist = o.back().x[0] - o[0].x[0], exact = v0 * v0 / (2 * mu * g);
+  double       turn = 0;
+  for (auto &x : o) turn = std::max(turn, TurnAngle(o[0].q, x.q));
+  printf("%s, mu %g: stopped after %.5g m, v^2/(2 mu g) = %.5g m; largest turn %.3g rad; final speed %.3g m/s\n", law, mu, dist, exact, turn, Norm3(o.back().v));
+  EXPECT_NEAR(dist, exact, rtol * exact);
+  EXPECT_LT(turn, 0.01);
+  EXPECT_LT(Norm3(o.back().v), 1e-3);
+}
+
+TEST_F(Rest, FengSlidingCubeStopsAfterCoulombDistance) { SlideAndStop("feng", 0.35, 0.5, 0.02); }
+TEST_F(Rest, FengSlidingCubeDoesNotTipBelowAspectRatio) { SlideAndStop("feng", 0.6, 0.4, 0.02); }
+
+TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio)
+{
+  Single s;
+  s.shape = Cube("2000"), s.law = Law("feng", 1.5), s.gap = 0, s.t_final = 0.1, s.v[0] = 0.5;
+  std::vector<Sample> o;
+  ASSERT_EQ(RunSingle(s, 1000, o), 0);
+  double turn = 0;
+  for (auto &x : o) turn = std::max(turn, TurnAngle(o[0].q, x.q));
+  printf("mu 1.5 > b/h: largest turn %.3g rad\n", turn);
+  EXPECT_GT(turn, 0.5 * M_PI / 2); // over the edge: a quarter turn, give or take the landing
+}
