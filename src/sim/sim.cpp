@@ -37,10 +37,9 @@ PetscErrorCode Sim::SetFromOptions()
   PetscOptionsBegin(comm_, NULL, "Simulation options", "Sim");
   PetscCall(PetscOptionsReal("-dt", "Time step (s)", "Sim", dt_, &dt_, &set));
   PetscCheck(!set || (dt_ > 0 && std::isfinite(dt_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-dt must be a positive time step in seconds, got %g", dt_);
-  PetscCall(PetscOptionsInt("-steps", "Number of steps to run", "Sim", steps_, &steps_, &set));
-  PetscCheck(!set || steps_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-steps must be >= 0, got %" PetscInt_FMT, steps_);
-  PetscCall(PetscOptionsReal("-t_final", "Final time (s)", "Sim", t_final_, &t_final_, &set));
-  PetscCheck(!set || t_final_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be >= 0 s, got %g", t_final_);
+  PetscCall(PetscOptionsBoundedInt("-steps", "Number of steps to run (after -restart: steps beyond the checkpoint); with -t_final too, the run ends at whichever comes first", "Sim", steps_, &steps_, &set, 0));
+  PetscCall(PetscOptionsReal("-t_final", "Absolute end time (s), also after -restart; with -steps too, the run ends at whichever comes first", "Sim", t_final_, &t_final_, &set));
+  PetscCheck(!set || (t_final_ >= 0 && std::isfinite(t_final_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be a finite time >= 0 s, got %g", t_final_);
   PetscCall(PetscOptionsReal("-dt_safety", "Largest allowed dt as a fraction of the critical time step", "Sim", dt_safety_, &dt_safety_, NULL));
   PetscCall(PetscOptionsBool("-dt_force", "Run even with dt above the safe fraction of the critical step", "Sim", dt_force_, &dt_force_, NULL));
   n = 3;
@@ -59,25 +58,29 @@ PetscErrorCode Sim::SetFromOptions()
   }
   n = 3;
   PetscCall(PetscOptionsIntArray("-domain_procs", "Ranks along x,y,z (default: all along x)", "Sim", procs_, &n, &set));
+  for (PetscInt k = 0; set && k < n; ++k) PetscCheck(procs_[k] > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-domain_procs needs positive rank counts, got %" PetscInt_FMT " along axis %" PetscInt_FMT, procs_[k], k);
   PetscCall(PetscOptionsBool("-domain_remove_outside", "Remove (and count) particles that leave the domain instead of stopping", "Sim", remove_outside_, &remove_outside_, NULL));
   PetscCall(PetscOptionsReal("-skin", "Verlet skin (m); 0: -skin_factor times the largest bounding radius", "Sim", skin_, &skin_, NULL));
+  PetscCheck(skin_ >= 0 && std::isfinite(skin_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-skin must be a finite distance >= 0 m (0: from -skin_factor), got %g", skin_);
   PetscCall(PetscOptionsReal("-skin_factor", "Skin as a fraction of the largest bounding radius", "Sim", skin_factor_, &skin_factor_, NULL));
+  PetscCheck(skin_factor_ > 0 && skin_factor_ <= 10, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-skin_factor must be in (0, 10] (a fraction of the largest bounding radius), got %g", skin_factor_);
   PetscCall(PetscOptionsReal("-material_density", "Particle density (kg/m^3)", "Sim", mat_.density, &mat_.density, NULL));
   PetscCheck(mat_.density > 0 && std::isfinite(mat_.density), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-material_density must be positive (kg/m^3), got %g", mat_.density);
   PetscCall(PetscOptionsReal("-material_E", "Particle Young's modulus (Pa; 0: the contact law's)", "Sim", mat_.E, &mat_.E, NULL));
   PetscCall(PetscOptionsReal("-material_nu", "Particle Poisson's ratio", "Sim", mat_.nu, &mat_.nu, NULL));
   PetscCall(PetscOptionsReal("-max_velocity", "A particle faster than this stops the run as unstable (m/s)", "Sim", max_velocity_, &max_velocity_, NULL));
+  PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
   PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
   analytic_spheres_ = analytic;
-  PetscCall(PetscOptionsInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL));
-  PetscCall(PetscOptionsInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL));
+  PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
+  PetscCall(PetscOptionsBoundedInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL, 0));
   PetscCall(PetscStrncpy(buf, "reef_output.h5", sizeof(buf)));
   PetscCall(PetscOptionsString("-output_file", "HDF5 snapshot file (an .xmf sidecar is written beside it)", "Sim", buf, buf, sizeof(buf), NULL));
   output_file_ = buf;
   {
     char    *names[16];
     PetscInt nf = 16;
-    PetscCall(PetscOptionsStringArray("-output_fields", "Fields written besides positions: velocity,omega,quaternion,force,torque,shape,gid", "Sim", names, &nf, &set));
+    PetscCall(PetscOptionsStringArray("-output_fields", "Fields written besides positions: velocity,omega,quaternion,force,torque,shape,gid (non-spherical grains: quaternion,shape always)", "Sim", names, &nf, &set));
     if (set) {
       output_fields_.clear();
       for (PetscInt i = 0; i < nf; ++i) {
@@ -85,14 +88,17 @@ PetscErrorCode Sim::SetFromOptions()
         PetscCall(PetscFree(names[i]));
       }
     }
+    for (const std::string &f : output_fields_)
+      PetscCheck(OutputFieldWidth(f) > 0, comm_, PETSC_ERR_ARG_WRONG, "-output_fields: unknown field \"%s\"; valid fields are velocity, omega, quaternion, force, torque, shape, gid", f.c_str());
   }
   buf[0] = 0;
   PetscCall(PetscOptionsString("-checkpoint", "Checkpoint file written at the end (and every -checkpoint_interval steps)", "Sim", buf, buf, sizeof(buf), NULL));
   checkpoint_file_ = buf;
-  PetscCall(PetscOptionsInt("-checkpoint_interval", "Checkpoint every this many steps (0: only at the end)", "Sim", checkpoint_interval_, &checkpoint_interval_, NULL));
+  PetscCall(PetscOptionsBoundedInt("-checkpoint_interval", "Checkpoint every this many steps (0: only at the end)", "Sim", checkpoint_interval_, &checkpoint_interval_, NULL, 0));
   buf[0] = 0;
   PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint file", "Sim", buf, buf, sizeof(buf), NULL));
   restart_file_ = buf;
+  PetscCall(RestartAllowFromOptions(PetscOptionsObject));
   PetscOptionsEnd();
 
   // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
@@ -149,6 +155,9 @@ PetscErrorCode Sim::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *i
              "Shape \"%s\" has no valid mass properties (volume %g, inertia %g %g %g, bounding radius %g)", t->name.c_str(), t->volume, t->inertia[0], t->inertia[1], t->inertia[2],
              t->bounding_radius);
   PetscCheck(NarrowPhaseGetKernel(t->kind), comm_, PETSC_ERR_ARG_WRONG, "Shape type %s has no narrow-phase kernel registered", t->type.c_str());
+  // Non-spherical grains touch through their surface nodes only: none means grains pass through everything.
+  PetscCheck(t->kind == ShapeKind::Sphere || t->nodes.size() > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "Shape \"%s\" (type %s) has no surface nodes, so its grains could never touch anything: give -shape_%s_nodes N with N > 0", t->name.c_str(), t->type.c_str(), t->type.c_str());
   const PetscInt i = lib_.Add(std::move(t));
   if (index) *index = i;
   PetscFunctionReturn(0);
@@ -174,11 +183,14 @@ PetscErrorCode Sim::AddParticles(const std::vector<ParticleRecord> &parts)
   PetscFunctionReturn(0);
 }
 
+// -steps counts steps from now (after a restart: beyond the checkpoint);
+// -t_final is an absolute time; with both, the run ends at whichever comes first.
 PetscInt Sim::StepsToRun() const
 {
-  if (steps_ >= 0) return steps_;
-  if (t_final_ >= 0 && dt_ > 0) return (PetscInt)std::ceil((t_final_ - time_) / dt_ - 1e-9);
-  return -1;
+  PetscInt n = -1;
+  if (t_final_ >= 0 && dt_ > 0) n = (PetscInt)std::max(0.0, std::min((double)PETSC_MAX_INT, std::ceil((t_final_ - time_) / dt_ - 1e-9)));
+  if (steps_ >= 0) n = n < 0 ? steps_ : std::min(n, steps_);
+  return n;
 }
 
 // Fills the derived per-particle arrays (owned and ghost) from the shape index.
@@ -246,7 +258,8 @@ PetscErrorCode Sim::SetUp()
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
   if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
-  PetscCheck(StepsToRun() >= 0, comm_, PETSC_ERR_ARG_WRONG, "Give the length of the run: -steps N or -t_final T (s)");
+  if (!restart_file_.empty() && output_interval_ > 0) PetscCall(ReadSnapshotList()); // the restart appends to the series
+  PetscCall(CheckRunLength());
   PetscCall(CreateSwarm());
   PetscCall(Rebuild());
   if (!restarted_) PetscCall(ComputeForces()); // a checkpoint carries the forces of its state
@@ -277,8 +290,9 @@ PetscErrorCode Sim::Step()
     dmax = d > dmax ? d : dmax;
     if (!(d <= PETSC_MAX_REAL && s2 <= max_velocity_ * max_velocity_ && std::isfinite(w[0] + w[1] + w[2]))) bad = 1; // NaN fails too
   }
-  double loc[3] = {dmax, bad, (double)pending_.size()}, glob[3];
-  PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_MAX, comm_));
+  double loc[4] = {dmax, bad, (double)pending_.size(), (double)InterruptSignal()}, glob[4];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 4, MPI_DOUBLE, MPI_MAX, comm_));
+  stop_signal_ = (int)glob[3]; // a signal on one rank stops them all, after the same step
   if (glob[1] > 0) PetscCall(CheckState()); // collective: names the step, the particle and the cause
   const double gmax = glob[0], gpend = glob[2];
   double       wmove = 0; // how far a moving wall went since the wall candidates were found
@@ -516,15 +530,35 @@ PetscErrorCode Sim::Run()
   monitor_t0_ = t0, monitor_step0_ = step_;
   if (monitor_interval_ > 0) PetscCall(Monitor());
   stop_ = false;
+  // SIGTERM/SIGINT (a batch system's time limit, Ctrl-C): the step in progress
+  // finishes on every rank, the checkpoint is written and Run returns; the
+  // summary says "complete": false and ReefFinalize exits with 128 + signal.
+  PetscCall(CatchSignals(true));
+  const PetscInt step0 = step_;
+  bool           interrupted = false;
   for (PetscInt s = 0; s < n && !stop_; ++s) {
     PetscCall(Step());
     if (hook_) PetscCall(hook_(*this));
     if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor());
     if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(WriteSnapshot());
     if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0) PetscCall(WriteCheckpoint(checkpoint_file_));
+    if (stop_signal_) {
+      interrupted = true;
+      break;
+    }
   }
+  {
+    int sig = InterruptSignal(), gsig;
+    PetscCallMPI(MPI_Allreduce(&sig, &gsig, 1, MPI_INT, MPI_MAX, comm_));
+    if (gsig) SetInterruptSignal(gsig);
+  }
+  steps_taken_  = step_ - step0;
   wall_seconds_ = MPI_Wtime() - t0;
   if (!checkpoint_file_.empty()) PetscCall(WriteCheckpoint(checkpoint_file_));
+  PetscCall(CatchSignals(false));
+  if (interrupted)
+    PetscCall(PetscPrintf(comm_, "Signal %d: stopped after step %" PetscInt_FMT " (t = %.6e s)%s%s\n", InterruptSignal(), step_, time_, checkpoint_file_.empty() ? "; no -checkpoint given, nothing to restart from" : "; checkpoint written to ",
+                          checkpoint_file_.c_str()));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
