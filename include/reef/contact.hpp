@@ -138,6 +138,9 @@ struct ContactWork {
   double   dt   = 0;
   PetscInt step = 0;
   double   potential_energy = 0; // out: elastic energy stored in the contacts (normal part)
+  // out (point laws): the deepest overlap as a fraction of the smaller particle size, and its pair.
+  double   worst_depth = 0;
+  int64_t  worst_a = 0, worst_b = 0;
 };
 
 class ContactLaw : public Object {
@@ -161,6 +164,15 @@ public:
   // support it return true and fill the batch's outputs.
   virtual bool           HasSphereBatch() const { return false; }
   virtual PetscErrorCode ComputeSphereBatch(struct SphereBatch &) const { return PETSC_ERR_SUP; }
+
+protected:
+  // Point laws: -contact_max_depth, the largest overlap (a fraction of the smaller
+  // particle's size) before a step is refused, so that an impact too fast for the
+  // time step stops the run instead of passing the particles through each other.
+  PetscErrorCode MaxDepthOption(PetscOptionItems *PetscOptionsObject);
+  // The error for an overlap beyond that limit (no-op below it), naming the pair and the cure.
+  PetscErrorCode CheckDepth(double ratio, int64_t gid_a, int64_t gid_b, PetscInt step) const;
+  double max_depth_ = 0.45;
 };
 
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);

@@ -253,7 +253,8 @@ PetscErrorCode Sim::SetUp()
   }
   // Spheres without friction feel no torque: no rotation is integrated.
   rotate_      = !(all_spheres && law_->Friction() <= 0);
-  use_history_ = law_->NeedsHistory();
+  // History: tangential springs, and the damping state of pairs that go through the node path.
+  use_history_ = law_->NeedsHistory() || (law_->Damped() && !(all_spheres && analytic_spheres_));
   batch_       = analytic_spheres_ && law_->HasSphereBatch();
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());

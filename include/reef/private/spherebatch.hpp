@@ -9,6 +9,7 @@
 
 #include <reef/contact.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace reef {
@@ -41,6 +42,8 @@ struct SphereBatch {
   double *f = nullptr, *depth = nullptr, *normal = nullptr, *wf = nullptr, *wdepth = nullptr;
   double   potential = 0;
   PetscInt contacts  = 0; // 2 per contact on this rank, 1 for a pair shared with another rank
+  double   worst_depth = 0; // deepest overlap over the smaller diameter, and its pair (walls: gid_a = -1 - plane)
+  int64_t  worst_a = 0, worst_b = 0;
 };
 
 namespace detail {
@@ -75,6 +78,7 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
       continue;
     }
     const double dist = std::sqrt(dd), delta = rr - dist, inv = 1.0 / dist;
+    if (delta > b.worst_depth * 2 * std::min(ra, rb)) b.worst_depth = delta / (2 * std::min(ra, rb)), b.worst_a = b.gid[i], b.worst_b = b.gid[j];
     const double n[3] = {d[0] * inv, d[1] * inv, d[2] * inv}, s = ra - 0.5 * delta;
     const double pa[3] = {s * n[0], s * n[1], s * n[2]};                          // contact point relative to A
     const double pb[3] = {pa[0] - d[0], pa[1] - d[1], pa[2] - d[2]};              // relative to B
@@ -114,6 +118,7 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
       if (b.wdepth) b.wdepth[c] = 0;
       continue;
     }
+    if (delta > b.worst_depth * 2 * R) b.worst_depth = delta / (2 * R), b.worst_a = b.wall_gid[c], b.worst_b = b.gid[i];
     const double s = R - 0.5 * delta, pb[3] = {-s * n[0], -s * n[1], -s * n[2]};
     const double *v = b.v + 3 * i, *w = b.w + 3 * i;
     double        cb[3];
@@ -160,6 +165,8 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
     PointContact     pc;
     if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+    const double size = A.size > 0 ? std::min(A.size, B.size) : B.size;
+    if (pc.d > wk.worst_depth * size) wk.worst_depth = pc.d / size, wk.worst_a = pr.gid_a, wk.worst_b = pr.gid_b;
     const double Ea = A.E > 0 ? A.E : Elaw, na = A.E > 0 ? A.nu : nulaw, Eb = B.E > 0 ? B.E : Elaw, nb = B.E > 0 ? B.nu : nulaw;
     const double Es    = Ea > 0 && Eb > 0 ? 1.0 / ((1 - na * na) / Ea + (1 - nb * nb) / Eb) : 0;
     const double Gs    = Ea > 0 && Eb > 0 ? 1.0 / (2 * (2 - na) * (1 + na) / Ea + 2 * (2 - nb) * (1 + nb) / Eb) : 0;

@@ -33,6 +33,31 @@ PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
 
 IntrudeKernelFn NarrowPhaseGetKernel(ShapeKind kind) { return Kernels[(int)kind]; }
 
+PetscErrorCode ContactLaw::MaxDepthOption(PetscOptionItems *PetscOptionsObject)
+{
+  PetscFunctionBegin;
+  PetscCall(PetscOptionsReal("-contact_max_depth", "Largest overlap, as a fraction of the smaller particle's size, before the step is refused", "ContactLaw", max_depth_,
+                             &max_depth_, NULL));
+  PetscCheck(max_depth_ > 0 && max_depth_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_max_depth must be in (0, 1] (a fraction of the particle size), got %g", prefix_.c_str(),
+             max_depth_);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLaw::CheckDepth(double ratio, int64_t gid_a, int64_t gid_b, PetscInt step) const
+{
+  PetscFunctionBegin;
+  if (!(ratio > max_depth_)) PetscFunctionReturn(0); // NaN falls through to the state check
+  if (gid_a < 0)
+    SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+            "Contact law %s at step %" PetscInt_FMT ": particle %" PetscInt64_FMT " overlaps wall plane %" PetscInt64_FMT " by %g of its size (limit -contact_max_depth %g): the time step is "
+            "too large for this impact (or the particle was placed inside the wall); lower -dt",
+            type_.c_str(), step, (PetscInt64)gid_b, (PetscInt64)(-1 - gid_a), ratio, max_depth_);
+  SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
+          "Contact law %s at step %" PetscInt_FMT ": particles %" PetscInt64_FMT " and %" PetscInt64_FMT " overlap by %g of the smaller size (limit -contact_max_depth %g): the time step is too "
+          "large for this impact (they would pass through each other), or they were placed overlapping; lower -dt",
+          type_.c_str(), step, (PetscInt64)gid_a, (PetscInt64)gid_b, ratio, max_depth_);
+}
+
 void ContactHistory::Prune(PetscInt step)
 {
   for (auto it = map_.begin(); it != map_.end();) {

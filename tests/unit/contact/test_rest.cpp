@@ -149,3 +149,39 @@ TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio)
   printf("mu 1.5 > b/h: largest turn %.3g rad\n", turn);
   EXPECT_GT(turn, 0.5 * M_PI / 2); // over the edge: a quarter turn, give or take the landing
 }
+
+// A sphere launched sliding at v0 = 0.5 m/s without spin (mu 0.3) rolls on at
+// 5/7 v0 once friction has brought it to rolling. The exact sphere kernels do
+// under both dashpots. An LS sphere rolls on discrete nodes, a polyhedron it
+// drops across from node to node; the damped drops lose energy in proportion
+// to the node spacing (docs/contact.md), so its deficit must fall with the node
+// count -- the velocity dashpot's braking grew with it (0.264 / 0.243 / 0.225 m/s
+// at 2,000 / 6,000 / 20,000 nodes).
+static double RollSpeed(const Opts &shape, const char *law)
+{
+  Single s;
+  s.shape = shape, s.law = Law(law, 0.3), s.gap = 0, s.t_final = 0.4, s.v[0] = 0.5;
+  std::vector<Sample> o;
+  EXPECT_EQ(RunSingle(s, 4000, o), 0);
+  return o.empty() ? 0 : o.back().v[0];
+}
+
+TEST_F(Rest, SphereRollsOnAtFiveSevenths)
+{
+  const Opts sphere = {{"-shape_type", "sphere"}, {"-shape_sphere_radius", "0.004"}};
+  for (const char *law : {"feng", "linear"}) {
+    const double v = RollSpeed(sphere, law);
+    printf("sphere, %s: rolls on at %.5g m/s (5/7 v0 = %.5g)\n", law, v, 2.5 / 7);
+    EXPECT_NEAR(v, 2.5 / 7, 0.005 * 2.5 / 7);
+  }
+}
+
+TEST_F(Rest, LevelSetSphereRollingLossFallsWithNodeCount)
+{
+  auto ls = [](const char *n) { return Opts{{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", "0.004"}, {"-shape_ls_nodes", n}}; };
+  const double v1 = RollSpeed(ls("1000"), "feng"), v6 = RollSpeed(ls("6000"), "feng"), ve = 2.5 / 7;
+  printf("LS sphere, feng, damping ratio 0.3: %.5g m/s at 1,000 nodes, %.5g at 6,000 (5/7 v0 = %.5g)\n", v1, v6, ve);
+  EXPECT_GT(v6, v1);
+  EXPECT_LT(ve - v6, 0.5 * (ve - v1)); // the loss goes as the node spacing, N^-1/2
+  EXPECT_LT(ve - v6, 0.1 * ve);
+}

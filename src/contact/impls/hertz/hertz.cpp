@@ -21,6 +21,7 @@ public:
     PetscCall(PetscOptionsReal("-contact_nu", "Poisson's ratio", "ContactHertz", nu_, &nu_, NULL));
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Damping ratio zeta of the dashpot on the tangent stiffness", "ContactHertz", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactHertz", mu_, &mu_, NULL));
+    PetscCall(MaxDepthOption(PetscOptionsObject));
     PetscReal e = -1;
     PetscBool eset;
     PetscCall(PetscOptionsReal("-contact_restitution", "Restitution coefficient; sets the damping ratio as LIGGGHTS does (zeta = -sqrt(5/6) ln e / sqrt(ln^2 e + pi^2))", "ContactHertz", e, &e, &eset));
@@ -74,12 +75,12 @@ public:
   PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
   {
     SphereBatchKernel(Normal(), E_, nu_, mu_, NeedsHistory() && b.table, b);
-    return 0;
+    return CheckDepth(b.worst_depth, b.worst_a, b.worst_b, b.step);
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
     PointLawPairs(Normal(), E_, nu_, mu_, NeedsHistory() && wk.history, wk);
-    return 0;
+    return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 
 

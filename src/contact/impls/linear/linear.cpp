@@ -24,6 +24,7 @@ public:
     PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness (N/m), default 2/7 kn", "ContactLinear", kt_, &kt_, NULL));
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta (0 <= zeta < 1)", "ContactLinear", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactLinear", mu_, &mu_, NULL));
+    PetscCall(MaxDepthOption(PetscOptionsObject));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
@@ -64,12 +65,12 @@ public:
   PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
   {
     SphereBatchKernel(Normal(), 0, 0, mu_, NeedsHistory() && b.table, b);
-    return 0;
+    return CheckDepth(b.worst_depth, b.worst_a, b.worst_b, b.step);
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
     PointLawPairs(Normal(), 0, 0, mu_, NeedsHistory() && wk.history, wk);
-    return 0;
+    return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 
 
