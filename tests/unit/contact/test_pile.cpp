@@ -1,0 +1,76 @@
+// A small pile of level-set grains (cubes and ellipsoids, drawn by weight from a
+// two-template library) poured into a box comes to rest under feng with the
+// collapse scene's parameters (mu 0.7, damping ratio 0.3), and no grain creeps
+// once it has settled. An ellipsoid lying alone on the floor may still rock
+// about its lowest point after 2 s (docs/contact.md: the dashpot damps that
+// pendulum mode only at about zeta omega_rock / omega_contact), so the creep
+// bound for ellipsoids is the rocking amplitude; cubes must not move at all.
+#include <gtest/gtest.h>
+#include <reef/reef.hpp>
+
+#include <cmath>
+
+using namespace reef;
+
+TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep)
+{
+  ASSERT_EQ(ReefInitializePackage(), 0);
+  PetscOptionsClear(NULL);
+  const char *opts[][2] = {
+    {"-cube_shape_type", "ls"}, {"-cube_shape_ls_from", "box"}, {"-cube_shape_ls_axes", "0.003,0.003,0.003"}, {"-cube_shape_ls_nodes", "600"},
+    {"-ell_shape_type", "ls"}, {"-ell_shape_ls_from", "ellipsoid"}, {"-ell_shape_ls_axes", "0.004,0.003,0.0025"}, {"-ell_shape_ls_nodes", "600"},
+    {"-contact_type", "feng"}, {"-contact_kn", "2e5"}, {"-contact_kt", "1e5"}, {"-contact_mu", "0.7"}, {"-contact_damping_ratio", "0.3"},
+    {"-material_density", "2780"}, {"-wall_type", "box"}, {"-wall_box_lo", "0,0,0"}, {"-wall_box_hi", "0.034,0.034,0.12"},
+    {"-generator_type", "lattice"}, {"-generator_n", "30"}, {"-generator_lo", "0.001,0.001,0.001"}, {"-generator_hi", "0.033,0.033,0.119"},
+    {"-generator_jitter", "0.3"}, {"-generator_random_orientation", "1"}, {"-dt", "1e-5"}, {"-t_final", "2"}, {"-dt_quiet", "1"}};
+  for (auto &o : opts) PetscOptionsSetValue(NULL, o[0], o[1]);
+  Sim sim(PETSC_COMM_WORLD);
+  ASSERT_EQ(sim.SetFromOptions(), 0);
+  ASSERT_EQ(sim.AddShapeFromOptions("cube_", NULL), 0);
+  ASSERT_EQ(sim.AddShapeFromOptions("ell_", NULL), 0);
+  std::unique_ptr<Generator> gen;
+  ASSERT_EQ(GeneratorCreate(PETSC_COMM_WORLD, NULL, &gen), 0);
+  ASSERT_EQ(gen->Generate(sim), 0);
+  ASSERT_EQ(sim.SetUp(), 0);
+  std::vector<ParticleRecord> p0, p1;
+  SimStats                    s0, s1;
+  const PetscInt              n = sim.StepsToRun();
+  double                      ke_peak = 0, mg = 0;
+  for (PetscInt k = 0; k < n; ++k) {
+    ASSERT_EQ(sim.Step(), 0);
+    if (k % 1000 == 0) {
+      ASSERT_EQ(sim.Stats(&s0), 0);
+      ke_peak = std::max(ke_peak, s0.kinetic);
+    }
+  }
+  ASSERT_EQ(sim.Stats(&s0), 0);
+  ASSERT_EQ(sim.Gather(p0), 0);
+  int ncube = 0;
+  for (auto &p : p0) ncube += p.shape == 0, mg += 2780 * sim.Shapes()[p.shape].volume * 9.81;
+  // A further 0.2 s.
+  for (PetscInt k = 0; k < 20000; ++k) ASSERT_EQ(sim.Step(), 0);
+  ASSERT_EQ(sim.Stats(&s1), 0);
+  ASSERT_EQ(sim.Gather(p1), 0);
+  double dmax = 0, zmax = 0, dcube = 0;
+  for (size_t i = 0; i < p0.size(); ++i) {
+    const double d = std::hypot(p1[i].x[0] - p0[i].x[0], p1[i].x[1] - p0[i].x[1], p1[i].x[2] - p0[i].x[2]);
+    dmax = std::max(dmax, d);
+    if (p1[i].shape == 0) dcube = std::max(dcube, d);
+    zmax = std::max(zmax, p1[i].x[2]);
+    if (d > 1e-7)
+      printf("  grain %d (%s) moved %.3g m: z %.4g, |v| %.3g m/s, |w| %.3g rad/s\n", (int)i, p1[i].shape ? "ellipsoid" : "cube", d, p1[i].x[2], std::hypot(p1[i].v[0], p1[i].v[1], p1[i].v[2]),
+             std::hypot(p1[i].w[0], p1[i].w[1], p1[i].w[2]));
+  }
+  printf("pile of %zu grains (%d cubes): peak KE %.3g J, KE at 2 s %.3g J, at 2.2 s %.3g J (weight x 1 mm = %.3g J); largest move from 2 to 2.2 s %.3g m (cubes %.3g m); top grain at %.3g m; %d contacts\n",
+         p0.size(), ncube, ke_peak, s0.kinetic, s1.kinetic, mg * 1e-3, dmax, dcube, zmax, (int)s1.n_contacts);
+  ASSERT_EQ(p0.size(), 30u);
+  EXPECT_GT(ncube, 5);
+  EXPECT_LT(30 - ncube, 25); // both templates drawn
+  EXPECT_GT(s1.n_contacts, 30);        // a pile, not a scatter
+  EXPECT_LT(zmax, 0.02);               // every grain has come down
+  EXPECT_LT(s1.kinetic, 1e-5 * mg * 1e-3); // 1e-5 of the work of the weight over 1 mm
+  EXPECT_LT(s1.kinetic, 1e-5 * ke_peak);
+  EXPECT_LT(dcube, 1e-6);  // no cube creeps: under a micron in 0.2 s
+  EXPECT_LT(dmax, 2e-4);   // rocking ellipsoids: within 5 % of their short semi-axis
+  PetscOptionsClear(NULL);
+}
