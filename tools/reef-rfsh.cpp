@@ -5,9 +5,10 @@ static char help[] = "RF-SH virtual grains: new SH grains with the statistics of
   -o GEN.h5            shape library of the generated grains (type sh, provenance rfsh)\n\
   -summary OUT.json    n_source, n_generated, n_rejected, ks, source, generated, nearest-neighbour distances\n\
   -mesh_dir DIR        one closed STL per generated grain, DIR/<name>.stl, metres, centred on its centroid\n\
+  -source_mesh_dir DIR the source grains' SH surfaces the same way (for galleries)\n\
   -mesh_level L        icosphere subdivisions of those meshes (default 4: 5120 triangles)\n\
   -rfsh_shrink 1|auto|k, -rfsh_covariance pca|shrinkage|cholesky, -rfsh_pca_energy, -rfsh_size_dist, -rfsh_min_radius,\n\
-  -rfsh_morph_voxels, -shape_sh_degree N (default: the source's, 10 for meshes), -shape_sh_nodes\n";
+  -rfsh_morph_voxels, -rfsh_skip_invalid, -shape_sh_degree N (default: the source's, 10 for meshes), -shape_sh_nodes\n";
 
 #include <reef/reef.hpp>
 #include <reef/rfsh.hpp>
@@ -42,7 +43,7 @@ static nlohmann::json Quantiles(std::vector<double> d)
 
 static PetscErrorCode Run()
 {
-  char      src[PETSC_MAX_PATH_LEN] = "", out[PETSC_MAX_PATH_LEN] = "", sum[PETSC_MAX_PATH_LEN] = "", mdir[PETSC_MAX_PATH_LEN] = "";
+  char      src[PETSC_MAX_PATH_LEN] = "", out[PETSC_MAX_PATH_LEN] = "", sum[PETSC_MAX_PATH_LEN] = "", mdir[PETSC_MAX_PATH_LEN] = "", sdir[PETSC_MAX_PATH_LEN] = "";
   PetscInt  n = 100, seed = 1, level = 4;
   PetscBool set;
   PetscFunctionBeginUser;
@@ -53,6 +54,7 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsString("-o", "Shape library to write", "reef-rfsh", out, out, sizeof out, NULL));
   PetscCall(PetscOptionsString("-summary", "JSON summary", "reef-rfsh", sum, sum, sizeof sum, NULL));
   PetscCall(PetscOptionsString("-mesh_dir", "Folder for one STL per generated grain", "reef-rfsh", mdir, mdir, sizeof mdir, NULL));
+  PetscCall(PetscOptionsString("-source_mesh_dir", "Folder for one STL per source grain", "reef-rfsh", sdir, sdir, sizeof sdir, NULL));
   PetscCall(PetscOptionsInt("-mesh_level", "Icosphere subdivisions of the meshes", "reef-rfsh", level, &level, NULL));
   PetscOptionsEnd();
   PetscCheck(src[0], PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "reef-rfsh needs -source LIB.h5 or a folder of meshes (see -help)");
@@ -61,10 +63,11 @@ static PetscErrorCode Run()
   PetscCheck(level >= 0 && level <= 6, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-mesh_level %" PetscInt_FMT "; valid levels are 0..6", level);
   PetscCall(CheckOut("-o", out));
   PetscCall(CheckOut("-summary", sum));
-  if (mdir[0]) {
+  for (auto [opt, dir] : {std::make_pair("-mesh_dir", mdir), std::make_pair("-source_mesh_dir", sdir)}) {
     struct stat st;
-    if (stat(mdir, &st) != 0) PetscCheck(mkdir(mdir, 0777) == 0, PETSC_COMM_WORLD, PETSC_ERR_FILE_OPEN, "-mesh_dir %s: cannot create the folder", mdir);
-    else PetscCheck(S_ISDIR(st.st_mode) && access(mdir, W_OK) == 0, PETSC_COMM_WORLD, PETSC_ERR_FILE_OPEN, "-mesh_dir %s is not a writable folder", mdir);
+    if (!dir[0]) continue;
+    if (stat(dir, &st) != 0) PetscCheck(mkdir(dir, 0777) == 0, PETSC_COMM_WORLD, PETSC_ERR_FILE_OPEN, "%s %s: cannot create the folder", opt, dir);
+    else PetscCheck(S_ISDIR(st.st_mode) && access(dir, W_OK) == 0, PETSC_COMM_WORLD, PETSC_ERR_FILE_OPEN, "%s %s is not a writable folder", opt, dir);
   }
   RFSHOptions opt, used;
   PetscCall(RFSHOptionsFromOptions(PETSC_COMM_WORLD, NULL, &opt));
@@ -86,12 +89,14 @@ static PetscErrorCode Run()
     }
     PetscCall(w.Close());
   }
-  if (mdir[0])
-    for (auto &g : gen) {
+  for (auto [dir, set] : {std::make_pair(mdir, &gen), std::make_pair(sdir, &source)}) {
+    if (!dir[0]) continue;
+    for (auto &g : *set) {
       Mesh m;
       PetscCall(SHSurfaceMesh(*static_cast<const SHGeometry *>(g.t->geometry.get()), (int)level, &m));
-      PetscCall(MeshWriteSTL(std::string(mdir) + "/" + g.name + ".stl", m));
+      PetscCall(MeshWriteSTL(std::string(dir) + "/" + g.name + ".stl", m));
     }
+  }
 
   nlohmann::json j, ks;
   auto           rows = [](const std::vector<RFSHGrain> &gs) {
@@ -115,6 +120,7 @@ static PetscErrorCode Run()
   j["n_source"]    = source.size();
   j["n_generated"] = gen.size();
   j["n_rejected"]  = rejected;
+  j["skipped_source"] = used.skipped;
   j["ks"]          = ks;
   j["source"]      = rows(source);
   j["generated"]   = rows(gen);

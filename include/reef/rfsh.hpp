@@ -28,6 +28,8 @@ struct RFSHOptions {
   bool        morph = true;
   double      mesh_scale = 1;         // -rfsh_mesh_scale: length unit of source meshes (m per file unit)
   PetscInt    nodes = 400;            // surface nodes of the generated templates (-shape_sh_nodes)
+  bool        skip_invalid = false;   // -rfsh_skip_invalid: leave out (and list) source grains without SH coefficients instead of failing
+  std::vector<std::string> skipped;   // the grains left out
 };
 
 // One grain, source or generated.

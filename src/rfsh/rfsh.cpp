@@ -191,9 +191,19 @@ PetscErrorCode RFSHReadSource(const std::string &src, const RFSHOptions &opt0, s
     PetscCall(ShapeLibraryRead(src, false, &es));
     int deg0 = -1;
     std::string first;
+    std::vector<ShapeLibraryEntry> keep;
+    for (auto &e : es) {
+      if (!e.HasSH() && opt.skip_invalid) {
+        opt.skipped.push_back(e.name);
+        continue;
+      }
+      keep.push_back(e);
+    }
+    es.swap(keep);
     for (auto &e : es) {
       PetscCheck(e.HasSH(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-                 "RF-SH source %s, group %s holds no SH coefficients (type %s): fit them with reef-ct -ct_sh_degree N or reef-shfit", src.c_str(), e.name.c_str(), e.type.c_str());
+                 "RF-SH source %s, group %s holds no SH coefficients (type %s): fit them with reef-ct -ct_sh_degree N or reef-shfit (reef-ct leaves them out of grains that are not star-shaped; -rfsh_skip_invalid skips such grains)",
+                 src.c_str(), e.name.c_str(), e.type.c_str());
       if (deg0 < 0) deg0 = e.sh_degree, first = e.name;
       PetscCheck(e.sh_degree == deg0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                  "RF-SH source %s mixes SH degrees: group %s has degree %d, group %s degree %d; coefficient vectors of one population must share a degree", src.c_str(),
@@ -465,6 +475,9 @@ PetscErrorCode RFSHOptionsFromOptions(MPI_Comm comm, const char prefix[], RFSHOp
   o->morph_voxels = (int)vox;
   PetscCall(PetscOptionsReal("-rfsh_mesh_scale", "Length of one mesh unit (m) for mesh sources", "RFSH", o->mesh_scale, &o->mesh_scale, NULL));
   PetscCheck(o->mesh_scale > 0 && std::isfinite(o->mesh_scale), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%srfsh_mesh_scale %g must be positive", prefix ? prefix : "", o->mesh_scale);
+  PetscBool skip = o->skip_invalid ? PETSC_TRUE : PETSC_FALSE;
+  PetscCall(PetscOptionsBool("-rfsh_skip_invalid", "Leave out source grains without SH coefficients (listed in the summary) instead of failing", "RFSH", skip, &skip, NULL));
+  o->skip_invalid = skip;
   PetscCall(PetscOptionsInt("-shape_sh_nodes", "Surface nodes of each generated template", "RFSH", o->nodes, &o->nodes, NULL));
   PetscCheck(o->nodes >= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_nodes %d; a grain needs contact nodes (>= 1)", prefix ? prefix : "", (int)o->nodes);
   PetscOptionsEnd();

@@ -114,6 +114,13 @@ elif case == "run":
         check(f"{rep}: 40 templates shared by 60 particles", bool(line) and "40 templates shared by 60 particles" in line[0], line[0].strip() if line else o[-400:])
         s = json.load(open(summ))
         check(f"{rep}: run", s["n_particles"] == 60 and s["steps"] == 30)
+    # The registered generator draws virtual grains straight from the source library.
+    rc, o = run(exe("ex3"), ["-generator_type", "rfsh", "-generator_rfsh_source", lib, "-generator_rfsh_templates", 10, "-n_particles", 20, "-steps", 10,
+                             "-dt", 2e-6, "-shape_sh_nodes", 100, "-rfsh_morph_voxels", 16, "-wall_box_hi", "0.1,0.1,0.2", "-generator_hi", "0.1,0.1,0.18",
+                             "-sim_view", "-summary", summ])
+    line = [x for x in o.splitlines() if "shape library" in x]
+    check("generator rfsh: 10 virtual grains (+ the default sphere) shared by 20 particles", bool(line) and "11 templates shared by 20 particles" in line[0],
+          line[0].strip() if line else o[-400:])
 elif case == "errors":
     lib = source_library(n=8, seed=9)
     empty = os.path.join(work, "empty")
