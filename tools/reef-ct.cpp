@@ -9,6 +9,7 @@ static const char help[] = "CT image pipeline: filters, binarisation, labelling,
 #include <reef/sh.hpp>
 
 #include <reef/shapelib.hpp>
+#include <reef/sys.hpp>
 
 // Spherical-harmonic fit of the void-filled surface (-ct_sh_degree N): coefficients a_n^m of
 // eq. 15 about the apparent centroid, into the particle's library entry (sh_coeffs, sh_offset).
@@ -42,10 +43,15 @@ static PetscErrorCode Run()
   std::vector<reef::ParticleResult> res;
   reef::PipelineStats         st;
   PetscFunctionBeginUser;
-  PetscInt shdeg = 0;
+  PetscInt  shdeg = 0;
+  PetscBool help;
   PetscCall(reef::PipelineOptionsFromOptions(NULL, &opt));
-  PetscCall(PetscOptionsGetInt(NULL, NULL, "-ct_sh_degree", &shdeg, NULL));
+  PetscOptionsBegin(PETSC_COMM_SELF, NULL, "Spherical-harmonic fit", "reef-ct");
+  PetscCall(PetscOptionsInt("-ct_sh_degree", "Degree of the spherical-harmonic fit of each void-filled surface (0: none)", "", shdeg, &shdeg, NULL));
+  PetscOptionsEnd();
   PetscCheck(shdeg >= 0 && shdeg <= 40, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_sh_degree %d; valid degrees are 0 (no fit) .. 40", (int)shdeg);
+  PetscCall(PetscOptionsHasHelp(NULL, &help));
+  if (help) PetscFunctionReturn(0); // the options are listed; nothing to run
   PetscCheck(!opt.input.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
              "reef-ct needs -input HEADER.json | FILE.tif | FILE.h5[:/dataset] (see -help)");
   reef::PipelineParticleHook hook = nullptr;

@@ -34,6 +34,7 @@ struct PipelineOptions {
   PetscInt    threshold_shell = 4; // -ct_threshold_shell: width (voxels) of the background shell round the solid for "sample"
   PetscInt    connectivity = 26;  // -ct_connectivity 6|18|26
   double      min_volume = 0.5e-9; // -ct_min_volume: components smaller than this (m^3) are specks
+  PetscInt    max_particles = 10000; // -ct_max_particles: more components than this above -ct_min_volume are refused (noise, a wrong header)
   double      close_radius = 0.3e-3; // -ct_close_radius: ball radius (m) of the closing that fills voids
   std::string mesh = "none";      // -ct_mesh none|stl|ply
   std::vector<double> ls_spacing{2e-4, 0}; // -ct_ls_spacing: LS grid spacings (m); 0 = scan resolution; first is the library's main grid

@@ -2,7 +2,9 @@
 #include <reef/ctpipeline.hpp>
 
 #include <reef/shapelib.hpp>
+#include <reef/sys.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,13 +25,20 @@ double PeakRSSGB()
   return u.ru_maxrss / 1048576.0; // kB -> GB
 }
 
-PetscErrorCode RealList(const char prefix[], const char name[], std::vector<double> *v)
+// A list of up to 64 reals; -help shows the current list (PetscOptionsRealArray would show 64 values).
+PetscErrorCode RealList(PetscOptionItems *PetscOptionsObject, const char name[], const char text[], std::vector<double> *v)
 {
   PetscReal buf[64];
   PetscInt  n = 64;
   PetscBool set;
   PetscFunctionBegin;
-  PetscCall(PetscOptionsGetRealArray(NULL, prefix, name, buf, &n, &set));
+  if (PetscOptionsObject->printhelp && PetscOptionsObject->count == 1) {
+    std::ostringstream d;
+    for (size_t i = 0; i < v->size(); ++i) d << (i ? "," : "") << (*v)[i];
+    PetscCall((*PetscHelpPrintf)(PetscOptionsObject->comm, "  -%s%s <%s>: %s (RealArray)\n", PetscOptionsObject->prefix ? PetscOptionsObject->prefix : "", name + 1,
+                                 v->empty() ? "none" : d.str().c_str(), text));
+  }
+  PetscCall(PetscOptionsGetRealArray(PetscOptionsObject->options, PetscOptionsObject->prefix, name, buf, &n, &set));
   if (set) v->assign(buf, buf + n);
   PetscFunctionReturn(0);
 }
@@ -75,6 +84,9 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
                             o->threshold_shell, &o->threshold_shell, NULL));
   PetscCall(PetscOptionsInt("-ct_connectivity", "Labelling connectivity 6|18|26", "", o->connectivity, &o->connectivity, NULL));
   PetscCall(PetscOptionsReal("-ct_min_volume", "Components smaller than this (m^3) are removed as specks", "", o->min_volume, &o->min_volume, NULL));
+  PetscCall(PetscOptionsBoundedInt("-ct_max_particles",
+                                   "Most particles (components of at least -ct_min_volume) a volume may hold; more are refused before the per-particle work (noise, a wrong byte_order or dtype)",
+                                   "", o->max_particles, &o->max_particles, NULL, 1));
   PetscCall(PetscOptionsReal("-ct_close_radius", "Ball radius (m) of the closing that fills voids", "", o->close_radius, &o->close_radius, NULL));
   PetscCall(str("-ct_mesh", "Surface meshes: none | stl | ply", &o->mesh));
   b = o->morph ? PETSC_TRUE : PETSC_FALSE;
@@ -89,9 +101,9 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   b = o->morph_opt.roundness ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscOptionsBool("-morph_roundness", "Wadell roundness", "", b, &b, NULL));
   o->morph_opt.roundness = b;
+  PetscCall(RealList(PetscOptionsObject, "-ct_ls_spacing", "Level-set grid spacings (m; 0 = scan resolution); the first is the library's main grid", &o->ls_spacing));
+  PetscCall(RealList(PetscOptionsObject, "-ct_porosity_factors", "Downsampling factors of the porosity-against-resolution curve (integers >= 1)", &o->porosity_curve));
   PetscOptionsEnd();
-  PetscCall(RealList(prefix, "-ct_ls_spacing", &o->ls_spacing));
-  PetscCall(RealList(prefix, "-ct_porosity_factors", &o->porosity_curve));
   PetscCheck(o->scheme == "voids" || o->scheme == "filled", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-scheme %s; valid schemes are voids, filled",
              o->scheme.c_str());
   PetscCheck(o->threshold_method == "sample" || o->threshold_method == "otsu" || o->threshold_method == "midpoint", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
@@ -109,6 +121,11 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   for (double f : o->porosity_curve)
     PetscCheck(f >= 1 && std::fabs(f - std::round(f)) < 1e-9, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
                "-ct_porosity_factors %g; factors are integers >= 1", f);
+  // Output files are checked before any work (a bad path would otherwise fail after the whole pipeline).
+  const std::pair<const char *, const std::string *> outs[] = {{"-summary", &o->summary}, {"-ct_csv", &o->csv}, {"-ct_morph", &o->morph_json}, {"-ct_library", &o->library}};
+  for (const auto &q : outs)
+    if (!q.second->empty()) PetscCall(CheckOutputPath(PETSC_COMM_SELF, q.first, *q.second));
+  if (o->mesh != "none") PetscCall(CheckOutputPath(PETSC_COMM_SELF, "-ct_output_dir", Join(o->outdir, "particle_0001_" + o->scheme + "." + o->mesh)));
   PetscFunctionReturn(0);
 }
 
@@ -184,6 +201,18 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   for (auto &c : comps)
     if ((double)c.voxels >= vmin) keep.push_back(c);
   st->specks = (std::int64_t)(comps.size() - keep.size());
+  {
+    std::int64_t tiny = 0;
+    for (const auto &c : keep) tiny += c.voxels <= 8;
+    if (keep.size() >= 100 && tiny > (std::int64_t)(0.9 * (double)keep.size()))
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "reef-ct warning: %lld of the %zu particles of %s have at most 8 voxels: noise, not grains? (check the header's byte_order and dtype, or raise -ct_min_volume)\n",
+                            (long long)tiny, keep.size(), src.c_str()));
+  }
+  PetscCheck((std::int64_t)keep.size() <= o.max_particles, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "%s: %zu components of at least -ct_min_volume %g m^3 (%g voxels) after thresholding at %g, more than -ct_max_particles %" PetscInt_FMT
+             " (largest %lld voxels): this is noise, not grains; check the header's byte_order and dtype, raise -ct_min_volume, or raise -ct_max_particles",
+             src.c_str(), keep.size(), o.min_volume, vmin, st->threshold, o.max_particles,
+             (long long)std::max_element(keep.begin(), keep.end(), [](const Component &a, const Component &b) { return a.voxels < b.voxels; })->voxels);
   PetscCheck(!keep.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "%s: no component of at least -ct_min_volume %g m^3 (%g voxels) after thresholding at %g (%lld smaller components); lower -ct_min_volume or change -ct_threshold",
              src.c_str(), o.min_volume, vmin, st->threshold, (long long)comps.size());

@@ -5,3 +5,8 @@ if(TARGET ex4)
     ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_ex4.py $<TARGET_FILE:ex4> ${PROJECT_SOURCE_DIR}/share/options/ex4.opts ${CMAKE_CURRENT_BINARY_DIR}/ex4_out)
   set_tests_properties(ex4_small PROPERTIES TIMEOUT 120)
 endif()
+if(TARGET reef-ct)
+  add_test(NAME reef_ct_bad_input COMMAND ${CMAKE_COMMAND} -E env ${REEF_TEST_ENV}
+    ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_reef_ct.py $<TARGET_FILE:reef-ct>)
+  set_tests_properties(reef_ct_bad_input PROPERTIES TIMEOUT 300)
+endif()
