@@ -74,7 +74,6 @@ if case == "stats":
     for k in ("equivalent_diameter", "a_yx", "a_zx", "sphericity"):
         check(f"KS {k} p > 0.05", s["ks"][k]["p"] > 0.05, f"D {s['ks'][k]['D']:.3f} p {s['ks'][k]['p']:.3g}")
     check("roundness reported", "p" in s["ks"]["roundness"] and len(s["generated"]) == 150)
-    # KS against an obviously different population must fail: sizes scaled by 1.3.
     ds = np.array([g["equivalent_diameter"] for g in s["source"]])
     dg = np.array([g["equivalent_diameter"] for g in s["generated"]])
     check("generated sizes within the source's span", 0.8 * ds.min() < np.median(dg) < 1.2 * ds.max())
