@@ -15,9 +15,11 @@ Grains come from -shape_library FILE.h5 when given, else from the one shape of -
 #include <reef/reef.hpp>
 
 #include <petscviewerhdf5.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -236,12 +238,14 @@ bool Fabric(const Sim &sim, const Scene &sc, const std::vector<ParticleRecord> &
 struct PackingScene {
   double L, D, H, rho, dt, vol, rmax;
   PetscInt nshapes;
+  std::string law; // contact law type
 };
 
-PetscErrorCode PackingSceneOf(const Sim &sim, const AppCtx &c, PackingScene *s)
+PetscErrorCode PackingSceneOf(Sim &sim, const AppCtx &c, PackingScene *s)
 {
   PetscFunctionBeginUser;
   s->L = c.L, s->D = c.D, s->H = c.H, s->rho = sim.Mat().density, s->dt = sim.Dt(), s->nshapes = sim.Shapes().Size(), s->vol = 0, s->rmax = sim.Shapes().MaxBoundingRadius();
+  s->law = sim.Law().Type();
   for (PetscInt i = 0; i < sim.Shapes().Size(); ++i) s->vol += sim.Shapes()[i].volume * sim.Shapes().Weight(i);
   PetscFunctionReturn(0);
 }
@@ -256,11 +260,15 @@ PetscErrorCode PackingWriteScene(MPI_Comm comm, const std::string &path, const P
   PetscCall(PetscViewerHDF5Open(comm, path.c_str(), FILE_MODE_APPEND, &v));
   for (int k = 0; k < 7; ++k) PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", PackingKeys[k], PETSC_REAL, &vals[k]));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "shape_count", PETSC_INT, &s.nshapes));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "contact_type", PETSC_STRING, s.law.c_str()));
   PetscCall(PetscViewerDestroy(&v));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PackingCheckScene(MPI_Comm comm, const std::string &path, const PackingScene &s, double *time)
+// What a calibration case may change (docs/collapse.md "Calibration"): the contact law's
+// parameters, and dt to a smaller value (a stiffer case); *dt_packing gets the packing's dt.
+// Everything else is the packing's scene and must match.
+PetscErrorCode PackingCheckScene(MPI_Comm comm, const std::string &path, const PackingScene &s, double *time, double *dt_packing)
 {
   PetscViewer v;
   PetscBool   has;
@@ -276,6 +284,15 @@ PetscErrorCode PackingCheckScene(MPI_Comm comm, const std::string &path, const P
   for (int k = 0; k < 7; ++k) {
     double there;
     PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", PackingKeys[k], PETSC_REAL, NULL, &there));
+    if (k == 4) { // dt: a smaller step is a deliberate change (a stiffer law needs it), a larger one is refused
+      *dt_packing = there;
+      if (here[k] <= there * (1 + 1e-12)) continue;
+      PetscCall(PetscViewerDestroy(&v));
+      SETERRQ(comm, PETSC_ERR_FILE_UNEXPECTED,
+              "-collapse_packing %s was settled at dt %.10g s; this run asks for -dt %.10g s. A packing is reused at its own dt or a smaller one (a stiffer case, e.g. Table 2 case 6), "
+              "never a larger one, which its stiffest contacts (faces are stiffer than -contact_kn) may not survive: give -dt <= %.10g, or another file name to fill anew",
+              path.c_str(), there, here[k], there);
+    }
     if (!(std::fabs(there - here[k]) <= 1e-12 * std::max(std::fabs(there), std::fabs(here[k])))) {
       PetscCall(PetscViewerDestroy(&v));
       SETERRQ(comm, PETSC_ERR_FILE_UNEXPECTED,
@@ -286,9 +303,22 @@ PetscErrorCode PackingCheckScene(MPI_Comm comm, const std::string &path, const P
   PetscInt n;
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "shape_count", PETSC_INT, NULL, &n));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "time", PETSC_REAL, NULL, time));
+  std::string law = "(not recorded)";
+  PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", "contact_type", &has));
+  if (has) {
+    char *t = NULL;
+    PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "contact_type", PETSC_STRING, NULL, &t));
+    law = t;
+    PetscCall(PetscFree(t));
+  }
   PetscCall(PetscViewerDestroy(&v));
   PetscCheck(n == s.nshapes, comm, PETSC_ERR_FILE_UNEXPECTED, "-collapse_packing %s was made with %" PetscInt_FMT " grain templates, this run has %" PetscInt_FMT ": use the same -shape_* / -shape_library, or delete it",
              path.c_str(), n, s.nshapes);
+  // Another law's parameters are a calibration case; another law is another model, whose overlaps the packing does not hold.
+  PetscCheck(law == s.law, comm, PETSC_ERR_FILE_UNEXPECTED,
+             "-collapse_packing %s was made for another scene: it was settled under -contact_type %s, this run uses %s. A calibration case may change the law's parameters, not the law: "
+             "use -contact_type %s, another file name, or delete it to fill anew",
+             path.c_str(), law.c_str(), s.law.c_str(), law.c_str());
   PetscFunctionReturn(0);
 }
 
@@ -365,6 +395,41 @@ std::string GrainsCsv(const Sim &sim, const std::vector<ParticleRecord> &parts)
   return o.str();
 }
 
+// SIGTERM/SIGINT between two Run() calls (Sim::Run catches them during a run and
+// puts this handler back after it): remembered as Sim::Run does, so the phase that
+// comes next stops instead of the process dying mid-write; a second signal kills.
+void OnSignal(int sig)
+{
+  if (InterruptSignal()) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  SetInterruptSignal(sig);
+}
+
+PetscErrorCode CatchSignals()
+{
+  struct sigaction sa;
+  PetscFunctionBeginUser;
+  std::memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  PetscCheck(sigaction(SIGTERM, &sa, nullptr) == 0 && sigaction(SIGINT, &sa, nullptr) == 0, PETSC_COMM_SELF, PETSC_ERR_SYS, "Cannot install the SIGTERM/SIGINT handler");
+  PetscFunctionReturn(0);
+}
+
+// Whether any rank has had a signal (collective, so that every rank stops at the same place).
+PetscErrorCode Signalled(MPI_Comm comm, bool *any)
+{
+  int sig = InterruptSignal(), gsig;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Allreduce(&sig, &gsig, 1, MPI_INT, MPI_MAX, comm));
+  if (gsig) SetInterruptSignal(gsig);
+  *any = gsig != 0;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Run(AppCtx *c)
 {
   MPI_Comm    comm = PETSC_COMM_WORLD;
@@ -396,7 +461,7 @@ PetscErrorCode Run(AppCtx *c)
     sim.SetRecordContacts(true);
   }
   PetscCall(sim.SetFromOptions());
-  PetscCall(sim.AddShapeFromOptions(NULL, NULL));
+  PetscCall(sim.AddShapesFromOptions(NULL));
   const ShapeLibrary &lib = sim.Shapes();
   sc.rmax                 = lib.MaxBoundingRadius();
   {
@@ -427,14 +492,20 @@ PetscErrorCode Run(AppCtx *c)
 
   PetscBool    reuse = PETSC_FALSE;
   PackingScene ps;
-  double       t_packing = 0;
+  double       t_packing = 0, dt_packing = 0;
   if (c->packing[0]) {
     PetscCall(PetscTestFile(c->packing, 'r', &reuse));
     if (reuse) {
       // dt is final only at SetUp (a default fraction of the critical step); the given one is compared here.
       PetscCall(PackingSceneOf(sim, *c, &ps));
-      PetscCall(PackingCheckScene(comm, c->packing, ps, &t_packing));
+      PetscCall(PackingCheckScene(comm, c->packing, ps, &t_packing, &dt_packing));
       sim.SetRestartFile(c->packing);
+      // The checkpoint's own scene check then passes exactly the calibration changes: the
+      // law's parameters (its type was checked above) and a smaller dt. Shapes, particles,
+      // material, walls, gravity, domain and integrator must still match the packing
+      // (-restart_allow adds to this on purpose).
+      PetscCall(sim.AllowRestartChanges("law"));
+      if (ps.dt < dt_packing) PetscCall(sim.AllowRestartChanges("dt"));
     }
   }
   std::vector<std::array<double, 3>> history; // t, phase (0 fill, 1 relax, 2 collapse), mean speed
@@ -449,6 +520,29 @@ PetscErrorCode Run(AppCtx *c)
     PetscFunctionReturn(0);
   };
 
+  // SIGTERM/SIGINT end a Run() after its step (Sim::Run): the phase stops there, no
+  // packing is written from an unfinished fill or relax, the summary is marked
+  // incomplete, and ReefFinalize exits with 128 + the signal.
+  bool packing_ready = reuse; // a packing file of this scene exists (reused, or written by this run)
+  auto stopped = [&](const char *phase) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(sim.Gather(parts));
+    PetscCall(PetscPrintf(comm, "%s: stopped by signal %d at t = %.4f s (step %" PetscInt_FMT "), %zu grains; %s, the summary is incomplete\n", phase, InterruptSignal(), sim.Time(),
+                          sim.StepIndex(), parts.size(), packing_ready ? "the packing is complete, the collapse did not run" : "no packing written"));
+    json j;
+    j["interrupted_phase"] = phase;
+    j["n_particles"]       = (PetscInt)parts.size();
+    j["steps"]             = sim.StepIndex();
+    j["time"]              = sim.Time();
+    j["wall_seconds"]      = wall;
+    j["fill_packs"]        = packs;
+    j["packing_reused"]    = (bool)reuse;
+    PetscCall(SummaryWrite(comm, j));
+    PetscFunctionReturn(0);
+  };
+
+  bool signalled = false;
+  PetscCall(CatchSignals());
   sim.SetFinalTime(t_packing); // each phase sets its own end below
   PetscCall(sim.SetUp());
   if (!reuse) {
@@ -473,6 +567,9 @@ PetscErrorCode Run(AppCtx *c)
     t0_fill = sim.Time();
     const PetscInt nbx = std::max<PetscInt>(1, (PetscInt)std::floor(c->L / (3 * sc.rmax))), nby = std::max<PetscInt>(1, (PetscInt)std::floor(c->D / (3 * sc.rmax)));
     for (;;) {
+      PetscCall(Signalled(comm, &signalled));
+      if (signalled) PetscCall(stopped("fill"));
+      if (signalled) PetscFunctionReturn(0);
       PetscCheck(packs < c->fill_max_packs, comm, PETSC_ERR_NOT_CONVERGED,
                  "The fill did not reach -collapse_height %g m in %" PetscInt_FMT " packs (-collapse_fill_max_packs)", c->H, c->fill_max_packs);
       const int64_t gid0 = parts.empty() ? 0 : parts.back().gid + 1; // the pack's grains come after every grain there
@@ -496,6 +593,8 @@ PetscErrorCode Run(AppCtx *c)
       sim.SetFinalTime(t_pack + c->fill_interval);
       PetscCall(sim.Run());
       wall += sim.WallSeconds();
+      if (sim.Interrupted()) PetscCall(stopped("fill"));
+      if (sim.Interrupted()) PetscFunctionReturn(0);
       PetscCall(sim.Gather(parts));
       // Free surface: the lowest of the highest grain tops over bins of x and y.
       std::vector<double> top(nbx * nby, 0.0);
@@ -517,17 +616,28 @@ PetscErrorCode Run(AppCtx *c)
       PetscFunctionReturn(0);
     });
     sim.SetFinalTime(sim.Time() + c->relax);
+    PetscCall(Signalled(comm, &signalled));
+    if (signalled) PetscCall(stopped("relax"));
+    if (signalled) PetscFunctionReturn(0);
     PetscCall(sim.Run());
     wall += sim.WallSeconds();
+    if (sim.Interrupted()) PetscCall(stopped("relax"));
+    if (sim.Interrupted()) PetscFunctionReturn(0);
     const double H = c->H;
     PetscCall(sim.RemoveParticles([H](const ParticleRecord &p) { return p.x[2] > H; }, &trimmed));
     PetscCall(sim.Gather(parts));
     PetscCall(PetscPrintf(comm, "trim: removed %" PetscInt_FMT " grains with centres above %g m; the column holds %zu\n", trimmed, c->H, parts.size()));
     if (c->packing[0]) {
-      PetscCall(sim.WriteCheckpoint(c->packing));
+      // Checkpoint and scene into FILE.part, then renamed: a run killed meanwhile leaves no packing to reuse.
+      const std::string part = std::string(c->packing) + ".part";
+      PetscCall(sim.WriteCheckpoint(part));
       PetscCall(PackingSceneOf(sim, *c, &ps));
-      PetscCall(PackingWriteScene(comm, c->packing, ps));
+      PetscCall(PackingWriteScene(comm, part, ps));
+      PetscCallMPI(MPI_Barrier(comm));
+      if (rank == 0) PetscCheck(std::rename(part.c_str(), c->packing) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", part.c_str(), c->packing);
+      PetscCallMPI(MPI_Barrier(comm));
       PetscCall(PetscPrintf(comm, "packing: written to %s\n", c->packing));
+      packing_ready = true;
     }
   } else {
     PetscCall(sim.Gather(parts));
@@ -556,12 +666,21 @@ PetscErrorCode Run(AppCtx *c)
     for (size_t b = 0; b < h.size(); ++b) prof << t << "," << (b + 0.5) * sc.bin << "," << h[b] << "\n";
   };
   std::vector<std::pair<double, std::string>> views; // time after the gate, grains CSV
+  double t_run0 = MPI_Wtime(); // start of the collapse Run(), for the progress lines
   PetscInt next_time = 0;
-  auto snapshot = [&](Sim &s, const std::vector<ParticleRecord> &p, double t) {
-    add_profile(t, Profile(s, sc, p, xmax));
+  auto snapshot = [&](Sim &s, const std::vector<ParticleRecord> &p, double t) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    const std::vector<double> h = Profile(s, sc, p, xmax);
+    add_profile(t, h);
     if (c->plot[0]) views.emplace_back(t, GrainsCsv(s, p));
+    if (t > 0) { // progress at each profile time
+      const Measures mt = Measure(sc, h);
+      PetscCall(PetscPrintf(comm, "collapse: t %.3f s after the gate, mean speed %.3g m/s, height %.4f m, toe %.4f m (%.1f s wall so far)\n", t, MeanSpeed(p), mt.H_f, mt.L_f,
+                            wall + MPI_Wtime() - t_run0));
+    }
+    PetscFunctionReturn(0);
   };
-  while (next_time < c->ntimes && c->times[next_time] <= 0) snapshot(sim, parts, 0.0), ++next_time;
+  for (; next_time < c->ntimes && c->times[next_time] <= 0; ++next_time) PetscCall(snapshot(sim, parts, 0.0));
   double rest_since = -1, rest_time = -1;
   sim.SetStepHook([&](Sim &s) -> PetscErrorCode {
     PetscFunctionBeginUser;
@@ -570,7 +689,10 @@ PetscErrorCode Run(AppCtx *c)
     if (s.StepIndex() % c->sample == 0 || at_time) {
       std::vector<ParticleRecord> p;
       PetscCall(s.Gather(p));
-      if (at_time) snapshot(s, p, c->times[next_time]), ++next_time;
+      if (at_time) {
+        PetscCall(snapshot(s, p, c->times[next_time]));
+        ++next_time;
+      }
       if (s.StepIndex() % c->sample == 0) {
         const double v = MeanSpeed(p);
         history.push_back({s.Time(), 2.0, v});
@@ -583,11 +705,17 @@ PetscErrorCode Run(AppCtx *c)
     PetscFunctionReturn(0);
   });
   sim.SetFinalTime(t_gate + c->t_collapse);
+  PetscCall(Signalled(comm, &signalled));
+  if (signalled) PetscCall(stopped("collapse"));
+  if (signalled) PetscFunctionReturn(0);
+  t_run0 = MPI_Wtime();
   PetscCall(sim.Run());
   wall += sim.WallSeconds();
+  const bool interrupted = sim.Interrupted(); // measured as it stands, summary marked incomplete
+  if (interrupted) PetscCall(PetscPrintf(comm, "collapse: stopped by signal %d at t = %.4f s after the gate; measuring the state reached\n", InterruptSignal(), sim.Time() - t_gate));
   PetscCall(sim.Gather(parts));
   const double t_end = sim.Time() - t_gate;
-  if (rest_time < 0) rest_time = t_end; // not at rest by -collapse_time: the run's end
+  if (rest_time < 0) rest_time = t_end; // not at rest by -collapse_time (or stopped by a signal): the run's end
   std::vector<double> hf = Profile(sim, sc, parts, xmax);
   add_profile(t_end, hf);
   if (c->plot[0]) views.emplace_back(t_end, GrainsCsv(sim, parts));
@@ -661,11 +789,21 @@ PetscErrorCode Run(AppCtx *c)
   j["steps"]            = sim.StepIndex();
   j["collapse_steps"]   = sim.StepIndex() - step_gate;
   j["wall_seconds"]     = wall;
+  {
+    // CPU time of the whole process (set-up, phases, output), summed over ranks: on a shared
+    // machine the wall time also counts other people's work.
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec, all;
+    PetscCallMPI(MPI_Allreduce(&cpu, &all, 1, MPI_DOUBLE, MPI_SUM, comm));
+    j["cpu_seconds"] = all;
+  }
   j["lost"]             = lost;
   j["mass_initial"]     = mass0;
   j["mass_final"]       = mass1;
   j["mass_lost"]        = mass0 - mass1;
   j["packing_reused"]   = (bool)reuse;
+  if (interrupted) j["interrupted_phase"] = "collapse";
   j["fill_packs"]       = packs;
   j["fill_grains"]      = n_fill;
   j["trimmed"]          = trimmed;

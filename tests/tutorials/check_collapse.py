@@ -1,19 +1,23 @@
 """Tiny column collapse (ex5) of a few hundred spheres: mass conserved, no grain lost,
 the final profile monotone from crest to toe, repose angle and runout inside physical
-bounds, the same summary on 1 and 2 ranks and from a reused packing; bad scenes are
-refused before any long phase.
+bounds, the same summary on 1 and 2 ranks and from a reused packing; a calibration case
+(other friction, smaller dt) reuses the packing and rests lower; SIGTERM in the fill
+leaves no packing, in the collapse an incomplete summary; bad scenes (and packings of
+another scene, law or a larger dt) are refused before any long phase.
 
 usage: check_collapse.py EX5 [scripts/plot_collapse.py]
 """
 import json
 import math
 import os
+import signal
+import subprocess
 import sys
 import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from reeftest import check, close, finish, run  # noqa: E402
+from reeftest import ENV, check, close, finish, run  # noqa: E402
 
 ex5 = sys.argv[1]
 # 3 mm spheres in a 30 x 15 x 30 mm column (aspect ratio a = 1), linear springs soft
@@ -80,6 +84,51 @@ with tempfile.TemporaryDirectory() as d:
         check(f"reuse: same {k}", s2[k] == s1[k], f"{s2[k]} vs {s1[k]}")
         check(f"2 ranks: same {k}", s3[k] == s1[k], f"{s3[k]} vs {s1[k]}")
 
+    # A calibration case on the same packing: the law's parameters change (mu 0.5 -> 0.2)
+    # and dt gets smaller (a stiffer case needs that); the packing is reused, not refilled.
+    t0 = time.time()
+    s4, _, out = ex5run("mu02", ["-contact_mu", 0.2, "-dt", 3e-5])
+    print(f"calibration case {time.time() - t0:.1f} s")
+    check("calibration case reuses the packing", s4["packing_reused"] and "packing: reusing" in out and "fill: pack" not in out)
+    check("calibration case runs at its smaller dt", abs(s4["dt"] - 3e-5) < 1e-15 and s4["n_initial"] == s1["n_initial"], f"dt {s4['dt']}, {s4['n_initial']} grains")
+    # Less friction, a lower pile: the angle drops by more than the fit's own scatter
+    # (R^2 > 0.9 over >= 5 bins) and the deposit runs further.
+    check("mu 0.2 rests lower than mu 0.5", s4["repose_angle"] < s1["repose_angle"] - 2 and s4["runout_length"] > s1["runout_length"],
+          f"{s4['repose_angle']:.2f} vs {s1['repose_angle']:.2f} deg, L_f {s4['runout_length']:.4f} vs {s1['runout_length']:.4f} m")
+
+    # SIGTERM: in the fill no packing is written; in the collapse the state reached is
+    # measured; both exit 128 + 15 with the summary marked incomplete.
+    def terminated(name, packing, after, extra=()):
+        """Runs ex5, sends SIGTERM once the lines starting with each of `after` have appeared in turn."""
+        s = os.path.join(d, name + ".json")
+        args = SCENE + ["-collapse_packing", packing, "-summary", s] + list(extra)
+        p = subprocess.Popen([ex5] + [str(a) for a in args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV)
+        seen, wait = "", list(after)
+        for line in p.stdout:
+            seen += line
+            if line.startswith(wait[0]):
+                wait.pop(0)
+                if not wait:
+                    break
+        p.send_signal(signal.SIGTERM)
+        seen += p.stdout.read()
+        rc = p.wait(timeout=120)
+        summ = json.load(open(s)) if os.path.exists(s) else {}
+        return rc, seen, summ
+
+    pk2 = os.path.join(d, "interrupted.h5")
+    rc, out, summ = terminated("term_fill", pk2, ["fill: pack 1 "])
+    check("SIGTERM in the fill: exit 143", rc == 143, f"rc {rc}\n{out[-800:]}")
+    check("SIGTERM in the fill: the phase says it stopped", "fill: stopped by signal 15" in out and "relax:" not in out, out[-400:])
+    check("SIGTERM in the fill: summary incomplete, phase fill", summ.get("complete") is False and summ.get("interrupted_phase") == "fill", str(summ)[:300])
+    check("SIGTERM in the fill: no packing left to reuse", not os.path.exists(pk2) and not os.path.exists(pk2 + ".part"))
+    size0 = os.path.getsize(pk)
+    rc, out, summ = terminated("term_collapse", pk, ["collapse: gate", "step"], ["-monitor_interval", 500])
+    check("SIGTERM in the collapse: exit 143", rc == 143, f"rc {rc}\n{out[-800:]}")
+    check("SIGTERM in the collapse: summary incomplete, phase collapse, not at rest",
+          summ.get("complete") is False and summ.get("interrupted_phase") == "collapse" and summ.get("at_rest") is False and summ.get("collapse_steps", 0) > 0, str(summ)[:300])
+    check("SIGTERM in the collapse: the packing is untouched", os.path.getsize(pk) == size0)
+
     # Bad scenes: refused with a message naming the cause, before any phase runs.
     def refused(name, extra, words, packing=None):
         t0 = time.time()
@@ -92,4 +141,8 @@ with tempfile.TemporaryDirectory() as d:
     refused("height out of reach", ["-collapse_box_height", 0.035], ["cannot reach -collapse_height", "-collapse_box_height"])
     refused("packing of another scene", ["-collapse_length", 0.04], ["made for another scene", "collapse_length"], packing=pk)
     refused("packing of another grain", ["-shape_sphere_radius", 0.0014], ["made for another scene", "mean_template_volume"], packing=pk)
+    # What a calibration case may not change: a larger dt, another law, the scene the checkpoint records.
+    refused("packing at a larger dt", ["-dt", 5e-5], ["settled at dt", "-dt <="], packing=pk)
+    refused("packing under another law", ["-contact_type", "hertz"], ["settled under -contact_type linear", "hertz"], packing=pk)
+    refused("packing under other gravity", ["-gravity", "0,0,-5"], ["another scene", "gravity"], packing=pk)
 finish()
