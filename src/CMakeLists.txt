@@ -27,7 +27,7 @@ endif()
 set(REEF_MODULES ${REEF_MODULES} PARENT_SCOPE)
 
 # libreefdem: every module plus the package initialisation that registers all types.
-add_library(reefdem STATIC reefdem/reefinit.cpp)
+add_library(reefdem STATIC reefdem/reefinit.cpp reefdem/surface.cpp)
 target_include_directories(reefdem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(m IN LISTS REEF_MODULES)
   string(TOUPPER ${m} _M)

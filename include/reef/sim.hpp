@@ -73,6 +73,13 @@ struct SimStats {
 
 // Values per particle of an -output_fields name (0: not a field).
 PetscInt OutputFieldWidth(const std::string &field);
+// Viewer surface of a template: a closed triangle mesh in its body frame (principal axes,
+// centroid at the origin), the zero level of its SDF sampled about `cells` grid cells across
+// its bounding sphere. ReefInitializePackage installs the geometry module's extractor; without
+// one (the core alone) snapshots hold no surfaces.
+using ShapeSurfaceFn = PetscErrorCode (*)(const ShapeTemplate &t, PetscInt cells, std::vector<double> *x, std::vector<std::uint32_t> *tri);
+void           SetShapeSurfaceFunction(ShapeSurfaceFn fn);
+ShapeSurfaceFn GetShapeSurfaceFunction();
 // Content hash (FNV-1a 64, hex) of a template: type, mass properties, nodes and SDF samples.
 std::string ShapeTemplateHash(const ShapeTemplate &t);
 
@@ -268,7 +275,14 @@ private:
   std::vector<double> cuts_[3]; // subdomain boundaries along each axis
   PetscInt nproc_[3] = {1, 1, 1};
   bool     restarted_ = false, stop_ = false;
-  struct SnapshotInfo { std::string group; double time; PetscInt n; std::vector<std::string> fields; };
+  // surf_nv, surf_nt: vertices and triangles of the snapshot's grain surfaces (0: none).
+  struct SnapshotInfo { std::string group; double time; PetscInt n; std::vector<std::string> fields; long long surf_nv = 0, surf_nt = 0; };
+  PetscBool output_surfaces_ = PETSC_TRUE;
+  PetscInt  surface_cells_   = 12;
+  std::vector<std::vector<double>>        surf_x_;   // per template: viewer mesh vertices (body frame), rank 0 only
+  std::vector<std::vector<std::uint32_t>> surf_tri_; // per template: its triangles
+  bool           WantSurfaces() const;
+  PetscErrorCode WriteSurfaces(const std::string &group, SnapshotInfo *sn);
   std::set<std::string> restart_allow_;
   PetscInt steps_taken_ = 0;
   int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction

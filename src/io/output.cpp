@@ -66,6 +66,146 @@ std::string Basename(const std::string &p)
 
 } // namespace
 
+namespace {
+ShapeSurfaceFn surface_fn = nullptr;
+} // namespace
+
+void           SetShapeSurfaceFunction(ShapeSurfaceFn fn) { surface_fn = fn; }
+ShapeSurfaceFn GetShapeSurfaceFunction() { return surface_fn; }
+
+bool Sim::WantSurfaces() const
+{
+  bool round = true;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) round = round && lib_[s].kind == ShapeKind::Sphere;
+  return output_surfaces_ && !round && surface_fn;
+}
+
+namespace {
+
+// Writes a 2-D dataset rows x cols of native type `mem` (stored as `file`) at loc/name; false on failure.
+bool H5Write2(hid_t loc, const char name[], hid_t file, hid_t mem, hsize_t rows, hsize_t cols, const void *data)
+{
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t   sp      = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
+  if (sp < 0) return false;
+  const hid_t d = H5Dcreate2(loc, name, file, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  bool        ok = d >= 0 && (rows == 0 || H5Dwrite(d, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+  if (d >= 0) H5Dclose(d);
+  H5Sclose(sp);
+  return ok;
+}
+
+bool H5WriteStringAttr(hid_t loc, const char name[], const std::string &v)
+{
+  const hid_t ty = H5Tcopy(H5T_C_S1);
+  H5Tset_size(ty, std::max<size_t>(1, v.size()));
+  const hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, ty, sp, H5P_DEFAULT, H5P_DEFAULT);
+  const bool  ok = a >= 0 && H5Awrite(a, ty, v.empty() ? " " : v.c_str()) >= 0;
+  if (a >= 0) H5Aclose(a);
+  H5Sclose(sp), H5Tclose(ty);
+  return ok;
+}
+
+} // namespace
+
+// Grain surfaces of the current state: every template's viewer mesh once in /shapes/template_NNN
+// (vertices in the body frame, triangles), and in group/surface the mesh of every grain placed by
+// its position and orientation (x + R(q) v), grains in gid order, with per-triangle shape and gid.
+// Rank 0 gathers (gid, shape, x, q) and writes; sn gets the counts.
+PetscErrorCode Sim::WriteSurfaces(const std::string &group, SnapshotInfo *sn)
+{
+  const int           W = 9; // gid, shape, x[3], q[4]
+  std::vector<double> mine((size_t)n_owned_ * W), all;
+  PetscFunctionBegin;
+  for (PetscInt i = 0; i < n_owned_; ++i) {
+    double *r = &mine[(size_t)i * W];
+    r[0] = (double)fl_.gid[i], r[1] = (double)fl_.shape[i];
+    for (int k = 0; k < 3; ++k) r[2 + k] = fl_.x[3 * i + k];
+    for (int k = 0; k < 4; ++k) r[5 + k] = fl_.q[4 * i + k];
+  }
+  int              nl = (int)mine.size();
+  std::vector<int> cnt(size_), dsp(size_ + 1, 0);
+  PetscCallMPI(MPI_Gather(&nl, 1, MPI_INT, cnt.data(), 1, MPI_INT, 0, comm_));
+  if (rank_ == 0) {
+    for (int r = 0; r < size_; ++r) dsp[r + 1] = dsp[r] + cnt[r];
+    all.resize((size_t)dsp[size_]);
+  }
+  PetscCallMPI(MPI_Gatherv(mine.data(), nl, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, 0, comm_));
+  long long   counts[2] = {0, 0};
+  char        err[256]  = "";
+  if (rank_ == 0) {
+    for (PetscInt s = (PetscInt)surf_x_.size(); s < lib_.Size(); ++s) {
+      surf_x_.emplace_back(), surf_tri_.emplace_back();
+      PetscCall(surface_fn(lib_[s], surface_cells_, &surf_x_.back(), &surf_tri_.back()));
+    }
+    const size_t        np = all.size() / W;
+    std::vector<size_t> order(np);
+    for (size_t p = 0; p < np; ++p) order[p] = p;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return all[a * W] < all[b * W]; });
+    long long nv = 0, nt = 0;
+    for (size_t p = 0; p < np; ++p) {
+      const PetscInt s = (PetscInt)all[p * W + 1];
+      nv += (long long)surf_x_[s].size() / 3, nt += (long long)surf_tri_[s].size() / 3;
+    }
+    std::vector<float>     X((size_t)nv * 3);
+    std::vector<long long> T((size_t)nt * 3), tshape((size_t)nt), tgid((size_t)nt);
+    long long              v0 = 0, t0 = 0;
+    for (size_t q = 0; q < np; ++q) {
+      const double  *r = &all[order[q] * W];
+      const PetscInt s = (PetscInt)r[1];
+      const double   x = r[5], y = r[6], z = r[7], w = r[8];
+      const double   R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                             2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                             2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)}; // body -> world, as the contact kernels use it
+      const std::vector<double>        &bx = surf_x_[s];
+      const std::vector<std::uint32_t> &bt = surf_tri_[s];
+      for (size_t v = 0; v < bx.size() / 3; ++v)
+        for (int a = 0; a < 3; ++a) X[(size_t)(3 * (v0 + (long long)v) + a)] = (float)(r[2 + a] + R[3 * a] * bx[3 * v] + R[3 * a + 1] * bx[3 * v + 1] + R[3 * a + 2] * bx[3 * v + 2]);
+      for (size_t t = 0; t < bt.size() / 3; ++t) {
+        for (int a = 0; a < 3; ++a) T[(size_t)(3 * (t0 + (long long)t) + a)] = v0 + bt[3 * t + a];
+        tshape[(size_t)(t0 + (long long)t)] = s, tgid[(size_t)(t0 + (long long)t)] = (long long)r[0];
+      }
+      v0 += (long long)bx.size() / 3, t0 += (long long)bt.size() / 3;
+    }
+    H5E_auto2_t fn;
+    void       *data;
+    H5Eget_auto2(H5E_DEFAULT, &fn, &data);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // failures are reported below, by name
+    const hid_t f  = H5Fopen(output_file_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    bool        ok = f >= 0;
+    if (ok && H5Lexists(f, "shapes", H5P_DEFAULT) <= 0) {
+      const hid_t g = H5Gcreate2(f, "shapes", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      ok            = g >= 0;
+      for (PetscInt s = 0; ok && s < lib_.Size(); ++s) {
+        char name[32];
+        PetscCall(PetscSNPrintf(name, sizeof(name), "template_%03" PetscInt_FMT, s));
+        const hid_t ts = H5Gcreate2(g, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        ok             = ts >= 0 && H5Write2(ts, "vertices", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, surf_x_[s].size() / 3, 3, surf_x_[s].data()) &&
+             H5Write2(ts, "triangles", H5T_STD_U32LE, H5T_NATIVE_UINT32, surf_tri_[s].size() / 3, 3, surf_tri_[s].data()) && H5WriteStringAttr(ts, "type", lib_[s].type) &&
+             H5WriteStringAttr(ts, "name", lib_[s].name) && H5WriteStringAttr(ts, "hash", ShapeTemplateHash(lib_[s]));
+        if (ts >= 0) H5Gclose(ts);
+      }
+      if (g >= 0) H5Gclose(g);
+    }
+    if (ok) {
+      const hid_t g = H5Gcreate2(f, (group + "/surface").c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      ok            = g >= 0 && H5Write2(g, "vertices", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (hsize_t)nv, 3, X.data()) &&
+           H5Write2(g, "triangles", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 3, T.data()) && H5Write2(g, "shape", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 1, tshape.data()) &&
+           H5Write2(g, "gid", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 1, tgid.data());
+      if (g >= 0) H5Gclose(g);
+    }
+    if (f >= 0 && H5Fclose(f) < 0) ok = false;
+    H5Eset_auto2(H5E_DEFAULT, fn, data);
+    if (!ok) PetscCall(PetscSNPrintf(err, sizeof(err), "cannot write the grain surfaces of %s into %s (-output_file)", group.c_str(), output_file_.c_str()));
+    counts[0] = nv, counts[1] = nt;
+  }
+  PetscCallMPI(MPI_Bcast(err, sizeof(err), MPI_CHAR, 0, comm_));
+  PetscCheck(!err[0], comm_, PETSC_ERR_FILE_WRITE, "%s", err);
+  PetscCallMPI(MPI_Bcast(counts, 2, MPI_LONG_LONG, 0, comm_));
+  sn->surf_nv = counts[0], sn->surf_nt = counts[1];
+  PetscFunctionReturn(0);
+}
+
 // The fields a snapshot holds: -output_fields, and for non-spherical grains
 // always the orientation and the shape index (a viewer needs them to draw the grains).
 static std::vector<std::string> SnapshotFields(const std::vector<std::string> &asked, const ShapeLibrary &lib)
@@ -111,7 +251,9 @@ PetscErrorCode Sim::WriteSnapshot()
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   PetscCallMPI(MPI_Allreduce(&n, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
-  snapshot_list_.push_back({grp, time_, ntot, fields});
+  SnapshotInfo sn{grp, time_, ntot, fields};
+  if (WantSurfaces()) PetscCall(WriteSurfaces(grp, &sn));
+  snapshot_list_.push_back(sn);
   PetscCall(WriteXdmf());
   PetscCall(PetscLogEventEnd(REEF_Output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -163,7 +305,15 @@ PetscErrorCode Sim::ReadSnapshotList()
             return 0;
           },
           &ds);
-        hsize_t np = 0;
+        hsize_t np = 0, snv = 0, snt = 0;
+        if (H5Lexists(gid, "surface", H5P_DEFAULT) > 0 && H5Lexists(gid, "surface/vertices", H5P_DEFAULT) > 0 && H5Lexists(gid, "surface/triangles", H5P_DEFAULT) > 0)
+          for (const char *nm : {"surface/vertices", "surface/triangles"}) {
+            const hid_t d = H5Dopen2(gid, nm, H5P_DEFAULT), sp = H5Dget_space(d);
+            hsize_t     dims[2] = {0, 0};
+            H5Sget_simple_extent_dims(sp, dims, nullptr);
+            (nm[8] == 'v' ? snv : snt) = dims[0];
+            H5Sclose(sp), H5Dclose(d);
+          }
         if (H5Lexists(gid, "position", H5P_DEFAULT) > 0) {
           const hid_t d = H5Dopen2(gid, "position", H5P_DEFAULT), sp = H5Dget_space(d);
           hsize_t     dims[2] = {0, 0};
@@ -176,7 +326,7 @@ PetscErrorCode Sim::ReadSnapshotList()
           H5Ldelete(f, g.c_str(), H5P_DEFAULT); // written after the checkpoint by a run that did not finish
           continue;
         }
-        o << "/" << g << "\t" << t << "\t" << np << "\t";
+        o << "/" << g << "\t" << t << "\t" << np << "\t" << snv << "\t" << snt << "\t";
         for (const std::string &d : ds)
           if (d != "position") o << d << ",";
         o << "\n";
@@ -194,9 +344,9 @@ PetscErrorCode Sim::ReadSnapshotList()
   while (std::getline(in, line)) {
     std::istringstream ls(line);
     SnapshotInfo       sn;
-    std::string        t, n, fl, f;
-    std::getline(ls, sn.group, '\t'), std::getline(ls, t, '\t'), std::getline(ls, n, '\t'), std::getline(ls, fl);
-    sn.time = std::stod(t), sn.n = (PetscInt)std::stoll(n);
+    std::string        t, n, snv, snt, fl, f;
+    std::getline(ls, sn.group, '\t'), std::getline(ls, t, '\t'), std::getline(ls, n, '\t'), std::getline(ls, snv, '\t'), std::getline(ls, snt, '\t'), std::getline(ls, fl);
+    sn.time = std::stod(t), sn.n = (PetscInt)std::stoll(n), sn.surf_nv = std::stoll(snv), sn.surf_nt = std::stoll(snt);
     std::istringstream fs(fl);
     while (std::getline(fs, f, ','))
       if (OutputFieldWidth(f) > 0) sn.fields.push_back(f);
@@ -225,7 +375,28 @@ PetscErrorCode Sim::WriteXdmf()
     }
     s << "   </Grid>\n";
   }
-  s << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  s << "  </Grid>\n";
+  // Every grain as its surface (snapshots of non-spherical grains, -output_surfaces).
+  bool surf = false;
+  for (const SnapshotInfo &sn : snapshot_list_) surf = surf || sn.surf_nt > 0;
+  if (surf) {
+    s << "  <Grid Name=\"grains\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const SnapshotInfo &sn : snapshot_list_) {
+      if (sn.surf_nt <= 0) continue;
+      const std::string d = h5 + ":" + sn.group + "/surface/";
+      s << "   <Grid Name=\"" << sn.group.substr(1) << "_surface\" GridType=\"Uniform\">\n    <Time Value=\"" << sn.time << "\"/>\n";
+      s << "    <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << sn.surf_nt << "\"><DataItem Dimensions=\"" << sn.surf_nt
+        << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << d << "triangles</DataItem></Topology>\n";
+      s << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << sn.surf_nv << " 3\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">" << d
+        << "vertices</DataItem></Geometry>\n";
+      for (const char *a : {"shape", "gid"})
+        s << "    <Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Cell\"><DataItem Dimensions=\"" << sn.surf_nt
+          << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << d << a << "</DataItem></Attribute>\n";
+      s << "   </Grid>\n";
+    }
+    s << "  </Grid>\n";
+  }
+  s << " </Domain>\n</Xdmf>\n";
   std::string xmf = output_file_;
   const size_t dot = xmf.rfind(".h5");
   xmf = (dot != std::string::npos ? xmf.substr(0, dot) : xmf) + ".xmf";

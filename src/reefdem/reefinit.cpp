@@ -9,12 +9,15 @@
   #include <reef/ls.hpp>
 #endif
 #include <reef/shapelib.hpp>
+#include <reef/sim.hpp>
 #if HAVE_REEF_RFSH
   #include <reef/generator.hpp>
   #include <reef/rfsh.hpp>
 #endif
 
 namespace reef {
+
+PetscErrorCode ShapeSurfaceMesh(const ShapeTemplate &t, PetscInt cells, std::vector<double> *x, std::vector<std::uint32_t> *tri); // surface.cpp
 
 PetscErrorCode ReefInitializePackage()
 {
@@ -24,6 +27,7 @@ PetscErrorCode ReefInitializePackage()
   done = true;
   PetscCall(ReefCoreInitialize());
   PetscCall(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng));
+  SetShapeSurfaceFunction(ShapeSurfaceMesh); // grain surfaces in snapshots (-output_surfaces)
 #if HAVE_REEF_LS
   PetscCall(ShapeRegister(SHAPE_LS, ShapeCreate_LS));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::LevelSet, LSIntrudeKernel)); // IntrudeKernel<LSEval<double|float|int8>> by storage

@@ -91,6 +91,9 @@ PetscErrorCode Sim::SetFromOptions()
     for (const std::string &f : output_fields_)
       PetscCheck(OutputFieldWidth(f) > 0, comm_, PETSC_ERR_ARG_WRONG, "-output_fields: unknown field \"%s\"; valid fields are velocity, omega, quaternion, force, torque, shape, gid", f.c_str());
   }
+  PetscCall(PetscOptionsBool("-output_surfaces", "Snapshots of non-spherical grains hold every grain's surface (templates once in /shapes, each snapshot's grains in /snapshot_N/surface, shown by the .xmf)", "Sim",
+                             output_surfaces_, &output_surfaces_, NULL));
+  PetscCall(PetscOptionsRangeInt("-output_surface_cells", "Grid cells across a template's bounding sphere for its viewer surface", "Sim", surface_cells_, &surface_cells_, NULL, 4, 256));
   buf[0] = 0;
   PetscCall(PetscOptionsString("-checkpoint", "Checkpoint file written at the end (and every -checkpoint_interval steps)", "Sim", buf, buf, sizeof(buf), NULL));
   checkpoint_file_ = buf;
