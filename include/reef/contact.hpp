@@ -208,20 +208,15 @@ void TangentialUpdate(double s[3], const double n[3], const double vr[3], double
 // Normal damping of a node-path pair: a dashpot on the rate of change of the
 // pair's elastic normal wrench W = (force on B, torque on B about B's centroid),
 //   W_d = (2 zeta / omega) dW/dt,  omega = sqrt(K / m*),
-// K the pair's secant normal stiffness (force over depth). For a point
-// spring W = K delta n, so this is the dashpot c d(delta)/dt with c = 2 zeta sqrt(K m*),
-// resisting approach and separation alike; on a
-// face it damps bouncing and rocking at the face's own stiffness; a body that
-// rolls or slides with a steady contact patch keeps W constant and feels no
-// damping (no numerical rolling resistance). dW/dt is the backward difference
+// K the pair's secant normal stiffness (force over depth). For a point spring
+// W = K delta n, so this is the dashpot c d(delta)/dt with c = 2 zeta sqrt(K m*);
+// on a face it damps bouncing and rocking at the face's own stiffness; a body
+// that rolls or slides with a steady contact patch keeps W constant and feels
+// no damping (no numerical rolling resistance). dW/dt is the backward difference
 // over the step (the wrench of the last step is kept in the pair's history;
 // a new contact starts from W = 0). Fe, Te: this step's elastic wrench (updated
 // into e); Fd, Td: the damping force on B and torque on B about its centroid.
 void PairWrenchDamping(ContactHistoryEntry &e, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt, double Fd[3], double Td[3]);
-// Adds a damping wrench (Fd on B with torque Td on B about B's centroid) to a
-// pair, with the opposite wrench on A so that momentum and angular momentum balance.
-inline void PairAddWrench(ContactPair &pr, const struct BodyState &A, const struct BodyState &B, const double Fd[3], const double Td[3]);
-
 // Adds a force f applied at p to the pair's outputs (f acts on B, -f on A).
 inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B, const double p[3], const double f[3])
 {
@@ -232,6 +227,8 @@ inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B
   pr.ta[0] -= ra[1] * f[2] - ra[2] * f[1]; pr.ta[1] -= ra[2] * f[0] - ra[0] * f[2]; pr.ta[2] -= ra[0] * f[1] - ra[1] * f[0];
 }
 
+// Adds a damping wrench (Fd on B with torque Td on B about B's centroid) to a
+// pair, with the opposite wrench on A so that momentum and angular momentum balance.
 inline void PairAddWrench(ContactPair &pr, const BodyState &A, const BodyState &B, const double Fd[3], const double Td[3])
 {
   const double r[3] = {B.x[0] - A.x[0], B.x[1] - A.x[1], B.x[2] - A.x[2]};
