@@ -430,6 +430,18 @@ PetscErrorCode Signalled(MPI_Comm comm, bool *any)
   PetscFunctionReturn(0);
 }
 
+// CPU time of the whole process (set-up, phases, output), summed over ranks: on a shared
+// machine the wall time also counts other people's work.
+PetscErrorCode CpuSeconds(MPI_Comm comm, double *all)
+{
+  struct rusage ru;
+  PetscFunctionBeginUser;
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
+  PetscCallMPI(MPI_Allreduce(&cpu, all, 1, MPI_DOUBLE, MPI_SUM, comm));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Run(AppCtx *c)
 {
   MPI_Comm    comm = PETSC_COMM_WORLD;
@@ -537,6 +549,9 @@ PetscErrorCode Run(AppCtx *c)
     j["wall_seconds"]      = wall;
     j["fill_packs"]        = packs;
     j["packing_reused"]    = (bool)reuse;
+    double cpu;
+    PetscCall(CpuSeconds(comm, &cpu));
+    j["cpu_seconds"] = cpu;
     PetscCall(SummaryWrite(comm, j));
     PetscFunctionReturn(0);
   };
@@ -790,13 +805,9 @@ PetscErrorCode Run(AppCtx *c)
   j["collapse_steps"]   = sim.StepIndex() - step_gate;
   j["wall_seconds"]     = wall;
   {
-    // CPU time of the whole process (set-up, phases, output), summed over ranks: on a shared
-    // machine the wall time also counts other people's work.
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec, all;
-    PetscCallMPI(MPI_Allreduce(&cpu, &all, 1, MPI_DOUBLE, MPI_SUM, comm));
-    j["cpu_seconds"] = all;
+    double cpu;
+    PetscCall(CpuSeconds(comm, &cpu));
+    j["cpu_seconds"] = cpu;
   }
   j["lost"]             = lost;
   j["mass_initial"]     = mass0;
