@@ -1,6 +1,6 @@
 static char help[] = "Gravity deposition of N grains into a box (spheres of 2 mm by default; any -shape_type or -shape_library).\n\
   -n_particles N       number of grains (default 1000)\n\
-  -final_state FILE    CSV of every particle at the end, sorted by global id\n\
+  -final_state FILE    CSV of every particle at the end, sorted by global id: gid, x, v, omega, quaternion x,y,z,w, shape\n\
   -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height\n\
 The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
 
@@ -8,7 +8,6 @@ The box, the release lattice and the contact law come from options (see share/op
 
 #include <cmath>
 #include <cstring>
-#include <sstream>
 
 using namespace reef;
 
@@ -116,16 +115,10 @@ static PetscErrorCode Run(AppCtx *ctx)
     const double r = sim.Shapes()[p.shape].bounding_radius;
     top = std::max(top, p.x[2] + r), floor = std::min(floor, p.x[2] - r);
   }
-  if (ctx->final_state[0]) {
-    std::ostringstream o;
-    o.precision(17);
-    o << "gid,x,y,z,vx,vy,vz,wx,wy,wz\n";
-    for (auto &p : parts) o << p.gid << "," << p.x[0] << "," << p.x[1] << "," << p.x[2] << "," << p.v[0] << "," << p.v[1] << "," << p.v[2] << "," << p.w[0] << "," << p.w[1] << "," << p.w[2] << "\n";
-    PetscCall(WriteFileAtomic(PETSC_COMM_WORLD, ctx->final_state, o.str()));
-  }
+  if (ctx->final_state[0]) PetscCall(sim.WriteStateCSV(ctx->final_state));
   json j;
   j["n_particles"]          = st.n_particles;
-  j["steps"]                = sim.StepIndex();
+  j["steps"]                = sim.StepIndex(); // the step index reached (after -restart: counting the checkpoint's steps)
   j["wall_seconds"]         = sim.WallSeconds();
   j["final_kinetic_energy"] = st.kinetic;
   j["packing_height"]       = top - floor;
@@ -135,7 +128,8 @@ static PetscErrorCode Run(AppCtx *ctx)
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   j["ranks"]                          = size;
-  j["seconds_per_particle_step"]      = sim.WallSeconds() / std::max<double>(1.0, (double)st.n_particles * sim.StepIndex());
+  // Wall time of this run over the steps this run took (not the steps before a restart).
+  j["seconds_per_particle_step"]      = sim.WallSeconds() / std::max<double>(1.0, (double)st.n_particles * sim.StepsTaken());
   PetscCall(SummaryWrite(PETSC_COMM_WORLD, j));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "deposited %" PetscInt_FMT " grains in %" PetscInt_FMT " steps (%.2f s, %.1f ns per particle-step): kinetic energy %.3e J, packing height %.4f m\n",
                         st.n_particles, sim.StepIndex(), sim.WallSeconds(), 1e9 * j["seconds_per_particle_step"].get<double>(), st.kinetic, top - floor));

@@ -32,8 +32,22 @@ with tempfile.TemporaryDirectory() as d:
     print(f"1 vs 2 ranks: max position difference {dx:.3e} m, max velocity difference {dv:.3e}")
     check("positions agree to round-off", dx <= 1e-12)
     check("velocities agree to round-off", dv <= 1e-9)
-    moved = np.max(np.abs(a[:, 3] - np.max(a[:, 3])))
-    check("particles moved and touched (spin from friction)", np.max(np.abs(a[:, 7:])) > 0)
+    check("particles touched (spin from friction)", np.max(np.abs(a[:, 7:])) > 0)
+    # The bottom layer bounces off the floor (Hertz, e = 0.5) and is airborne again at step 4000.
+    # Grains that met nothing between steps 3900 and 4000 flew freely: same horizontal velocity and
+    # spin, v_z less g dt, and displacement v dt + g dt^2 / 2 (velocity Verlet is exact under
+    # constant force), to round-off.
+    f0 = os.path.join(d, "r0.csv")
+    run(exe, base + ["-steps", 3900, "-final_state", f0])
+    z0 = load(f0)
+    t, g = 100 * 1e-5, np.array([0, 0, -9.81])
+    free = np.all(np.abs(a[:, 4:7] - (z0[:, 4:7] + g * t)) < 1e-12, axis=1) & np.all(a[:, 7:] == z0[:, 7:], axis=1)
+    disp = a[:, 1:4] - z0[:, 1:4]
+    err = float(np.max(np.abs(disp[free] - (z0[free, 4:7] * t + 0.5 * g * t * t)))) if free.any() else 1.0
+    check("some grains in free flight, some in contact", 0 < free.sum() < len(a), f"({free.sum()} of {len(a)} free)")
+    close("free grains: displacement v t + g t^2/2 over the last 100 steps (m)", err, 0.0, atol=1e-13)
+    airborne = z0[free, 3] - 0.002
+    check("the free grains are off the floor (bounced)", free.any() and airborne.min() > 0, f"(lowest gap {airborne.min() if free.any() else 0:.3g} m)")
     # Ghost exchange really happened on 2 ranks.
     ghosts = [l for l in out.splitlines() if l.startswith("ReefGhosts")]
     check("ghost exchange logged", len(ghosts) > 0)

@@ -97,3 +97,66 @@ TEST(Integrator, LocalDampingOpposesMotion)
   EXPECT_DOUBLE_EQ(t[2], -4.0 - 0.3 * 4.0);
   PetscOptionsClear(NULL);
 }
+
+// Forward Euler on a harmonic oscillator: each step multiplies the energy by
+// exactly 1 + (omega dt)^2 (x' = x + dt v, v' = v - dt omega^2 x), and the
+// position error after one period is first order in dt.
+TEST(Integrator, EulerHarmonicEnergyGrowthAndFirstOrderError)
+{
+  std::unique_ptr<Integrator> in;
+  PetscOptionsClear(NULL);
+  PetscOptionsSetValue(NULL, "-integrator_type", "euler");
+  ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
+  PetscOptionsClear(NULL);
+  EXPECT_EQ(in->Type(), "euler");
+  const double k = 1e4, m = 0.5, omega = std::sqrt(k / m), A = 1e-3, T = 2 * M_PI / omega;
+  auto period_error = [&](int nsteps, double *energy_ratio) {
+    const double dt = T / nsteps;
+    double       x[3] = {A, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, f[3] = {-k * A, 0, 0}, t[3] = {0, 0, 0};
+    const double I[3] = {1, 1, 1};
+    ParticleArrays a;
+    a.n = 1, a.x = x, a.v = v, a.w = w, a.q = q, a.f = f, a.t = t, a.mass = &m, a.inertia = I;
+    for (int s = 0; s < nsteps; ++s) {
+      EXPECT_EQ(in->Predict(a, dt, false), 0);
+      f[0] = -k * x[0]; // forces of the new state, as Sim computes them
+      EXPECT_EQ(in->Correct(a, dt, false), 0);
+    }
+    *energy_ratio = (0.5 * m * v[0] * v[0] + 0.5 * k * x[0] * x[0]) / (0.5 * k * A * A);
+    EXPECT_NEAR(*energy_ratio, std::pow(1 + std::pow(omega * dt, 2), nsteps), 1e-9 * *energy_ratio);
+    return std::hypot(x[0] - A, v[0] / omega); // phase-space distance from the exact state (back at x = A, v = 0)
+  };
+  double       r1, r2, r3;
+  const double e1 = period_error(2000, &r1), e2 = period_error(4000, &r2), e3 = period_error(8000, &r3);
+  // Global error C dt with C = pi omega A (energy growth exp(omega^2 dt T) - 1 ~ 4 pi^2 / n) to leading order.
+  EXPECT_NEAR(e1 / e2, 2.0, 0.02);
+  EXPECT_NEAR(e2 / e3, 2.0, 0.01);
+  EXPECT_NEAR(e3, M_PI * A * (2 * M_PI / 8000), 0.01 * e3);
+  EXPECT_GT(r1, r2);
+}
+
+// Forward Euler under a constant force: v exact, x behind the exact x0 + g t^2 / 2
+// by g dt t / 2 (first order), step by step: x_n = g dt^2 n (n - 1) / 2.
+TEST(Integrator, EulerFreeFallIsFirstOrder)
+{
+  std::unique_ptr<Integrator> in;
+  PetscOptionsClear(NULL);
+  PetscOptionsSetValue(NULL, "-integrator_type", "euler");
+  ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
+  PetscOptionsClear(NULL);
+  const double m = 2, g = -9.81, dt = 1e-4;
+  const int    n = 5000;
+  double       x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, f[3] = {0, 0, m * g}, t[3] = {0, 0, 0};
+  const double I[3] = {1, 1, 1};
+  ParticleArrays a;
+  a.n = 1, a.x = x, a.v = v, a.w = w, a.q = q, a.f = f, a.t = t, a.mass = &m, a.inertia = I;
+  for (int s = 0; s < n; ++s) {
+    ASSERT_EQ(in->Predict(a, dt, true), 0);
+    ASSERT_EQ(in->Correct(a, dt, true), 0);
+  }
+  const double tn = n * dt;
+  EXPECT_NEAR(v[2], g * tn, 1e-11);
+  EXPECT_NEAR(x[2], g * dt * dt * n * (n - 1) / 2.0, 1e-11);
+  EXPECT_NEAR(x[2] - 0.5 * g * tn * tn, -0.5 * g * dt * tn, 1e-10); // the first-order lag (1.2e-4 m here)
+  EXPECT_EQ(x[0], 0.0);
+  EXPECT_EQ(w[0] + w[1] + w[2], 0.0);
+}

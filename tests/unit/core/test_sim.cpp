@@ -71,14 +71,52 @@ TEST(Sim, EnergyConservedWithoutDampingOrFriction)
   PetscOptionsClear(NULL);
 }
 
-TEST(Sim, FrictionAllocatesHistory)
+// A sphere on a 20-degree incline (gravity tilted, floor plane z = 0): with friction the
+// tangential springs (contact history) hold the contact point still, so it rolls without
+// slipping at a = 5/7 g sin(theta) with omega R = v (tan(theta) < 7/2 mu); without friction
+// no history is allocated and it slides at g sin(theta) without turning.
+TEST(Sim, FrictionHistoryMakesASphereRollDownAnIncline)
 {
-  SetOptions({{"-contact_mu", "0.5"}, {"-dt", "1e-5"}, {"-steps", "1"}});
-  Sim sim(PETSC_COMM_WORLD);
-  ASSERT_EQ(sim.SetFromOptions(), 0);
-  ASSERT_EQ(sim.AddShapeFromOptions(NULL, NULL), 0);
-  ASSERT_EQ(sim.SetUp(), 0);
-  EXPECT_TRUE(sim.HasHistory());
+  const double theta = 20 * M_PI / 180, g = 9.81, R = 0.005, T = 0.1, rho = 2650;
+  const double m = rho * 4.0 / 3.0 * M_PI * R * R * R, kn = 1e5;
+  for (const char *mu : {"0.5", "0"}) {
+    char grav[128];
+    PetscSNPrintf(grav, sizeof(grav), "%.17g,0,%.17g", g * std::sin(theta), -g * std::cos(theta));
+    SetOptions({{"-contact_type", "linear"}, {"-contact_kn", "1e5"}, {"-contact_mu", mu}, {"-contact_damping_ratio", "0.3"}, {"-shape_sphere_radius", "0.005"},
+                {"-material_density", "2650"}, {"-gravity", grav}, {"-wall_type", "plane"}, {"-wall_plane_point", "0,0,0"}, {"-wall_plane_normal", "0,0,1"},
+                {"-dt", "1e-5"}, {"-t_final", "0.1"}, {"-domain_lo", "-0.1,-0.1,-0.1"}, {"-domain_hi", "0.5,0.1,0.1"}});
+    Sim sim(PETSC_COMM_WORLD);
+    ASSERT_EQ(sim.SetFromOptions(), 0);
+    ASSERT_EQ(sim.AddShapeFromOptions(NULL, NULL), 0);
+    std::vector<ParticleRecord> parts;
+    PetscMPIInt                 rank;
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+    if (rank == 0) {
+      ParticleRecord p;
+      p.x[2] = R - m * g * std::cos(theta) / kn; // at its resting overlap
+      parts.push_back(p);
+    }
+    ASSERT_EQ(sim.AddParticles(parts), 0);
+    ASSERT_EQ(sim.SetUp(), 0);
+    const bool friction = std::string(mu) != "0";
+    EXPECT_EQ(sim.HasHistory(), friction);
+    ASSERT_EQ(sim.Run(), 0);
+    ASSERT_EQ(sim.Gather(parts), 0);
+    ASSERT_EQ(parts.size(), 1u);
+    const ParticleRecord &p = parts[0];
+    const double          t = sim.Time();
+    EXPECT_NEAR(t, T, 1e-9);
+    const double a = friction ? 5.0 / 7.0 * g * std::sin(theta) : g * std::sin(theta);
+    EXPECT_NEAR(p.v[0], a * t, 2e-3 * a * t) << "mu " << mu;
+    EXPECT_NEAR(p.x[0], 0.5 * a * t * t, 2e-3 * 0.5 * a * t * t) << "mu " << mu;
+    // No slip at the contact point, but for the undamped oscillation of the tangential spring
+    // (kt = 2/7 kn by default) set off at release: slip speed amplitude g sin(theta) / omega_t,
+    // omega_t = sqrt(kt / (2/7 m)) for a solid sphere (about 4e-4 m/s here).
+    const double omega_t = std::sqrt((2.0 / 7.0 * kn) / (2.0 / 7.0 * m));
+    if (friction) EXPECT_NEAR(p.w[1] * R, p.v[0], 1.5 * g * std::sin(theta) / omega_t);
+    else EXPECT_EQ(p.w[1], 0.0);                                    // nothing turns it
+    EXPECT_NEAR(p.x[2], R - m * g * std::cos(theta) / kn, 1e-8);   // it stays on the floor
+  }
   PetscOptionsClear(NULL);
 }
 

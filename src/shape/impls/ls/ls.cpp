@@ -370,12 +370,14 @@ public:
     PetscCall(PetscOptionsReal("-shape_ls_radius", "Sphere radius (m)", "ShapeLS", sp_.radius, &sp_.radius, NULL));
     PetscCall(PetscOptionsReal("-shape_ls_hollow", "Radius of a closed spherical void inside the sphere (m, 0: none)", "ShapeLS", sp_.hollow, &sp_.hollow, NULL));
     nv = 3;
+    for (int a = 0; a < 3; ++a) v3[a] = sp_.axes[a]; // the defaults -help shows
     PetscCall(PetscOptionsRealArray("-shape_ls_axes", "Semi-axes a,b,c (m) of ellipsoid, superellipsoid, box (half sides)", "ShapeLS", v3, &nv, &set));
     if (set) {
       PetscCheck(nv == 3, comm_, PETSC_ERR_ARG_SIZ, "-%sshape_ls_axes needs 3 values a,b,c, got %" PetscInt_FMT, prefix_.c_str(), nv);
       sp_.axes = Vec3(v3[0], v3[1], v3[2]);
     }
     nv = 2;
+    v3[0] = sp_.epsE, v3[1] = sp_.epsN;
     PetscCall(PetscOptionsRealArray("-shape_ls_epsilons", "Superellipsoid exponents epsE,epsN (YADE's order)", "ShapeLS", v3, &nv, &set));
     if (set) {
       PetscCheck(nv == 2, comm_, PETSC_ERR_ARG_SIZ, "-%sshape_ls_epsilons needs 2 values e,n, got %" PetscInt_FMT, prefix_.c_str(), nv);
@@ -384,6 +386,7 @@ public:
     PetscCall(PetscOptionsString("-shape_ls_file", "Mesh (.stl/.obj/.ply), voxel (.raw) or grid (reefls) file", "ShapeLS", file, file, sizeof(file), &set));
     if (set) sp_.file = file;
     nv = 3;
+    for (int a = 0; a < 3; ++a) v3[a] = sp_.vox_n[a];
     PetscCall(PetscOptionsRealArray("-shape_ls_voxel_dims", "Voxel volume dimensions nx,ny,nz", "ShapeLS", v3, &nv, &set));
     if (set) {
       PetscCheck(nv == 3, comm_, PETSC_ERR_ARG_SIZ, "-%sshape_ls_voxel_dims needs 3 values, got %" PetscInt_FMT, prefix_.c_str(), nv);
