@@ -2,6 +2,7 @@
 scan, and ex1 loads one of its level-set entries (-shape_ls_from file
 -shape_ls_file LIB.h5:/GROUP). The level set keeps the volumes the CT
 pipeline measured (solid and void-filled) and gives a contact that works."""
+import csv
 import json
 import os
 import re
@@ -17,11 +18,21 @@ with tempfile.TemporaryDirectory() as d:
     lib = os.path.join(d, "shapes.h5")
     grp = f"/p{ct['label']:04d}/ls_100um"  # the scan resolution
     _, out = run(ex1, ["-shape_type", "ls", "-shape_ls_from", "file", "-shape_ls_file", f"{lib}:{grp}", "-shape_view", "-shape_ls_nodes", 2000,
-                       "-contact_type", "feng", "-contact_kn", 1e4, "-push_target", "wall", "-push_speed", 0.01, "-summary", os.path.join(d, "e1.json")])
+                       "-contact_type", "feng", "-contact_kn", 1e4, "-push_target", "wall", "-push_speed", 0.01, "-summary", os.path.join(d, "e1.json"),
+                       "-csv", os.path.join(d, "f.csv")])
     m = re.search(r"volume ([0-9.eE+-]+) m\^3 \(apparent ([0-9.eE+-]+)\)", out)
     check("shape view reports the volumes", m is not None, out[-500:])
     close("LS solid volume = CT solid volume", float(m.group(1)), ct["solid_volume"], rtol=0.02)
     close("LS void-filled volume = CT apparent volume", float(m.group(2)), ct["apparent_volume"], rtol=0.02)
     e1 = json.load(open(os.path.join(d, "e1.json")))
-    check("the CT particle meets a wall with a near-linear force", e1["r2"] > 0.95 and e1["stiffness_fit"] > 0, str(e1))
+    rows = list(csv.DictReader(open(os.path.join(d, "f.csv"))))
+    fo = [float(r["force_N"]) for r in rows]
+    fmax = max(fo)
+    # Pushed slowly into a wall, the grain's contact is elastic and the intruding part only grows:
+    # the force starts from zero at first touch (no grain placed inside the wall), rises with the
+    # overlap (no node lost or double counted; 0.1 % of the peak for the momentum the grain carries).
+    check("force starts from zero at first contact", fo[0] < 0.02 * fmax, f"(first {fo[0]:.3g} N, peak {fmax:.3g} N)")
+    drops = max(a - b for a, b in zip(fo, fo[1:]))
+    check("force rises with the overlap", drops <= 1e-3 * fmax, f"(largest drop {drops:.3g} N)")
+    check("force-overlap nearly linear (slope = fitted stiffness)", e1["r2"] > 0.95, str(e1))
 finish()

@@ -1,6 +1,6 @@
 """ex2 single-particle impacts against analytic solutions.
 
-Expected values are computed here from the formulas (VALIDATION.md):
+Expected values are computed here from the formulas (docs/validation.md):
 linear spring-dashpot (contact ends when the overlap returns to zero),
 Hertz (Chung & Ooi 2011 tests 1-2), and rigid-body impulse theory for
 oblique impacts in full sliding (Chung & Ooi test 4)."""

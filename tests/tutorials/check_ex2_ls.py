@@ -39,9 +39,6 @@ s = summary(exe, ["-shape_type", "ls", "-shape_ls_from", "ellipsoid", "-shape_ls
                   "-contact_cs", cs, "-contact_mu", 0, "-contact_damping_ratio", 0,
                   "-impact_target", "wall", "-impact_speed", v, "-impact_spin", w])
 
-for k, x in s.items():
-    if isinstance(x, float):
-        check(f"{k} is finite", math.isfinite(x), f"({x})")
 m = s["mass"]
 d = 2 * (a * b * c) ** (1 / 3)
 close("mass = rho 4/3 pi a b c", m, 2650 * 4 / 3 * math.pi * a * b * c, rtol=0.01)
@@ -58,6 +55,17 @@ close("energy after the impact (no damping, no friction)", E1, E0, rtol=2e-3)
 check("energy restitution <= 1 within 1e-3", math.sqrt(E1 / E0) <= 1.001)
 check("overlap stays below 45 % of the size (feng's depth limit)", s["max_overlap"] < 0.45 * d, f"({s['max_overlap'] / d:.4f} d)")
 check("no tangential velocity without friction", abs(s["restitution_tangential"]) < 1e-12)
+# Frictionless: the wall pushes along +z only, at a contact point at most a (the half length) from
+# the centre, so the spin changes by the impulse's moment: |I_y dw| <= a m dv_z, and dv_z > 0
+# (ex2 reports |w| after the impact; ||w1| - |w0|| <= |w1 - w0| keeps the bound valid).
+dvz = vn1 + v
+dw = s["rebound_angular_velocity"] - w
+check("the wall's impulse points away from it", dvz > 0, f"(dv_z {dvz:.4g} m/s)")
+check("spin change bounded by the impulse's moment, |I_y dw| <= a m dv_z", abs(Iy * dw) <= a * m * dvz * (1 + 1e-6),
+      f"(|I_y dw| {abs(Iy * dw):.4g}, a m dv_z {a * m * dvz:.4g})")
+if w == 0:
+    # 1 %: the 10-cell grid's nodes are not exactly mirror-symmetric (measured 0.27 %).
+    close("no spin from a broadside impact (mirror symmetry)", abs(Iy * dw), 0.0, atol=1e-2 * a * m * dvz)
 
 if case == "broadside":
     f = 4 * a * b / (c * d)

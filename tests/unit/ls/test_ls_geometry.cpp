@@ -1,5 +1,5 @@
 // Level-set grids, builders, mass properties and surface nodes, checked against
-// closed-form values (VALIDATION.md: YADE's LS-DEM checks, Duriez & Galusinski 2021).
+// closed-form values (docs/validation.md: YADE's LS-DEM checks, Duriez & Galusinski 2021).
 #include <gtest/gtest.h>
 #include <reef/ls.hpp>
 

@@ -1,5 +1,5 @@
 // Spherical-harmonic shapes: basis, fitting, mass properties, evaluator, stretch, table.
-// Every expected value comes from a formula (VALIDATION.md), never from a run.
+// Every expected value comes from a formula (docs/validation.md), never from a run.
 #include <reef/sh.hpp>
 
 #include <gtest/gtest.h>
