@@ -79,6 +79,7 @@ PetscErrorCode ProcessOptions(AppCtx *c)
   {
     double   t[32];
     PetscInt nt = 32;
+    for (PetscInt k = 0; k < 32; ++k) t[k] = k < c->ntimes ? c->times[k] : 0; // -help shows the defaults
     PetscCall(PetscOptionsRealArray("-collapse_profile_times", "Profile times after the gate opens (s)", "ex5", t, &nt, &set));
     if (set) {
       c->ntimes = nt;
