@@ -85,5 +85,8 @@ kx2, _, _ = fit(*zip(*[(x, model(x, d, factor)) for x in ov if x >= 0.02 * d]))
 # fraction of about h/(2c) (cap area pi a b (2h/c - h^2/c^2)): 3.5 % at the
 # deepest point here, so the ellipsoids' tail slope gets 7 %.
 close("slope beyond 2 % of the size", k2, kx2, rtol=0.05 if case == "sphere_particle" else 0.07)
-close("max force", s["max_force"], model(s["max_overlap"], d, factor), rtol=0.05)
+# The force at the deepest point carries the same paraboloid overstatement as the tail slope
+# (ellipsoids 7 %); the node set is a stratified random draw on the surface, which moves it by
+# about 1 % from one draw to another.
+close("max force", s["max_force"], model(s["max_overlap"], d, factor), rtol=0.05 if case == "sphere_particle" else 0.07)
 finish()
