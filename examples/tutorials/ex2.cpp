@@ -3,6 +3,7 @@ static char help[] = "Single-particle impacts against a wall or an identical par
   -impact_speed V               impact speed (m/s); for a particle target, the relative speed\n\
   -impact_angle DEG             angle of the velocity from the contact normal (degrees)\n\
   -impact_spin W                initial angular velocity about the y axis (rad/s)\n\
+  -impact_gap G                 initial gap as a fraction of the bounding radius (default 1e-3; < 0: the bodies start overlapping)\n\
   -summary FILE                 JSON: contact_duration, max_overlap, max_normal_force, restitution_normal,\n\
                                 restitution_tangential, rebound_angular_velocity, rebound_angle\n\
 The contact normal is +z; the particle moves in the x-z plane. Gravity is off unless -gravity is given.\n";
@@ -16,7 +17,7 @@ using namespace reef;
 
 struct AppCtx {
   char   target[16] = "wall";
-  double speed = 1.0, angle = 0.0, spin = 0.0;
+  double speed = 1.0, angle = 0.0, spin = 0.0, gap = 1e-3;
 };
 
 static PetscErrorCode ProcessOptions(AppCtx *ctx)
@@ -27,10 +28,12 @@ static PetscErrorCode ProcessOptions(AppCtx *ctx)
   PetscCall(PetscOptionsReal("-impact_speed", "Impact speed (m/s)", "ex2", ctx->speed, &ctx->speed, NULL));
   PetscCall(PetscOptionsReal("-impact_angle", "Impact angle from the normal (degrees)", "ex2", ctx->angle, &ctx->angle, NULL));
   PetscCall(PetscOptionsReal("-impact_spin", "Initial angular velocity about y (rad/s)", "ex2", ctx->spin, &ctx->spin, NULL));
+  PetscCall(PetscOptionsReal("-impact_gap", "Initial gap / bounding radius (< 0: start overlapping)", "ex2", ctx->gap, &ctx->gap, NULL));
   PetscOptionsEnd();
   PetscCheck(!std::strcmp(ctx->target, "wall") || !std::strcmp(ctx->target, "particle"), PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG,
              "-impact_target must be wall or particle, got \"%s\"", ctx->target);
   PetscCheck(ctx->speed > 0 && std::isfinite(ctx->speed), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-impact_speed must be positive (m/s), got %g", ctx->speed);
+  PetscCheck(ctx->gap > -1 && ctx->gap < 1, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-impact_gap must be in (-1, 1) bounding radii, got %g", ctx->gap);
   PetscCheck(ctx->angle >= 0 && ctx->angle < 90, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-impact_angle must be in [0, 90) degrees, got %g", ctx->angle);
   PetscFunctionReturn(0);
 }
@@ -57,7 +60,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   PetscCall(sim.AddShapeFromOptions(NULL, &s));
   const ShapeTemplate &t   = sim.Shapes()[s];
   const double         R   = t.bounding_radius, th = ctx->angle * M_PI / 180.0;
-  const double         gap = 1e-3 * R;
+  const double         gap = ctx->gap * R;
   std::vector<ParticleRecord> parts;
   PetscMPIInt                 rank;
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
