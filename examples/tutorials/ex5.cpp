@@ -3,13 +3,16 @@ trimmed to a column of -collapse_length x -collapse_depth x -collapse_height, th
 x = L_i is removed and the column collapses onto a floor that runs -collapse_runout ahead.\n\
 Measurements (profile, runout, repose angle, speed history, fabric, contact network) are\n\
 defined in docs/collapse.md.\n\
-  -collapse_packing FILE       packing checkpoint: written if absent, reused if present\n\
+  -collapse_packing FILE       packing checkpoint: written if absent, reused if present (with other\n\
+                               law parameters or a smaller -dt: a calibration case; nothing else)\n\
   -collapse_profile FILE.csv   free-surface profile t,x,h at -collapse_profile_times and the end\n\
   -collapse_plot PREFIX        PNG side views, profiles and the speed history (PREFIX_*.png)\n\
   -summary FILE                JSON: n_particles, initial_height, initial_length, final_height,\n\
                                runout_length, repose_angle, repose_fit_r2, rest_time, steps,\n\
                                wall_seconds, lost, ...\n\
-Grains come from -shape_library FILE.h5 when given, else from the one shape of -shape_type.\n";
+Grains come from -shape_library FILE.h5 when given, else from the one shape of -shape_type.\n\
+SIGTERM/SIGINT stop the phase in progress (no packing from an unfinished fill), write the\n\
+summary marked incomplete and exit with 128 + the signal.\n";
 
 #include <reef/private/rigid.hpp>
 #include <reef/reef.hpp>
