@@ -150,7 +150,7 @@ text += [f"| {a} | {b} | {c} | {d.replace('|', '/')} |" for a, b, c, d in rows]
 md = "\n".join(text) + "\n"
 wrong = sum(1 for r in rows if r[2] == "WRONG")
 md += (f"\n{len(rows)} cases: {sum(1 for r in rows if r[2] == 'physical')} physical, {sum(1 for r in rows if r[2] == 'inexact')} inexact, "
-       f"{sum(1 for r in rows if r[2] == 'refused')} refused, {wrong} WRONG.\n")
+       f"{sum(1 for r in rows if r[2] == 'unstable')} unstable (forced), {sum(1 for r in rows if r[2] == 'refused')} refused, {wrong} WRONG.\n")
 if out:
     open(out, "w").write(md)
 print(md)
