@@ -189,8 +189,16 @@ PetscErrorCode Sim::WriteSurfaces(const std::string &group, SnapshotInfo *sn)
     }
     if (ok) {
       const hid_t g = H5Gcreate2(f, (group + "/surface").c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-      ok            = g >= 0 && H5Write2(g, "vertices", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (hsize_t)nv, 3, X.data()) &&
-           H5Write2(g, "triangles", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 3, T.data()) && H5Write2(g, "shape", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 1, tshape.data()) &&
+      // 32-bit indices and shape ids while they fit (the .xmf says which): 24 instead of 40 bytes a triangle.
+      const bool           small = nv < 2147483647LL;
+      std::vector<int32_t> T32, S32;
+      if (small) {
+        T32.assign(T.begin(), T.end()), S32.assign(tshape.begin(), tshape.end());
+        std::vector<long long>().swap(T);
+      }
+      ok = g >= 0 && H5Write2(g, "vertices", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, (hsize_t)nv, 3, X.data()) &&
+           (small ? H5Write2(g, "triangles", H5T_STD_I32LE, H5T_NATIVE_INT32, (hsize_t)nt, 3, T32.data()) && H5Write2(g, "shape", H5T_STD_I32LE, H5T_NATIVE_INT32, (hsize_t)nt, 1, S32.data())
+                  : H5Write2(g, "triangles", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 3, T.data()) && H5Write2(g, "shape", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 1, tshape.data())) &&
            H5Write2(g, "gid", H5T_STD_I64LE, H5T_NATIVE_LLONG, (hsize_t)nt, 1, tgid.data());
       if (g >= 0) H5Gclose(g);
     }
@@ -385,13 +393,14 @@ PetscErrorCode Sim::WriteXdmf()
       if (sn.surf_nt <= 0) continue;
       const std::string d = h5 + ":" + sn.group + "/surface/";
       s << "   <Grid Name=\"" << sn.group.substr(1) << "_surface\" GridType=\"Uniform\">\n    <Time Value=\"" << sn.time << "\"/>\n";
+      const int ip = sn.surf_nv < 2147483647LL ? 4 : 8; // as WriteSurfaces stores them
       s << "    <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << sn.surf_nt << "\"><DataItem Dimensions=\"" << sn.surf_nt
-        << " 3\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << d << "triangles</DataItem></Topology>\n";
+        << " 3\" NumberType=\"Int\" Precision=\"" << ip << "\" Format=\"HDF\">" << d << "triangles</DataItem></Topology>\n";
       s << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << sn.surf_nv << " 3\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">" << d
         << "vertices</DataItem></Geometry>\n";
       for (const char *a : {"shape", "gid"})
-        s << "    <Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Cell\"><DataItem Dimensions=\"" << sn.surf_nt
-          << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << d << a << "</DataItem></Attribute>\n";
+        s << "    <Attribute Name=\"" << a << "\" AttributeType=\"Scalar\" Center=\"Cell\"><DataItem Dimensions=\"" << sn.surf_nt << "\" NumberType=\"Int\" Precision=\""
+          << (a[0] == 's' ? ip : 8) << "\" Format=\"HDF\">" << d << a << "</DataItem></Attribute>\n";
       s << "   </Grid>\n";
     }
     s << "  </Grid>\n";

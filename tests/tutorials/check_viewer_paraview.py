@@ -74,9 +74,15 @@ with tempfile.TemporaryDirectory() as d:
         pos = f["snapshot_000200/position"][...]
     script, png = os.path.join(d, "pv.py"), os.path.join(d, "grains.png")
     open(script, "w").write(PV)
-    cmd = ([pvbatch] if os.environ.get("DISPLAY") else [xvfb, "-a", pvbatch]) + [script, h5[:-3] + ".xmf", png]
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
-    res = [l for l in p.stdout.splitlines() if l.startswith("PVRESULT ")]
+    # A 24-bit screen (xvfb-run's default is 8-bit); a virtual X server that was not ready in time
+    # (busy machines) makes pvbatch abort before it reads anything, so up to three tries.
+    cmd = ([pvbatch] if os.environ.get("DISPLAY") else [xvfb, "-a", "-s", "-screen 0 1024x768x24", pvbatch]) + [script, h5[:-3] + ".xmf", png]
+    for attempt in range(3):
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+        res = [l for l in p.stdout.splitlines() if l.startswith("PVRESULT ")]
+        if res or "CreateAWindow" not in p.stdout:
+            break
+        print(f"pvbatch could not open its window (try {attempt + 1}), again")
     check("pvbatch read the .xmf", p.returncode == 0 and len(res) == 1, p.stdout[-2000:] if not res else "")
     if res:
         r = json.loads(res[0][9:])
