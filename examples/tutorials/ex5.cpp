@@ -19,6 +19,7 @@ summary marked incomplete and exit with 128 + the signal.\n";
 
 #include <petscviewerhdf5.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -402,13 +403,22 @@ std::string GrainsCsv(const Sim &sim, const std::vector<ParticleRecord> &parts)
 // SIGTERM/SIGINT between two Run() calls (Sim::Run catches them during a run and
 // puts this handler back after it): remembered as Sim::Run does, so the phase that
 // comes next stops instead of the process dying mid-write; a second signal kills.
+// The same signal again within a second is one request delivered twice (timeout(1)
+// signals the child and then its process group), not a second one.
+volatile sig_atomic_t first_signal = 0;
+struct timespec       first_signal_time;
+
 void OnSignal(int sig)
 {
+  struct timespec now;
+  clock_gettime(CLOCK_MONOTONIC, &now); // async-signal-safe
   if (InterruptSignal()) {
+    if (first_signal == sig && now.tv_sec - first_signal_time.tv_sec < 1) return;
     std::signal(sig, SIG_DFL);
     std::raise(sig);
     return;
   }
+  first_signal = sig, first_signal_time = now;
   SetInterruptSignal(sig);
 }
 
