@@ -1,38 +1,55 @@
 #!/usr/bin/env bash
-# Settled-bed benchmark: builds a bed of level-set grains once (a checkpoint),
-# then times N steps of it on RANKS ranks (default "1 2"), one after the other in
-# the same run, and prints the cost per contact and per particle-step, the
-# machine and the load before and after. The runs must end in the same state.
-# Usage: bench/bed_bench.sh [build-dir]   env: GRAINS (300) NODES (6000) STEPS (200) SETTLE (0.4 s) RANKS ("1 2")
+# Settled-bed benchmark: builds a bed of grains once (a checkpoint), then times
+# STEPS steps of it on each rank count of RANKS, with the narrow-phase
+# accelerations on and off (-narrow_coherence 0), one after the other in the
+# same run. Prints the cost per contact and per particle-step, the speed-up over
+# the run with the accelerations off, the machine and the load before and after.
+# All runs must end in the same state (the accelerations are exact).
+# Usage: bench/bed_bench.sh [build-dir]
+#   env: SHAPE (ls | sh), GRAINS (300), NODES (6000 for ls, 1000 for sh), DEGREE (sh: 10), EVAL (sh: exact | table),
+#        STEPS (200), SETTLE (0.4 s), RANKS ("1 2"), MODES ("on off")
 set -euo pipefail
 cd "$(dirname "$0")/.."
 b=${1:-build}
-n=${GRAINS:-300} nodes=${NODES:-6000} steps=${STEPS:-200} settle=${SETTLE:-0.4} ranks=${RANKS:-1 2}
+shape=${SHAPE:-ls} n=${GRAINS:-300} steps=${STEPS:-200} settle=${SETTLE:-0.4} ranks=${RANKS:-1 2} modes=${MODES:-on off}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 out="$b/bench-bed"; mkdir -p "$out"
-scene=(-shape_type ls -shape_ls_from ellipsoid -shape_ls_axes 0.005,0.004,0.0035 -shape_ls_nodes "$nodes"
-       -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
+case "$shape" in
+  ls) nodes=${NODES:-6000}; grain=(-shape_type ls -shape_ls_from ellipsoid -shape_ls_axes 0.005,0.004,0.0035 -shape_ls_nodes "$nodes"); tag="ls_${nodes}" ;;
+  sh) nodes=${NODES:-1000} deg=${DEGREE:-10} ev=${EVAL:-exact}
+      grain=(-shape_type sh -shape_sh_from ellipsoid -shape_sh_axes 0.005,0.004,0.0035 -shape_sh_nodes "$nodes" -shape_sh_degree "$deg" -shape_sh_eval "$ev")
+      tag="sh${deg}_${ev}_${nodes}" ;;
+  *) echo "SHAPE must be ls or sh, got '$shape'" >&2; exit 2 ;;
+esac
+# A 0.1 x 0.08 m box as the paper's column; the bed is built once per shape and size.
+scene=("${grain[@]}" -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
        -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,0.3 -generator_hi 0.1,0.08,0.29 -dt_quiet)
-bed="$out/bed_${n}_${nodes}.h5"
+bed="$out/bed_${n}_${tag}.h5"
 if [ ! -f "$bed" ]; then
-  echo "building the bed: $n grains, $nodes nodes, ${settle} s"
-  "$b/bin/ex3" "${scene[@]}" -t_final "$settle" -checkpoint "$bed" -summary "$out/settle.json" > "$out/settle.log"
+  echo "building the bed: $n grains ($tag), ${settle} s"
+  "$b/bin/ex3" "${scene[@]}" -t_final "$settle" -checkpoint "$bed" -summary "$out/settle_${n}_${tag}.json" -monitor_interval 5000 > "$out/settle_${n}_${tag}.log"
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "command: SHAPE=$shape GRAINS=$n NODES=$nodes STEPS=$steps RANKS=\"$ranks\" MODES=\"$modes\" bench/bed_bench.sh $b"
 for r in $ranks; do
-  mpiexec -n "$r" "$b/bin/ex3" "${scene[@]}" -restart "$bed" -steps "$steps" -summary "$out/run_$r.json" -final_state "$out/state_$r.csv" > "$out/run_$r.log"
+  for m in $modes; do
+    flag=(); [ "$m" = off ] && flag=(-narrow_coherence 0)
+    mpiexec -n "$r" "$b/bin/ex3" "${scene[@]}" "${flag[@]}" -restart "$bed" -steps "$steps" -t_final 100 -summary "$out/run_${tag}_${r}_${m}.json" \
+      -final_state "$out/state_${tag}_${r}_${m}.csv" > "$out/run_${tag}_${r}_${m}.log"
+  done
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-/usr/bin/python3 - "$out" "$steps" $ranks <<'PY'
+/usr/bin/python3 - "$out" "$tag" "$steps" "$ranks" "$modes" <<'PY'
 import json, sys
-out, steps, ranks = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-r = {k: json.load(open(f"{out}/run_{k}.json")) for k in ranks}
-states = {k: open(f"{out}/state_{k}.csv").read() for k in ranks}
-print("| ranks | grains | contacts | s / step | us per contact | us per particle-step | speed-up |")
-print("|---|---|---|---|---|---|---|")
-for k, s in r.items():
+out, tag, steps, ranks, modes = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4].split(), sys.argv[5].split()
+runs = {(r, m): json.load(open(f"{out}/run_{tag}_{r}_{m}.json")) for r in ranks for m in modes}
+states = {k: open(f"{out}/state_{tag}_{k[0]}_{k[1]}.csv").read() for k in runs}
+base = runs[(ranks[0], modes[-1])]["wall_seconds"]
+print(f"| shape | ranks | accelerations | grains | contacts | ms / step | us per contact | us per particle-step | node evals / step | speed-up vs {ranks[0]} rank, {modes[-1]} |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for (r, m), s in runs.items():
     t = s["wall_seconds"] / steps
-    print(f"| {k} | {s['n_particles']} | {s['contacts']} | {t:.4g} | {1e6 * t / max(1, s['contacts']):.3g} | {1e6 * t / s['n_particles']:.3g} | "
-          f"{r[ranks[0]]['wall_seconds'] / s['wall_seconds']:.2f} |")
-print("final states identical across rank counts:", len(set(states.values())) == 1)
+    print(f"| {tag} | {r} | {m} | {s['n_particles']} | {s['contacts']} | {1e3 * t:.3g} | {1e6 * t / max(1, s['contacts']):.3g} | "
+          f"{1e6 * t / s['n_particles']:.3g} | {s.get('narrow_evals', 0) / steps:.3g} | {base / s['wall_seconds']:.2f} |")
+print("final states identical across rank counts and modes:", len(set(states.values())) == 1)
 PY

@@ -1,7 +1,8 @@
 static char help[] = "Gravity deposition of N grains into a box (spheres of 2 mm by default; any -shape_type or -shape_library).\n\
   -n_particles N       number of grains (default 1000)\n\
   -final_state FILE    CSV of every particle at the end, sorted by global id: gid, x, v, omega, quaternion x,y,z,w, shape\n\
-  -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height\n\
+  -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height, contacts,\n\
+                       narrow_evals (node evaluations of this run), narrow_lists_built, narrow_lists_served\n\
 The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
 
 #include <reef/reef.hpp>
@@ -125,6 +126,9 @@ static PetscErrorCode Run(AppCtx *ctx)
   j["contacts"]             = st.n_contacts;
   j["removed"]              = sim.Removed();
   j["dt"]                   = sim.Dt();
+  j["narrow_evals"]         = st.narrow_evals; // node evaluations of the narrow phase over the run
+  j["narrow_lists_built"]   = st.narrow_lists_built;
+  j["narrow_lists_served"]  = st.narrow_lists_served;
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   j["ranks"]                          = size;

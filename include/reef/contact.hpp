@@ -63,6 +63,7 @@ struct ContactPair {
   bool     analytic = false;      // one exact point record (sphere-sphere, sphere-wall)
   double   share = 1.0;           // part of the pair's energy counted on this rank (1/2 when another rank computes it too)
   struct ContactHistoryEntry *history = nullptr; // this pair's springs, when the caller has looked them up
+  struct NarrowCache *cache = nullptr;           // the pair's node lists between steps (reef/private/narrowphase.hpp); null: full scan
   double   f[3]  = {0, 0, 0};     // out: force on B (A gets -f)
   double   ta[3] = {0, 0, 0};     // out: torque on A about its centroid
   double   tb[3] = {0, 0, 0};     // out: torque on B about its centroid

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <reef/contact.hpp>
+#include <reef/private/narrowphase.hpp> // the narrow-phase state Sim keeps between steps
 #include <reef/detector.hpp>
 #include <reef/generator.hpp>
 #include <reef/integrator.hpp>
@@ -69,6 +70,8 @@ struct SimStats {
   double   potential_gravity = 0;
   double   potential_contact = 0;
   double   max_speed = 0;
+  // Narrow phase since SetUp: node evaluations, and node lists made / pair sides served from one (-narrow_coherence).
+  double   narrow_evals = 0, narrow_lists_built = 0, narrow_lists_served = 0;
 };
 
 // Values per particle of an -output_fields name (0: not a field).
@@ -252,6 +255,9 @@ private:
   // Neighbour list between rebuilds: candidate pairs (A = smaller gid), sorted by (gid A, gid B).
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
+  std::vector<NarrowCache> cand_cache_; // node lists of each candidate between steps (-narrow_coherence), reset at each rebuild
+  PetscBool coherence_ = PETSC_TRUE;
+  NarrowStats narrow_stats_;
   // The fused sphere path: sphere-sphere candidates (slot s of candidate c: cand_slot_[c]) and sphere-wall pairs.
   bool batch_ = false;
   std::vector<std::pair<PetscInt, PetscInt>> scand_;

@@ -72,6 +72,7 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
   PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
   analytic_spheres_ = analytic;
+  PetscCall(PetscOptionsBool("-narrow_coherence", "Keep each pair's possibly intruding nodes between steps (exact: the same records as a full scan)", "Sim", coherence_, &coherence_, NULL));
   PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
   PetscCall(PetscOptionsBoundedInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL, 0));
   PetscCall(PetscStrncpy(buf, "reef_output.h5", sizeof(buf)));
@@ -388,6 +389,7 @@ PetscErrorCode Sim::ComputeForces()
       if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
       pr.history = cand_hist_[c];
     }
+    if (coherence_) pr.cache = &cand_cache_[c];
     bodies_.emplace_back();
     bodies_.emplace_back();
     FillBody(i, bodies_[2 * k]);
@@ -409,7 +411,7 @@ PetscErrorCode Sim::ComputeForces()
     jobs_[(int)ta.kind].push_back(2 * k);
     jobs_[(int)tb.kind].push_back(2 * k + 1);
   }
-  NarrowInput in{&pairs_, &bodies_};
+  NarrowInput in{&pairs_, &bodies_, &narrow_stats_};
   for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
     if (!jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
   const size_t npp = pairs_.size();
@@ -596,6 +598,10 @@ PetscErrorCode Sim::Stats(SimStats *s)
   }
   loc[2] = potential_contact_;
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
+  const double nloc[3] = {narrow_stats_.evals, (double)narrow_stats_.built, (double)narrow_stats_.served};
+  double       nglob[3];
+  PetscCallMPI(MPI_Allreduce(nloc, nglob, 3, MPI_DOUBLE, MPI_SUM, comm_));
+  s->narrow_evals = nglob[0], s->narrow_lists_built = nglob[1], s->narrow_lists_served = nglob[2];
   PetscCallMPI(MPI_Allreduce(&loc[3], &glob[3], 1, MPI_DOUBLE, MPI_MAX, comm_));
   PetscCallMPI(MPI_Allreduce(nl, ng, 2, MPIU_INT, MPI_SUM, comm_));
   s->kinetic = glob[0], s->potential_gravity = glob[1], s->potential_contact = glob[2], s->max_speed = glob[3];

@@ -7,6 +7,7 @@
 // A pair with a ghost is computed on both ranks with the same arguments
 // (A = smaller gid), each rank applying the force to its own particle, so no
 // forces travel back and results do not depend on the rank count.
+#include <reef/private/narrowphase.hpp>
 #include <reef/sim.hpp>
 
 #include <algorithm>
@@ -348,6 +349,7 @@ PetscErrorCode Sim::BuildNeighbours()
   t_rebuild_ = time_;
   // Map entries may have been erased: the cached spring pointers start afresh.
   cand_hist_.assign(cand_.size(), nullptr);
+  cand_cache_.assign(coherence_ ? cand_.size() : 0, NarrowCache());
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);
   PetscCall(PetscLogEventEnd(REEF_BroadPhase, 0, 0, 0, 0));
   PetscFunctionReturn(0);

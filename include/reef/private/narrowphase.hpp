@@ -11,15 +11,23 @@
 
 #include <reef/contact.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace reef {
 
 // Job j of a step: pair k = jobs[j] >> 1, direction jobs[j] & 1
 // (0: nodes of B in the SDF of A; 1: nodes of A in the SDF of B).
+struct NarrowStats {
+  double   evals  = 0; // node evaluations (SDF and node bounds)
+  PetscInt built  = 0; // node lists made (-narrow_coherence)
+  PetscInt served = 0; // pair sides served from a list
+};
 struct NarrowInput {
   std::vector<ContactPair>     *pairs;
   const std::vector<BodyState> *state; // 2 per pair: A, B
+  NarrowStats                  *stats = nullptr;
 };
 
 using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
@@ -27,10 +35,36 @@ using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, Pe
 PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn);
 IntrudeKernelFn NarrowPhaseGetKernel(ShapeKind kind);
 
+// Temporal coherence of one pair side (nodes of I in the SDF of O). The side
+// keeps the nodes whose ball of radius `reach` is not certainly outside O
+// (Eval::BallOutside, the bound of the full scan), made in the frame (M0, t0).
+// While every node of I stays within reach of where it was then -- for node x,
+// |(M - M0) x + (t - t0)| <= |M - M0|_F rho + |t - t0| with rho = max |x| --
+// a node off the list is certainly outside, so the list gives the records of
+// the full scan, in the same (ascending node) order and bit for bit.
+struct NarrowSide {
+  std::vector<PetscInt> nodes;           // ascending
+  double   M0[9] = {0}, t0[3] = {0};
+  double   reach = 0;                    // allowed motion (m); 0: no list yet
+  double   rho   = 0;                    // max |x| over the nodes of I (body frame)
+  PetscInt uses  = 0;                    // steps served since the list was made
+};
+struct NarrowCache {
+  NarrowSide side[2]; // [dir], as the jobs
+};
+
+// Reach policy, relative to the bounding radius of I: start at 1%, double when a
+// list served fewer than 8 steps (up to 10%), halve when one served 256 steps
+// with the motion under a quarter of it (down to 0.1%) -- a short list in a
+// settled bed, few rebuilds in a flowing one.
+inline constexpr double NARROW_REACH0 = 1e-2, NARROW_REACH_MAX = 1e-1, NARROW_REACH_MIN = 1e-3;
+
 template <class Eval>
 void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
 {
   std::vector<ContactPair> &pairs = *in.pairs;
+  size_t   evals = 0;
+  PetscInt built = 0, served = 0;
   for (PetscInt j = 0; j < njobs; ++j) {
     const PetscInt     k   = jobs[j] >> 1;
     const int          dir = (int)(jobs[j] & 1);
@@ -47,28 +81,74 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     const double sgn = dir == 0 ? -1.0 : 1.0; // normal from A to B: outward of A, or inward of B
     pairs[k].begin[dir] = out.size();
     const SurfaceNodes &nd = ti.nodes;
+    // Node i at q (frame of O): a record when it is inside.
+    auto emit = [&](PetscInt i, const double q[3]) {
+      ++evals;
+      double       g[3];
+      const double phi = e.Sdf(q, g);
+      if (!(phi > 0)) return;
+      const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
+      const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+      const double s = sgn / gn;
+      const double nw[3] = {s * (O.R[0] * g[0] + O.R[1] * g[1] + O.R[2] * g[2]), s * (O.R[3] * g[0] + O.R[4] * g[1] + O.R[5] * g[2]),
+                            s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
+      const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
+                            I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
+      out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
+    };
+    auto place = [&](PetscInt i, double q[3]) {
+      const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+      q[0] = M[0] * x + M[1] * y + M[2] * z + t[0], q[1] = M[3] * x + M[4] * y + M[5] * z + t[1], q[2] = M[6] * x + M[7] * y + M[8] * z + t[2];
+    };
+    NarrowSide *co = pairs[k].cache ? &pairs[k].cache->side[dir] : nullptr;
+    double reach = 0; // > 0: make a new list with this reach
+    if (co) {
+      const double R = ti.bounding_radius;
+      if (co->reach > 0) {
+        double dm = 0, dt = 0, tn = 0;
+        for (int a = 0; a < 9; ++a) dm += (M[a] - co->M0[a]) * (M[a] - co->M0[a]);
+        for (int a = 0; a < 3; ++a) dt += (t[a] - co->t0[a]) * (t[a] - co->t0[a]), tn += t[a] * t[a];
+        const double move = std::sqrt(dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q
+        if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
+          ++co->uses, ++served;
+          for (const PetscInt i : co->nodes) {
+            double q[3];
+            place(i, q);
+            emit(i, q);
+          }
+          pairs[k].end[dir] = out.size();
+          continue;
+        }
+        reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? 2 * co->reach : co->reach);
+        reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
+      } else reach = NARROW_REACH0 * R;
+      co->nodes.clear();
+      co->reach = reach, co->uses = 0, ++built;
+      for (int a = 0; a < 9; ++a) co->M0[a] = M[a];
+      for (int a = 0; a < 3; ++a) co->t0[a] = t[a];
+      double rho = 0;
+      for (const NodeCluster &cl : nd.clusters) rho = std::max(rho, std::sqrt(cl.c[0] * cl.c[0] + cl.c[1] * cl.c[1] + cl.c[2] * cl.c[2]) + cl.r);
+      co->rho = rho;
+    }
     for (const NodeCluster &cl : nd.clusters) {
       const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
                            M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
-      if (e.BallOutside(c, cl.r)) continue;
+      if (e.BallOutside(c, cl.r + reach)) continue;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
-        const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
-        const double q[3] = {M[0] * x + M[1] * y + M[2] * z + t[0], M[3] * x + M[4] * y + M[5] * z + t[1], M[6] * x + M[7] * y + M[8] * z + t[2]};
-        double       g[3];
-        const double phi = e.Sdf(q, g);
-        if (!(phi > 0)) continue;
-        const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        if (!(gn > 0)) continue; // a stationary point of the SDF gives no direction
-        const double s = sgn / gn;
-        const double nw[3] = {s * (O.R[0] * g[0] + O.R[1] * g[1] + O.R[2] * g[2]), s * (O.R[3] * g[0] + O.R[4] * g[1] + O.R[5] * g[2]),
-                              s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
-        const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
-                              I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
-        out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
+        double q[3];
+        place(i, q);
+        if (co) {
+          ++evals;
+          if (e.BallOutside(q, reach)) continue; // cannot reach O within the list's life
+          co->nodes.push_back(i);
+        }
+        emit(i, q);
       }
     }
     pairs[k].end[dir] = out.size();
   }
+  if (in.stats) in.stats->evals += (double)evals, in.stats->built += built, in.stats->served += served;
 }
 
 // Sphere evaluator: Phi = R - |p|.
