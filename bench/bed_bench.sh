@@ -7,11 +7,11 @@
 # All runs must end in the same state (the accelerations are exact).
 # Usage: bench/bed_bench.sh [build-dir]
 #   env: SHAPE (ls | sh), GRAINS (300), NODES (6000 for ls, 1000 for sh), DEGREE (sh: 10), EVAL (sh: exact | table),
-#        STEPS (200), SETTLE (0.4 s), RANKS ("1 2"), MODES ("on off")
+#        STEPS (200), SETTLE (0.4 s), RANKS ("1 2"), MODES ("on off"), BOX_Z (0.3 m: height of the box the grains are released into)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 b=${1:-build}
-shape=${SHAPE:-ls} n=${GRAINS:-300} steps=${STEPS:-200} settle=${SETTLE:-0.4} ranks=${RANKS:-1 2} modes=${MODES:-on off}
+shape=${SHAPE:-ls} n=${GRAINS:-300} boxz=${BOX_Z:-0.3} steps=${STEPS:-200} settle=${SETTLE:-0.4} ranks=${RANKS:-1 2} modes=${MODES:-on off}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 out="$b/bench-bed"; mkdir -p "$out"
 case "$shape" in
@@ -23,14 +23,14 @@ case "$shape" in
 esac
 # A 0.1 x 0.08 m box as the paper's column; the bed is built once per shape and size.
 scene=("${grain[@]}" -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
-       -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,0.3 -generator_hi 0.1,0.08,0.29 -dt_quiet)
+       -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,"$boxz" -generator_hi 0.1,0.08,"$(/usr/bin/python3 -c "print($boxz - 0.01)")" -dt_quiet)
 bed="$out/bed_${n}_${tag}.h5"
 if [ ! -f "$bed" ]; then
   echo "building the bed: $n grains ($tag), ${settle} s"
   "$b/bin/ex3" "${scene[@]}" -t_final "$settle" -checkpoint "$bed" -summary "$out/settle_${n}_${tag}.json" -monitor_interval 5000 > "$out/settle_${n}_${tag}.log"
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "command: SHAPE=$shape GRAINS=$n NODES=$nodes STEPS=$steps RANKS=\"$ranks\" MODES=\"$modes\" bench/bed_bench.sh $b"
+echo "command: SHAPE=$shape GRAINS=$n NODES=$nodes ${deg:+DEGREE=$deg EVAL=$ev }BOX_Z=$boxz STEPS=$steps RANKS=\"$ranks\" MODES=\"$modes\" bench/bed_bench.sh $b"
 for r in $ranks; do
   for m in $modes; do
     flag=(); [ "$m" = off ] && flag=(-narrow_coherence 0)

@@ -30,8 +30,9 @@ struct BodyState {
   double radius;   // equivalent radius used by radius-dependent laws (m)
   double size;     // equivalent size d (m): (6V/pi)^(1/3)
   double E, nu;    // Young's modulus and Poisson's ratio of the material (0 when unset)
-  const ShapeTemplate *shape; // null for walls
+  const ShapeTemplate *shape; // walls: null, or a ShapeKind::Plane template (its SDF in the narrow phase)
 };
+inline bool BodyIsWall(const BodyState &b) { return !b.shape || b.shape->kind == ShapeKind::Plane; }
 
 // Intrusion records, structure of arrays; pairs own contiguous ranges.
 struct Intrusions {
@@ -159,6 +160,10 @@ public:
   // Estimated critical time step for a contact between two bodies of this
   // mass and radius (radius = equivalent radius; approach speed for Hertz).
   virtual double CriticalTimeStep(double mass, double radius, double E, double nu, double speed) const = 0;
+  // Normal stiffness of a flat patch of this area (m^2) pressed on a plane by a
+  // grain of equivalent size `size` (m), for laws whose force follows the
+  // intruding area (feng); 0 for laws whose stiffness does not depend on it.
+  virtual double FaceStiffness(double area, double size) const { (void)area, (void)size; return 0; }
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
   virtual double Friction() const = 0;
   // The fused sphere path (include/reef/private/spherebatch.hpp): laws that
@@ -203,8 +208,10 @@ inline void RelativeVelocity(const BodyState &A, const BodyState &B, const doubl
 // Rotates a stored tangential spring onto the current contact plane (normal n)
 // keeping its length, then adds the tangential displacement -vt*dt (eq. 10-11),
 // and caps it by Coulomb (eq. 12-14). Returns the tangential force in ft.
-// kt: tangential stiffness; fn: normal force magnitude; mu: friction.
-void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3]);
+// kt: tangential stiffness; fn: normal force magnitude; mu: friction; ct: a
+// dashpot on the tangential relative velocity while the contact sticks (spring
+// plus dashpot capped by mu fn; a sliding contact carries mu fn exactly).
+void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3], double ct = 0);
 
 // Normal damping of a node-path pair: a dashpot on the rate of change of the
 // pair's elastic normal wrench W = (force on B, torque on B about B's centroid),
@@ -216,8 +223,11 @@ void TangentialUpdate(double s[3], const double n[3], const double vr[3], double
 // no damping (no numerical rolling resistance). dW/dt is the backward difference
 // over the step (the wrench of the last step is kept in the pair's history;
 // a new contact starts from W = 0). Fe, Te: this step's elastic wrench (updated
-// into e); Fd, Td: the damping force on B and torque on B about its centroid.
-void PairWrenchDamping(ContactHistoryEntry &e, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt, double Fd[3], double Td[3]);
+// into e); Fd, Td: the damping force on B and torque on B about its centroid,
+// zero when their power on the relative motion of B would be positive (a dashpot
+// only takes energy out).
+void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodyState &B, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt,
+                       double Fd[3], double Td[3]);
 // Adds a force f applied at p to the pair's outputs (f acts on B, -f on A).
 inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B, const double p[3], const double f[3])
 {

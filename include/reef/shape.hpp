@@ -20,7 +20,8 @@ inline constexpr const char *SHAPE_LS     = "ls";
 inline constexpr const char *SHAPE_SH     = "sh";
 
 // Kinds select the narrow-phase kernel at compile time (one instantiation per kind).
-enum class ShapeKind : int { Sphere = 0, LevelSet = 1, Harmonic = 2, Count = 3 };
+// Plane: a wall, as the SDF owner of a wall pair (reef/private/narrowphase.hpp); no particle has it.
+enum class ShapeKind : int { Sphere = 0, LevelSet = 1, Harmonic = 2, Plane = 3, Count = 4 };
 
 // A group of consecutive surface nodes with a bounding sphere (body frame), so
 // that a group lying outside the other particle is skipped without touching its nodes.
@@ -86,6 +87,10 @@ PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const cha
 PetscErrorCode SurfaceNodesCluster(SurfaceNodes &nodes, PetscInt per_cluster);
 // Spreads n nodes evenly over the unit sphere (Fibonacci lattice), unit directions.
 void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y, std::vector<double> &z);
+// Area carried by the nodes within eps of a supporting plane, largest over a set
+// of directions: the flattest patch of the surface (a face of a cube; about
+// 2 pi R eps where the surface is curved with radius R). *dir receives the outward normal.
+double SurfaceNodesFlattestPatch(const SurfaceNodes &nodes, double eps, double dir[3] = nullptr);
 
 // The shapes particles of a simulation are made from; particles store an index.
 class ShapeLibrary {

@@ -255,7 +255,8 @@ private:
   // Neighbour list between rebuilds: candidate pairs (A = smaller gid), sorted by (gid A, gid B).
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
-  std::vector<NarrowCache> cand_cache_; // node lists of each candidate between steps (-narrow_coherence), reset at each rebuild
+  std::vector<NarrowCache> cand_cache_, wall_cache_; // node lists of each candidate / (particle, plane) between steps (-narrow_coherence), reset at each rebuild
+  std::vector<ShapeTemplate> plane_tpl_;            // per plane: its SDF for the narrow phase (ShapeKind::Plane)
   PetscBool coherence_ = PETSC_TRUE;
   NarrowStats narrow_stats_;
   // The fused sphere path: sphere-sphere candidates (slot s of candidate c: cand_slot_[c]) and sphere-wall pairs.
@@ -300,6 +301,7 @@ private:
 
   std::vector<ParticleRecord> pending_;
   double   dt_ = 0, dt_crit_ = 0, dt_safety_ = 0.3, time_ = 0, t_final_ = -1;
+  double   dt_face_wall_ = 0, dt_face_pair_ = 0; // critical steps of the flattest face on a wall and face to face (law FaceStiffness)
   PetscInt step_ = 0, steps_ = -1, removed_ = 0, rebuilds_ = 0;
   PetscBool dt_force_ = PETSC_FALSE, remove_outside_ = PETSC_FALSE;
   double   gravity_[3] = {0, 0, -9.81};

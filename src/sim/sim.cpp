@@ -229,16 +229,43 @@ PetscErrorCode Sim::CheckTimeStep()
     const double         R = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
     dt_crit_               = std::min(dt_crit_, law_->CriticalTimeStep(tmass_[s], R, mat_.E, mat_.nu, 0));
   }
-  if (dt_ <= 0 && default_dt_fraction_ > 0) dt_ = default_dt_fraction_ * dt_crit_;
+  // Flat faces: under a law whose force follows the intruding area (feng) a face is
+  // far stiffer than a curved contact. Its normal mode on a wall (mass m) and face
+  // to face (m/2) must be resolved whatever the damping (docs/contact.md).
+  dt_face_wall_ = dt_face_pair_ = PETSC_MAX_REAL;
+  PetscInt face_tpl = -1;
+  double   face_area = 0, face_k = 0;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+    const ShapeTemplate &t = lib_[s];
+    if (t.kind == ShapeKind::Sphere && analytic_spheres_) continue;
+    const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter), K = law_->FaceStiffness(A, t.equivalent_diameter);
+    if (!(K > 0)) continue;
+    const double dw = 2 * std::sqrt(tmass_[s] / K);
+    if (dw < dt_face_wall_) dt_face_wall_ = dw, dt_face_pair_ = dw / std::sqrt(2.0), face_tpl = s, face_area = A, face_k = K;
+  }
+  const char *face_name = face_tpl < 0 ? "" : (lib_[face_tpl].name.empty() ? lib_[face_tpl].type.c_str() : lib_[face_tpl].name.c_str());
+  if (dt_ <= 0 && default_dt_fraction_ > 0) dt_ = std::min(default_dt_fraction_ * dt_crit_, 0.5 * dt_face_pair_);
   PetscCheck(dt_ > 0, comm_, PETSC_ERR_ARG_WRONG, "No time step: give -dt (s); the critical time step of this scene is %g s", dt_crit_);
   {
     PetscBool quiet = PETSC_FALSE;
     PetscCall(PetscOptionsGetBool(NULL, NULL, "-dt_quiet", &quiet, NULL));
     if (!quiet) PetscCall(PetscPrintf(comm_, "Critical time step %.4g s (contact law %s); dt %.4g s = %.3g of it\n", dt_crit_, law_->Type().c_str(), dt_, dt_ / dt_crit_));
+    if (!quiet && face_tpl >= 0)
+      PetscCall(PetscPrintf(comm_, "Flattest face: %.3g mm^2 on %s, %.3g N/m stiff: critical step %.4g s on a wall, %.4g s face to face\n", face_area * 1e6, face_name,
+                            face_k, dt_face_wall_, dt_face_pair_));
+    if (face_tpl >= 0 && dt_ > dt_face_pair_ && dt_ <= dt_face_wall_ && !dt_force_)
+      PetscCall(PetscPrintf(comm_,
+                            "Warning: dt %g s is above the critical step %g s of two grains of %s meeting face to face (a face of %.3g mm^2 is %.3g N/m stiff under %s): such contacts "
+                            "will chatter. Lower -dt, or -contact_cs, or pass -dt_force to silence this\n",
+                            dt_, dt_face_pair_, face_name, face_area * 1e6, face_k, law_->Type().c_str()));
   }
   PetscCheck(dt_ <= dt_safety_ * dt_crit_ || dt_force_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-dt %g s is above %g (-dt_safety) of the critical time step %g s of contact law %s: the run would be unstable. Lower -dt, or pass -dt_force to run anyway", dt_,
              dt_safety_, dt_crit_, law_->Type().c_str());
+  PetscCheck(face_tpl < 0 || dt_ <= dt_face_wall_ || dt_force_, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-dt %g s is above the critical step %g s of a flat face of shape %s on a wall (the face carries %.3g mm^2 of nodes and is %.3g N/m stiff under %s, which grows with "
+             "-contact_cs and the face area): it would chatter. Lower -dt below %g s (or %g s for faces meeting face to face), or -contact_cs, or pass -dt_force to run anyway",
+             dt_, dt_face_wall_, face_name, face_area * 1e6, face_k, law_->Type().c_str(), dt_face_wall_, dt_face_pair_);
   PetscFunctionReturn(0);
 }
 
@@ -413,7 +440,7 @@ PetscErrorCode Sim::ComputeForces()
   }
   NarrowInput in{&pairs_, &bodies_, &narrow_stats_};
   for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
-    if (!jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
+    if (kind != (int)ShapeKind::Plane && !jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
   const size_t npp = pairs_.size();
   PetscCall(PetscLogEventEnd(REEF_NarrowPhase, 0, 0, 0, 0));
 
@@ -422,6 +449,10 @@ PetscErrorCode Sim::ComputeForces()
   if (!wcand_.empty()) {
     PetscCall(PetscLogEventBegin(REEF_Walls, 0, 0, 0, 0));
     for (size_t w = 0; w < planes_.size(); ++w) planes_[w].Point(time_, &plane_pts_[3 * w]), planes_[w].Velocity(time_, &plane_vel_[3 * w]);
+    if (plane_tpl_.size() != planes_.size()) {
+      plane_tpl_.clear();
+      for (const WallPlane &pl : planes_) plane_tpl_.push_back(PlaneTemplate(pl.name, pl.n));
+    }
     for (const auto &[i, w] : wcand_) {
       const WallPlane &pl = planes_[w];
       if (!pl.Active(time_)) continue;
@@ -443,13 +474,14 @@ PetscErrorCode Sim::ComputeForces()
         if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
         pr.history = hc;
       }
+      if (coherence_) pr.cache = &wall_cache_[(size_t)i * planes_.size() + w];
       pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
       bodies_.emplace_back();
       bodies_.emplace_back();
       BodyState &A = bodies_[2 * k];
       for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
       for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
-      A.mass = 0, A.radius = 0, A.size = 0, A.shape = nullptr;
+      A.mass = 0, A.radius = 0, A.size = 0, A.shape = &plane_tpl_[w];
       A.E = plane_E_[w] > 0 ? plane_E_[w] : mat_.E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : mat_.nu;
       FillBody(i, bodies_[2 * k + 1]);
       const ShapeTemplate &t = lib_[fl_.shape[i]];
@@ -461,26 +493,11 @@ PetscErrorCode Sim::ComputeForces()
           const double pt[3] = {x[0] - s * pl.n[0], x[1] - s * pl.n[1], x[2] - s * pl.n[2]};
           rec_.push(0, delta, pl.n, pt, 1.0);
         }
-      } else {
-        // Nodes behind the plane: Phi_wall = -(n . (x - p0)) > 0.
-        const BodyState &B = bodies_[2 * k + 1];
-        for (const NodeCluster &cl : t.nodes.clusters) {
-          double c[3];
-          MatVec(B.R, cl.c, c);
-          const double hc = pl.n[0] * (c[0] + x[0] - p0[0]) + pl.n[1] * (c[1] + x[1] - p0[1]) + pl.n[2] * (c[2] + x[2] - p0[2]);
-          if (hc >= cl.r) continue;
-          for (PetscInt nd = cl.begin; nd < cl.end; ++nd) {
-            const double q[3] = {t.nodes.x[nd], t.nodes.y[nd], t.nodes.z[nd]};
-            double       pw[3];
-            MatVec(B.R, q, pw);
-            for (int m = 0; m < 3; ++m) pw[m] += x[m];
-            const double phi = -(pl.n[0] * (pw[0] - p0[0]) + pl.n[1] * (pw[1] - p0[1]) + pl.n[2] * (pw[2] - p0[2]));
-            if (phi > 0) rec_.push(nd, phi, pl.n, pw, t.nodes.w[nd]);
-          }
-        }
-      }
+      } else jobs_[(int)ShapeKind::Plane].push_back(2 * k); // nodes of the grain behind the plane, by the kernel below
       pr.end[0] = rec_.size();
     }
+    auto &wj = jobs_[(int)ShapeKind::Plane];
+    if (!wj.empty()) NarrowPhaseGetKernel(ShapeKind::Plane)(in, wj.data(), (PetscInt)wj.size(), rec_);
     PetscCall(PetscLogEventEnd(REEF_Walls, 0, 0, 0, 0));
   }
 

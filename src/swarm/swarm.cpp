@@ -350,6 +350,7 @@ PetscErrorCode Sim::BuildNeighbours()
   // Map entries may have been erased: the cached spring pointers start afresh.
   cand_hist_.assign(cand_.size(), nullptr);
   cand_cache_.assign(coherence_ ? cand_.size() : 0, NarrowCache());
+  wall_cache_.assign(coherence_ ? (size_t)n_owned_ * planes_.size() : 0, NarrowCache());
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);
   PetscCall(PetscLogEventEnd(REEF_BroadPhase, 0, 0, 0, 0));
   PetscFunctionReturn(0);

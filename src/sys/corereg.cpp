@@ -14,6 +14,7 @@ PetscErrorCode ReefCoreRegisterAll()
   PetscFunctionBegin;
   PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Sphere, IntrudeKernel<SphereEval>));
+  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Plane, IntrudeKernel<PlaneEval>)); // node-to-wall pairs
   PetscCall(ContactLawRegister(CONTACT_LINEAR, ContactLawCreate_Linear));
   PetscCall(ContactLawRegister(CONTACT_HERTZ, ContactLawCreate_Hertz));
   PetscCall(IntegratorRegister(INTEGRATOR_VERLET, IntegratorCreate_Verlet));

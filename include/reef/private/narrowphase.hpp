@@ -165,4 +165,26 @@ struct SphereEval {
   bool BallOutside(const double c[3], double r) const { return std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > R; }
 };
 
+// Plane wall, as the SDF owner of a wall pair: its frame has the identity rotation
+// and its origin on the plane, so Phi = -(n . p) > 0 behind the plane.
+struct PlaneGeometry {
+  double n[3] = {0, 0, 1}; // unit normal, pointing into the domain
+};
+struct PlaneEval {
+  double n[3];
+  explicit PlaneEval(const ShapeTemplate &t)
+  {
+    const PlaneGeometry *g = static_cast<const PlaneGeometry *>(t.geometry.get());
+    n[0] = g->n[0], n[1] = g->n[1], n[2] = g->n[2];
+  }
+  double Sdf(const double p[3], double g[3]) const
+  {
+    g[0] = -n[0], g[1] = -n[1], g[2] = -n[2];
+    return -(n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
+  }
+  bool BallOutside(const double c[3], double r) const { return n[0] * c[0] + n[1] * c[1] + n[2] * c[2] > r; }
+};
+// A ShapeKind::Plane template for a wall of unit normal n.
+ShapeTemplate PlaneTemplate(const std::string &name, const double n[3]);
+
 } // namespace reef

@@ -189,7 +189,7 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
         const double Te[3] = {rb[1] * f[2] - rb[2] * f[1], rb[2] * f[0] - rb[0] * f[2], rb[0] * f[1] - rb[1] * f[0]};
         double       Fd[3], Td[3];
         // (c/K) dW/dt through the shared helper: it scales by 2 zeta sqrt(m*/K), so pass zeta = c / (2 sqrt(K m*)).
-        PairWrenchDamping(*he, f, Te, K, mstar, c / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
+        PairWrenchDamping(*he, A, B, f, Te, K, mstar, c / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
         PairAddWrench(pr, A, B, Fd, Td);
         fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
       }

@@ -1,6 +1,7 @@
 // ContactLaw registry and the helpers shared by every law.
 #include <reef/private/narrowphase.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace reef {
@@ -66,7 +67,7 @@ void ContactHistory::Prune(PetscInt step)
   }
 }
 
-void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3])
+void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3], double ct)
 {
   // Carry the spring onto the current contact plane, keeping its length (the
   // plane rotates with the particles; PFC tracks the same two components).
@@ -79,24 +80,52 @@ void TangentialUpdate(double s[3], const double n[3], const double vr[3], double
   // Incremental elastic force (eq. 10-11) from the tangential relative velocity.
   const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
   for (int k = 0; k < 3; ++k) s[k] -= kt * (vr[k] - vn * n[k]) * dt;
-  // Coulomb cap (eq. 12-14).
+  // Coulomb cap (eq. 12-14): sliding, the force is mu fn exactly.
   const double fs = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]), fmax = mu * (fn > 0 ? fn : 0);
   if (fs > fmax) {
     const double c = fs > 0 ? fmax / fs : 0;
-    for (int k = 0; k < 3; ++k) s[k] *= c;
+    for (int k = 0; k < 3; ++k) s[k] *= c, ft[k] = s[k];
+    return;
   }
-  for (int k = 0; k < 3; ++k) ft[k] = s[k];
+  // Sticking: the spring and its dashpot, together within mu fn.
+  double f2 = 0;
+  for (int k = 0; k < 3; ++k) ft[k] = s[k] - ct * (vr[k] - vn * n[k]), f2 += ft[k] * ft[k];
+  if (f2 > fmax * fmax) {
+    const double c = fmax / std::sqrt(f2);
+    for (int k = 0; k < 3; ++k) ft[k] *= c;
+  }
 }
 
-void PairWrenchDamping(ContactHistoryEntry &e, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt, double Fd[3], double Td[3])
+void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodyState &B, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt,
+                       double Fd[3], double Td[3])
 {
-  const double c = (zeta > 0 && K > 0 && mstar > 0) ? 2 * zeta * std::sqrt(mstar / K) / dt : 0;
+  // The explicit step damps stably only while sqrt(1 + zeta^2) - zeta >= a, a = omega dt / 2
+  // (central differences with a lagged dashpot); a stiff face (under feng ~80 kn at c_s 100)
+  // may be near that limit at the step the user chose, so zeta is capped at (1 - a^2) / (2a).
+  double c = 0;
+  if (zeta > 0 && K > 0 && mstar > 0) {
+    const double inv_w = std::sqrt(mstar / K), a = 0.5 * dt / inv_w;
+    const double z     = a < 1 ? std::min(zeta, 0.9 * (1 - a * a) / (2 * a)) : 0;
+    c                  = 2 * z * inv_w / dt;
+  }
   for (int k = 0; k < 3; ++k) {
     const double f0 = e.has_wrench ? e.wrench[k] : 0, t0 = e.has_wrench ? e.wrench[3 + k] : 0;
     Fd[k] = c * (Fe[k] - f0), Td[k] = c * (Te[k] - t0);
     e.wrench[k] = Fe[k], e.wrench[3 + k] = Te[k];
   }
   e.has_wrench = true;
+  // dW/dt also holds the turning of the lever arms (the geometric stiffness),
+  // which is negative where a grain balances on an edge or rocks on a curved
+  // face: there c dW/dt would feed the motion. A dashpot never does work on
+  // the pair, so a wrench whose power on the relative motion of B is positive
+  // is dropped. Relative twist of B at its centroid: v_B - v_A - w_A x (x_B - x_A), w_B - w_A.
+  const double r[3]  = {B.x[0] - A.x[0], B.x[1] - A.x[1], B.x[2] - A.x[2]};
+  const double vr[3] = {B.v[0] - A.v[0] - (A.w[1] * r[2] - A.w[2] * r[1]), B.v[1] - A.v[1] - (A.w[2] * r[0] - A.w[0] * r[2]),
+                        B.v[2] - A.v[2] - (A.w[0] * r[1] - A.w[1] * r[0])};
+  double       P = 0;
+  for (int k = 0; k < 3; ++k) P += Fd[k] * vr[k] + Td[k] * (B.w[k] - A.w[k]);
+  if (P > 0)
+    for (int k = 0; k < 3; ++k) Fd[k] = 0, Td[k] = 0;
 }
 
 bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc)

@@ -105,6 +105,51 @@ void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y
   }
 }
 
+// Nodes within eps of the supporting plane of direction u: their area, and
+// their weighted centroid and covariance (for the plane fit).
+static double SupportBand(const SurfaceNodes &nd, const Eigen::Vector3d &u, double eps, Eigen::Matrix3d *cov)
+{
+  double h = -PETSC_MAX_REAL;
+  for (PetscInt i = 0; i < nd.size(); ++i) h = std::max(h, u[0] * nd.x[i] + u[1] * nd.y[i] + u[2] * nd.z[i]);
+  double          a = 0;
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (PetscInt i = 0; i < nd.size(); ++i) {
+    const Eigen::Vector3d x(nd.x[i], nd.y[i], nd.z[i]);
+    if (u.dot(x) < h - eps) continue;
+    a += nd.w[i], m += nd.w[i] * x, S += nd.w[i] * x * x.transpose();
+  }
+  if (cov && a > 0) *cov = S / a - (m / a) * (m / a).transpose();
+  return a;
+}
+
+double SurfaceNodesFlattestPatch(const SurfaceNodes &nd, double eps, double dir[3])
+{
+  if (nd.size() == 0 || !(eps > 0)) return 0;
+  // Start from a spread of directions and fit the plane of the band around the
+  // support point, narrowing it, so that a face is found however it is oriented.
+  std::vector<double> dx, dy, dz;
+  SphereDirections(128, dx, dy, dz);
+  double          best = 0;
+  Eigen::Vector3d bu(0, 0, 1);
+  for (size_t k = 0; k < dx.size(); ++k) {
+    Eigen::Vector3d u(dx[k], dy[k], dz[k]);
+    for (const double f : {50.0, 10.0, 2.0}) {
+      Eigen::Matrix3d C;
+      if (SupportBand(nd, u, f * eps, &C) <= 0) break;
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+      Eigen::Vector3d n = es.eigenvectors().col(0); // smallest spread: the patch normal
+      if (n.dot(u) < 0) n = -n;
+      if (n.dot(u) < 0.5) break; // not a patch facing u (an edge or a corner)
+      u = n;
+    }
+    const double a = SupportBand(nd, u, eps, nullptr);
+    if (a > best) best = a, bu = u;
+  }
+  if (dir) dir[0] = bu[0], dir[1] = bu[1], dir[2] = bu[2];
+  return best;
+}
+
 PetscInt ShapeLibrary::Draw(double u) const
 {
   if (templates_.size() <= 1) return 0;

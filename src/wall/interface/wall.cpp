@@ -1,5 +1,6 @@
 // Wall registry. Walls are optional: without -wall_type a scene has none and
 // no wall search is done.
+#include <reef/private/narrowphase.hpp>
 #include <reef/wall.hpp>
 
 #include <cmath>
@@ -58,6 +59,15 @@ PetscErrorCode WallCreateFromPlanes(MPI_Comm comm, const std::string &name, cons
   PetscCallCXX(*wall = std::make_unique<WallPlanes>(name, planes));
   (*wall)->SetIdentity(comm, "planes", "");
   PetscFunctionReturn(0);
+}
+
+ShapeTemplate PlaneTemplate(const std::string &name, const double n[3])
+{
+  ShapeTemplate t;
+  auto          g = std::make_shared<PlaneGeometry>();
+  for (int k = 0; k < 3; ++k) g->n[k] = n[k];
+  t.kind = ShapeKind::Plane, t.type = "plane", t.name = name, t.geometry = g;
+  return t;
 }
 
 } // namespace reef

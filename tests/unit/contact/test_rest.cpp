@@ -72,6 +72,31 @@ TEST_F(Rest, FengCubeSetDownComesToRest) { SetDown(Cube("2000"), "feng", 1e-12, 
 TEST_F(Rest, LinearCubeSetDownComesToRest) { SetDown(Cube("2000"), "linear", 1e-12, 1e-7); }
 TEST_F(Rest, FengSHGrainSetDownComesToRest) { SetDown(SHCube(), "feng", 1e-12, 1e-3 * h, 1e-3); }
 
+// A 3 mm cube dropped tilted lands on an edge, topples onto a face and must
+// then rest. Face down it is ~80 kn stiff (c_s 100), so omega dt = 1.66 at
+// dt 1e-5 s: a dashpot of ratio 0.3 at that stiffness is beyond what the
+// explicit step carries (stable while sqrt(1 + zeta^2) - zeta >= omega dt / 2)
+// and the cube chattered for ever (KE 1e-12 to 1e-7 J, contacts coming and
+// going). The dashpot is capped where the step would not carry it.
+TEST_F(Rest, FengSmallCubeDroppedTiltedComesToRest)
+{
+  Single s;
+  s.shape = {{"-shape_type", "ls"}, {"-shape_ls_from", "box"}, {"-shape_ls_axes", "0.003,0.003,0.003"}, {"-shape_ls_nodes", "600"}};
+  s.law   = Law("feng", 0.7);
+  s.x[2] = 0.008, s.t_final = 1.0;
+  const double h = 0.5 * std::acos(-1.0) / 5, n[3] = {0.6, 0.8, 0}; // 36 degrees about a horizontal axis
+  for (int k = 0; k < 3; ++k) s.q[k] = std::sin(h) * n[k];
+  s.q[3] = std::cos(h);
+  std::vector<Sample> o;
+  ASSERT_EQ(RunSingle(s, 1000, o), 0);
+  double kmax_late = 0, zmin = 1;
+  for (auto &x : o)
+    if (x.t >= 0.8) kmax_late = std::max(kmax_late, x.ke), zmin = std::min(zmin, x.x[2]);
+  printf("3 mm cube dropped tilted: KE over the last 0.2 s <= %.3g J, centroid at %.6g m\n", kmax_late, zmin);
+  EXPECT_LT(kmax_late, 1e-20);
+  EXPECT_NEAR(zmin, 0.003, 1e-5); // on a face
+}
+
 // On an incline below the friction angle (tan theta 0.4, mu 0.5) the cube sticks:
 // once it has landed it moves by less than the elastic tangential deflection
 // m g sin(theta) / kt = 0.07 um, at 2,000 and 6,000 nodes alike.
@@ -181,7 +206,12 @@ TEST_F(Rest, LevelSetSphereRollingLossFallsWithNodeCount)
   auto ls = [](const char *n) { return Opts{{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", "0.004"}, {"-shape_ls_nodes", n}}; };
   const double v1 = RollSpeed(ls("1000"), "feng"), v6 = RollSpeed(ls("6000"), "feng"), ve = 2.5 / 7;
   printf("LS sphere, feng, damping ratio 0.3: %.5g m/s at 1,000 nodes, %.5g at 6,000 (5/7 v0 = %.5g)\n", v1, v6, ve);
+  // The loss falls with the node spacing (N^-1/2 would halve it from 1,000 to 6,000
+  // nodes). Each drop from node to node is a small impact that the dashpot damps;
+  // since the dashpot may no longer give energy back (its power is never positive)
+  // the loss is about 11 % at 6,000 nodes (docs/contact.md: nodes that stand for
+  // patches would remove it; not built).
   EXPECT_GT(v6, v1);
-  EXPECT_LT(ve - v6, 0.5 * (ve - v1)); // the loss goes as the node spacing, N^-1/2
-  EXPECT_LT(ve - v6, 0.1 * ve);
+  EXPECT_LT(ve - v6, 0.6 * (ve - v1));
+  EXPECT_LT(ve - v6, 0.13 * ve);
 }

@@ -78,6 +78,8 @@ public:
     const double k = 2.2 * kn_ + 2 * kt_;
     return 2.0 * std::sqrt(mass / k) * (std::sqrt(1 + zeta_ * zeta_) - zeta_);
   }
+  // Every node of a face at depth d << d_B/c_s carries 4 kn c_s w d / (pi d_B^2) (lambda = 1).
+  double FaceStiffness(double area, double size) const override { return 4 * kn_ * cs_ * area / (M_PI * size * size); }
   PetscErrorCode ComputeForces(ContactWork &wk) const override;
 
 private:
@@ -105,8 +107,9 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
       PetscCall(AnalyticPair(pr, A, B, rec, pr.begin[0], wk, &pe));
       continue;
     }
-    const bool   wall   = A.shape == nullptr;
+    const bool   wall   = BodyIsWall(A);
     const double lambda = wall ? 1.0 : 0.5;
+    const double mstar  = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
     // Elastic normal forces of the nodes; the pair's elastic wrench on B and its
     // secant stiffness (sum of f_i / d_i) for the dashpot.
     fi.resize(nrec);
@@ -155,7 +158,8 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
           if (it != he->springs.end() && it->node == node) sp = *it;
           const double kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
           double       ft[3];
-          TangentialUpdate(sp.s, n, vr, wk.dt, kti, fi[m], mu_, ft);
+          // The pair's tangential dashpot 2 zeta sqrt(kt m*), shared like the stiffness.
+          TangentialUpdate(sp.s, n, vr, wk.dt, kti, fi[m], mu_, ft, 2 * zeta_ * std::sqrt(mstar / kt_) * kti);
           for (int c = 0; c < 3; ++c) F[c] += ft[c];
           fresh.push_back(sp);
         }
@@ -163,9 +167,8 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
       }
     if (tang) he->springs.swap(fresh);
     if (he && zeta_ > 0) {
-      const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
       double       Fd[3], Td[3];
-      PairWrenchDamping(*he, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
+      PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
       PairAddWrench(pr, A, B, Fd, Td);
     }
   }
@@ -179,7 +182,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
 PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, const BodyState &B, const Intrusions &rec, PetscInt r, ContactWork &wk, double *pe) const
 {
   PetscFunctionBegin;
-  const bool   wall = A.shape == nullptr;
+  const bool   wall = BodyIsWall(A);
   const double d = rec.d[r], *n = &rec.n[3 * r], *p = &rec.p[3 * r];
   const double Rs = wall ? B.radius : A.radius * B.radius / (A.radius + B.radius);
   double       f = 0;
