@@ -2,7 +2,8 @@ static char help[] = "Gravity deposition of N grains into a box (spheres of 2 mm
   -n_particles N       number of grains (default 1000)\n\
   -final_state FILE    CSV of every particle at the end, sorted by global id: gid, x, v, omega, quaternion x,y,z,w, shape\n\
   -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height, contacts,\n\
-                       narrow_evals (node evaluations of this run), narrow_lists_built, narrow_lists_served\n\
+                       narrow_evals (node evaluations of this run), narrow_lists_built, narrow_lists_served,\n\
+                       rank_particles (grains owned by each rank at the end)\n\
 The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
 
 #include <reef/reef.hpp>
@@ -129,6 +130,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   j["narrow_evals"]         = st.narrow_evals; // node evaluations of the narrow phase over the run
   j["narrow_lists_built"]   = st.narrow_lists_built;
   j["narrow_lists_served"]  = st.narrow_lists_served;
+  j["rank_particles"]       = st.rank_particles; // grains owned by each rank at the end (-domain_balance)
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   j["ranks"]                          = size;

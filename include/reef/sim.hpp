@@ -72,6 +72,7 @@ struct SimStats {
   double   max_speed = 0;
   // Narrow phase since SetUp: node evaluations, and node lists made / pair sides served from one (-narrow_coherence).
   double   narrow_evals = 0, narrow_lists_built = 0, narrow_lists_served = 0;
+  std::vector<PetscInt> rank_particles; // particles owned by each rank
 };
 
 // Values per particle of an -output_fields name (0: not a field).
@@ -210,6 +211,7 @@ private:
   PetscErrorCode CreateSwarm();
   PetscErrorCode Rebuild();          // migrate, ghosts, neighbour list
   PetscErrorCode Migrate();
+  PetscErrorCode BalanceCuts(); // -domain_balance: cuts at the quantiles of the estimated cost
   PetscErrorCode BuildGhosts();
   PetscErrorCode UpdateGhosts();
   PetscErrorCode MigrateHistory(const std::vector<PetscMPIInt> &dest);
@@ -307,6 +309,7 @@ private:
   double   gravity_[3] = {0, 0, -9.81};
   std::array<double, 3> lo_{{-1, -1, -1}}, hi_{{1, 1, 1}};
   PetscInt procs_[3] = {0, 1, 1};
+  PetscBool balance_ = PETSC_TRUE;
   double   skin_ = 0, skin_factor_ = 0.2, potential_contact_ = 0;
   PetscInt n_contacts_local_ = 0;
   double   max_velocity_ = 1e3;

@@ -59,6 +59,7 @@ PetscErrorCode Sim::SetFromOptions()
   n = 3;
   PetscCall(PetscOptionsIntArray("-domain_procs", "Ranks along x,y,z (default: all along x)", "Sim", procs_, &n, &set));
   for (PetscInt k = 0; set && k < n; ++k) PetscCheck(procs_[k] > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-domain_procs needs positive rank counts, got %" PetscInt_FMT " along axis %" PetscInt_FMT, procs_[k], k);
+  PetscCall(PetscOptionsBool("-domain_balance", "Move the subdomain cuts, at each neighbour-list rebuild, to the quantiles of the particles' estimated cost (1 a sphere, 1 + nodes/60 a node-path grain)", "Sim", balance_, &balance_, NULL));
   PetscCall(PetscOptionsBool("-domain_remove_outside", "Remove (and count) particles that leave the domain instead of stopping", "Sim", remove_outside_, &remove_outside_, NULL));
   PetscCall(PetscOptionsReal("-skin", "Verlet skin (m); 0: -skin_factor times the largest bounding radius", "Sim", skin_, &skin_, NULL));
   PetscCheck(skin_ >= 0 && std::isfinite(skin_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-skin must be a finite distance >= 0 m (0: from -skin_factor), got %g", skin_);
@@ -619,6 +620,8 @@ PetscErrorCode Sim::Stats(SimStats *s)
   double       nglob[3];
   PetscCallMPI(MPI_Allreduce(nloc, nglob, 3, MPI_DOUBLE, MPI_SUM, comm_));
   s->narrow_evals = nglob[0], s->narrow_lists_built = nglob[1], s->narrow_lists_served = nglob[2];
+  s->rank_particles.resize(size_);
+  PetscCallMPI(MPI_Allgather(&n_owned_, 1, MPIU_INT, s->rank_particles.data(), 1, MPIU_INT, comm_));
   PetscCallMPI(MPI_Allreduce(&loc[3], &glob[3], 1, MPI_DOUBLE, MPI_MAX, comm_));
   PetscCallMPI(MPI_Allreduce(nl, ng, 2, MPIU_INT, MPI_SUM, comm_));
   s->kinetic = glob[0], s->potential_gravity = glob[1], s->potential_contact = glob[2], s->max_speed = glob[3];

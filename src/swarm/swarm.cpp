@@ -199,6 +199,7 @@ PetscErrorCode Sim::Migrate()
   }
   if (size_ > 1) {
     PetscInt   *rank;
+    if (balance_) PetscCall(BalanceCuts());
     PetscCall(GetFields());
     std::vector<PetscMPIInt> dest(n_owned_);
     for (PetscInt i = 0; i < n_owned_; ++i) dest[i] = (PetscMPIInt)OwnerRank(fl_.x + 3 * i);
@@ -213,6 +214,46 @@ PetscErrorCode Sim::Migrate()
   PetscCall(DMSwarmGetSize(sw_, &nafter));
   PetscCheck(nafter == nbefore, comm_, PETSC_ERR_PLIB, "Migration lost particles: %" PetscInt_FMT " before, %" PetscInt_FMT " after", nbefore, nafter);
   PetscCall(PetscLogEventEnd(REEF_Migrate, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// A uniform split of the domain box leaves ranks idle where the grains are not
+// (a column before it collapses fills a sixth of its domain) and treats a
+// 6,000-node grain like a sphere. Along each split axis the cuts go to the
+// quantiles of a cost histogram (4,096 bins over the domain, summed over the
+// ranks, so every rank computes the same cuts). The estimate: 1 for a sphere on
+// the exact kernels, 1 + nodes/60 for a grain on the node path (about 100 for
+// 6,000 nodes: the measured cost ratio of an LS grain to a sphere in a bed).
+// Results do not depend on the cuts (pairs are summed in gid order).
+PetscErrorCode Sim::BalanceCuts()
+{
+  const int nb = 4096;
+  PetscFunctionBegin;
+  PetscCall(GetFields());
+  std::vector<double> wt(lib_.Size());
+  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = (lib_[s].kind == ShapeKind::Sphere && analytic_spheres_) ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
+  for (int a = 0; a < 3; ++a) {
+    if (nproc_[a] < 2) continue;
+    std::vector<double> h(nb, 0.0), g(nb);
+    const double        w = (hi_[a] - lo_[a]) / nb;
+    for (PetscInt i = 0; i < n_owned_; ++i) {
+      const int b = std::min(nb - 1, std::max(0, (int)((fl_.x[3 * i + a] - lo_[a]) / w)));
+      h[b] += wt[fl_.shape[i]];
+    }
+    PetscCallMPI(MPI_Allreduce(h.data(), g.data(), nb, MPI_DOUBLE, MPI_SUM, comm_));
+    double total = 0;
+    for (double v : g) total += v;
+    if (!(total > 0)) continue;
+    // Cut q at the first bin edge where the cumulative cost reaches q/P of the total.
+    double   c = 0;
+    PetscInt q = 1;
+    for (int b = 0; b < nb && q < nproc_[a]; ++b) {
+      c += g[b];
+      while (q < nproc_[a] && c >= total * (double)q / (double)nproc_[a]) cuts_[a][q++] = lo_[a] + (b + 1) * w;
+    }
+    for (; q < nproc_[a]; ++q) cuts_[a][q] = hi_[a];
+  }
+  PetscCall(RestoreFields());
   PetscFunctionReturn(0);
 }
 

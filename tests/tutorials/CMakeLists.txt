@@ -17,6 +17,8 @@ reef_pytest(ex3_ls_damped_ranks_restart check_damped_ranks.py $<TARGET_FILE:ex3>
 set_tests_properties(ex3_ls_damped_ranks_restart PROPERTIES PROCESSORS 2)
 reef_pytest(ex3_narrow_coherence_exact check_coherence.py $<TARGET_FILE:ex3>)
 set_tests_properties(ex3_narrow_coherence_exact PROPERTIES PROCESSORS 2)
+reef_pytest(ex3_domain_balance check_balance.py $<TARGET_FILE:ex3>)
+set_tests_properties(ex3_domain_balance PROPERTIES PROCESSORS 2)
 reef_pytest(bad_input check_errors.py $<TARGET_FILE_DIR:ex1>)
 reef_pytest(bad_input_setup check_bad_input.py $<TARGET_FILE_DIR:ex1>)
 reef_pytest(faults_signals_restart check_faults.py $<TARGET_FILE:ex3>)
