@@ -297,6 +297,7 @@ private:
   int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction
   std::vector<SnapshotInfo> snapshot_list_;
   PetscErrorCode WriteXdmf();
+  std::vector<double>      rot_; // 9 per particle (owned + ghost): body -> world, this step
   std::vector<ContactPair> pairs_;
   std::vector<BodyState>   bodies_;
   Intrusions               rec_;

@@ -378,7 +378,8 @@ void Sim::FillBody(PetscInt i, BodyState &b) const
   for (int k = 0; k < 3; ++k) b.x[k] = fl_.x[3 * i + k], b.v[k] = fl_.v[3 * i + k], b.w[k] = fl_.w[3 * i + k];
   if (t.kind == ShapeKind::Sphere && analytic_spheres_) // no kernel reads a sphere's orientation
     for (int k = 0; k < 9; ++k) b.R[k] = (k % 4 == 0) ? 1 : 0;
-  else QuatToMatrix(fl_.q + 4 * i, b.R);
+  else
+    for (int k = 0; k < 9; ++k) b.R[k] = rot_[9 * i + k]; // filled once per step (ComputeForces)
   b.mass   = mass_[i];
   b.radius = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
   b.size   = t.equivalent_diameter;
@@ -395,6 +396,10 @@ PetscErrorCode Sim::ComputeForces()
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
     for (int k = 0; k < 3; ++k) fl_.f[3 * i + k] = mass_[i] * gravity_[k], fl_.t[3 * i + k] = 0;
   n_contacts_local_ = 0;
+  // Rotation matrices once per particle, not once per pair side.
+  rot_.resize(9 * (size_t)(n_owned_ + n_ghost_));
+  for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
+    if (!(round_[i] && analytic_spheres_)) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
 
   PetscCall(PetscLogEventBegin(REEF_NarrowPhase, 0, 0, 0, 0));
   const size_t nc = cand_.size();

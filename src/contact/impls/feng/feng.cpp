@@ -140,8 +140,14 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
       }
     }
     ContactHistoryEntry *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
+    // Springs are kept in record order (nodes of B in A ascending, then nodes of
+    // A in B ascending), so this step's records find theirs in one forward walk;
+    // a list in another order (an older checkpoint) is sorted once.
+    auto order = [](PetscInt node) { return node >= 0 ? (int64_t)node : (int64_t)PETSC_MAX_INT + (int64_t)(-1 - node); };
+    auto before = [&](const TangentialSpring &a, const TangentialSpring &b) { return order(a.node) < order(b.node); };
+    size_t walk = 0;
     if (tang) {
-      std::sort(he->springs.begin(), he->springs.end(), [](const TangentialSpring &a, const TangentialSpring &b) { return a.node < b.node; });
+      if (!std::is_sorted(he->springs.begin(), he->springs.end(), before)) std::sort(he->springs.begin(), he->springs.end(), before);
       fresh.clear();
     }
     m = 0;
@@ -154,8 +160,9 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
           RelativeVelocity(A, B, p, vr);
           const PetscInt   node = rec.node[r];
           TangentialSpring sp{node, {0, 0, 0}};
-          auto it = std::lower_bound(he->springs.begin(), he->springs.end(), node, [](const TangentialSpring &a, PetscInt b) { return a.node < b; });
-          if (it != he->springs.end() && it->node == node) sp = *it;
+          const int64_t    key  = order(node);
+          while (walk < he->springs.size() && order(he->springs[walk].node) < key) ++walk;
+          if (walk < he->springs.size() && he->springs[walk].node == node) sp = he->springs[walk];
           const double kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
           double       ft[3];
           // The pair's tangential dashpot 2 zeta sqrt(kt m*), shared like the stiffness.
