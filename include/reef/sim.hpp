@@ -258,6 +258,7 @@ private:
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
   std::vector<NarrowCache> cand_cache_, wall_cache_; // node lists of each candidate / (particle, plane) between steps (-narrow_coherence), reset at each rebuild
+  std::vector<uint64_t>    cache_key_, wall_key_;    // (gid A, gid B) / (wall, gid) of each list, to carry it across rebuilds
   std::vector<ShapeTemplate> plane_tpl_;            // per plane: its SDF for the narrow phase (ShapeKind::Plane)
   PetscBool coherence_ = PETSC_TRUE;
   NarrowStats narrow_stats_;

@@ -390,8 +390,28 @@ PetscErrorCode Sim::BuildNeighbours()
   t_rebuild_ = time_;
   // Map entries may have been erased: the cached spring pointers start afresh.
   cand_hist_.assign(cand_.size(), nullptr);
-  cand_cache_.assign(coherence_ ? cand_.size() : 0, NarrowCache());
-  wall_cache_.assign(coherence_ ? (size_t)n_owned_ * planes_.size() : 0, NarrowCache());
+  // Node lists describe the relative frame of two bodies only, so they stay exact
+  // across rebuilds and migration: carry each to its pair's new slot (by gid).
+  {
+    std::unordered_map<uint64_t, NarrowCache> keep;
+    for (size_t c = 0; c < cand_cache_.size() && c < cache_key_.size(); ++c) keep.emplace(cache_key_[c], std::move(cand_cache_[c]));
+    std::unordered_map<uint64_t, NarrowCache> wkeep;
+    for (size_t c = 0; c < wall_cache_.size() && c < wall_key_.size(); ++c) wkeep.emplace(wall_key_[c], std::move(wall_cache_[c]));
+    cand_cache_.assign(coherence_ ? cand_.size() : 0, NarrowCache());
+    wall_cache_.assign(coherence_ ? (size_t)n_owned_ * planes_.size() : 0, NarrowCache());
+    cache_key_.resize(cand_cache_.size()), wall_key_.resize(wall_cache_.size());
+    for (size_t c = 0; c < cand_cache_.size(); ++c) {
+      cache_key_[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
+      auto it = keep.find(cache_key_[c]);
+      if (it != keep.end()) cand_cache_[c] = std::move(it->second);
+    }
+    for (size_t c = 0; c < wall_cache_.size(); ++c) {
+      const PetscInt i = (PetscInt)(c / planes_.size()), w = (PetscInt)(c % planes_.size());
+      wall_key_[c] = ContactHistory::Key(-1 - (int64_t)w, fl_.gid[i]);
+      auto it = wkeep.find(wall_key_[c]);
+      if (it != wkeep.end()) wall_cache_[c] = std::move(it->second);
+    }
+  }
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);
   PetscCall(PetscLogEventEnd(REEF_BroadPhase, 0, 0, 0, 0));
   PetscFunctionReturn(0);
