@@ -236,7 +236,8 @@ PetscErrorCode Sim::CheckTimeStep()
   dt_face_wall_ = dt_face_pair_ = PETSC_MAX_REAL;
   PetscInt face_tpl = -1;
   double   face_area = 0, face_k = 0;
-  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+  const bool area_law = law_->FaceStiffness(1.0, 1.0) > 0; // point laws: no face search
+  for (PetscInt s = 0; area_law && s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
     if (t.kind == ShapeKind::Sphere && analytic_spheres_) continue;
     const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter), K = law_->FaceStiffness(A, t.equivalent_diameter);
