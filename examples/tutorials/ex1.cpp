@@ -44,20 +44,19 @@ static PetscErrorCode Run(AppCtx *ctx)
 {
   const bool wall = !std::strcmp(ctx->target, "wall");
   const int  ax   = ctx->axis[0] - 'x';
-  PetscBool  set;
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-gravity", &set));
-  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-gravity", "0,0,0"));
-  if (wall) {
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_type", &set));
-    if (!set) {
-      const char *normal[3] = {"1,0,0", "0,1,0", "0,0,1"};
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_type", "plane"));
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_plane_point", "0,0,0"));
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_plane_normal", normal[ax]));
-    }
+  // Scene defaults set on the objects; options override them.
+  Sim          sim(PETSC_COMM_WORLD);
+  const double g0[3] = {0, 0, 0};
+  sim.SetDefaultGravity(g0);
+  if (wall) { // a plane facing the particle along the push axis
+    std::unique_ptr<Wall> plane;
+    const double          p[3] = {0, 0, 0}, n[3] = {ax == 0 ? 1.0 : 0.0, ax == 1 ? 1.0 : 0.0, ax == 2 ? 1.0 : 0.0};
+    PetscCall(WallCreateType(PETSC_COMM_WORLD, NULL, WALL_PLANE, &plane));
+    WallPlaneSetPlane(*plane, p, n);
+    PetscCall(WallSetFromOptions(*plane));
+    sim.SetWall(std::move(plane));
   }
-  Sim sim(PETSC_COMM_WORLD);
   PetscCall(sim.SetFromOptions());
   PetscInt s;
   PetscCall(sim.AddShapeFromOptions(NULL, &s));

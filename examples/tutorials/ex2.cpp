@@ -41,20 +41,19 @@ static PetscErrorCode ProcessOptions(AppCtx *ctx)
 static PetscErrorCode Run(AppCtx *ctx)
 {
   const bool wall = !std::strcmp(ctx->target, "wall");
-  PetscBool  set;
   PetscFunctionBeginUser;
-  // Scene defaults; anything given on the command line wins.
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-gravity", &set));
-  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-gravity", "0,0,0"));
-  if (wall) {
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_type", &set));
-    if (!set) {
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_type", "plane"));
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_plane_point", "0,0,0"));
-      PetscCall(PetscOptionsSetValue(NULL, "-wall_plane_normal", "0,0,1"));
-    }
+  // Scene defaults set on the objects; anything given on the command line wins.
+  Sim          sim(PETSC_COMM_WORLD);
+  const double g0[3] = {0, 0, 0};
+  sim.SetDefaultGravity(g0);
+  if (wall) { // the floor z = 0
+    std::unique_ptr<Wall> plane;
+    const double          p[3] = {0, 0, 0}, n[3] = {0, 0, 1};
+    PetscCall(WallCreateType(PETSC_COMM_WORLD, NULL, WALL_PLANE, &plane));
+    WallPlaneSetPlane(*plane, p, n);
+    PetscCall(WallSetFromOptions(*plane));
+    sim.SetWall(std::move(plane));
   }
-  Sim sim(PETSC_COMM_WORLD);
   PetscCall(sim.SetFromOptions());
   PetscInt s;
   PetscCall(sim.AddShapeFromOptions(NULL, &s));
@@ -125,7 +124,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   j["impact_angle"]             = ctx->angle;
   j["dt"]                       = sim.Dt();
   j["critical_dt"]              = sim.CriticalTimeStep();
-  j["mass"]                     = sim.Mat().density * t.volume;
+  j["mass"]                     = sim.ShapeMaterial(s).density * t.volume;
   j["radius"]                   = R;
   j["contact_duration"]         = t_end - t_start;
   j["max_overlap"]              = max_overlap;

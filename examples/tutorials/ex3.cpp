@@ -30,79 +30,59 @@ static PetscErrorCode ProcessOptions(AppCtx *ctx)
 }
 
 // The built-in scene: 4 mm spheres, Hertz-Mindlin, a 0.1 m square box, as the
-// LIGGGHTS peer scene; every value can be overridden on the command line.
-static PetscErrorCode DefaultScene(const AppCtx *ctx, double r)
-{
-  // Defaults of a type apply only when that type is the one chosen (else they would be
-  // options no object reads: -contact_type feng -options_left_error must run).
-  const char *defaults[][2] = {{"-material_density", "2500"}, {"-contact_mu", "0.5"}, {"-wall_type", "box"}, {"-dt", "1e-5"}, {"-t_final", "0.3"}, {"-generator_type", "lattice"}};
-  const char *hertz[][2]    = {{"-contact_E", "1e7"}, {"-contact_nu", "0.3"}, {"-contact_restitution", "0.5"}};
-  PetscBool   set;
-  char        ctype[64] = "hertz", wtype[64] = "";
-  PetscFunctionBeginUser;
-  for (auto &d : defaults) {
-    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
-    if (!set) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
-  }
-  PetscCall(PetscOptionsGetString(NULL, NULL, "-contact_type", ctype, sizeof(ctype), &set));
-  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-contact_type", "hertz"));
-  for (auto &d : hertz) {
-    PetscCall(PetscOptionsHasName(NULL, NULL, d[0], &set));
-    if (!set && !std::strcmp(ctype, "hertz")) PetscCall(PetscOptionsSetValue(NULL, d[0], d[1]));
-  }
-  PetscCall(PetscOptionsGetString(NULL, NULL, "-wall_type", wtype, sizeof(wtype), NULL));
-  const bool box = !std::strcmp(wtype, "box");
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_box_lo", &set));
-  if (!set && box) PetscCall(PetscOptionsSetValue(NULL, "-wall_box_lo", "0,0,0"));
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_lo", &set));
-  if (!set) PetscCall(PetscOptionsSetValue(NULL, "-generator_lo", "0,0,0"));
-  char gtype[64] = "";
-  PetscCall(PetscOptionsGetString(NULL, NULL, "-generator_type", gtype, sizeof(gtype), NULL));
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_jitter", &set));
-  if (!set && !std::strcmp(gtype, "lattice")) PetscCall(PetscOptionsSetValue(NULL, "-generator_jitter", "0.5"));
-  // Box and release region tall enough for the lattice of N grains of bounding radius r
-  // (from the shapes already built, so any shape fits and a bad shape is reported as such).
-  const double   h = 2.1 * r, L = 0.1;
-  PetscCheck(L > 2 * r, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "The grains (bounding radius %g m) do not fit the %g m box of ex3", r, L);
-  const PetscInt per_layer = (PetscInt)std::pow(std::floor((L - 2 * r) / h) + 1, 2);
-  const double   H = (double)(ctx->n / per_layer + 2) * h + 2 * r;
-  char           buf[128];
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-wall_box_hi", &set));
-  if (!set && box) {
-    PetscCall(PetscSNPrintf(buf, sizeof(buf), "%g,%g,%g", L, L, H + 0.01));
-    PetscCall(PetscOptionsSetValue(NULL, "-wall_box_hi", buf));
-  }
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_hi", &set));
-  if (!set) {
-    PetscCall(PetscSNPrintf(buf, sizeof(buf), "%g,%g,%g", L, L, H));
-    PetscCall(PetscOptionsSetValue(NULL, "-generator_hi", buf));
-  }
-  PetscFunctionReturn(0);
-}
-
+// LIGGGHTS peer scene. The driver sets these values on the objects it makes
+// (PETSc style: create, set, then set from options); every option given on the
+// command line or in a file overrides them, and a value a chosen type does not
+// have (the sphere radius with -shape_type ls, the Hertz moduli with -contact_type
+// feng) is simply not set.
 static PetscErrorCode Run(AppCtx *ctx)
 {
+  const MPI_Comm comm = PETSC_COMM_WORLD;
   PetscFunctionBeginUser;
-  Sim sim(PETSC_COMM_WORLD);
+  Sim sim(comm);
   {
-    // The shape's own default radius is not this scene's: 2 mm unless given.
-    PetscBool set, lib;
-    char      type[64] = "sphere";
-    PetscCall(PetscOptionsGetString(NULL, NULL, "-shape_type", type, sizeof(type), NULL));
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-shape_library", &lib));
-    PetscCall(PetscOptionsHasName(NULL, NULL, "-shape_sphere_radius", &set));
-    if (!set && !lib && !std::strcmp(type, "sphere")) PetscCall(PetscOptionsSetValue(NULL, "-shape_sphere_radius", "0.002"));
+    std::unique_ptr<Shape> shape; // used unless -shape_library names a file
+    PetscCall(ShapeCreateType(comm, NULL, SHAPE_SPHERE, &shape));
+    ShapeSphereSetRadius(*shape, 0.002);
+    PetscCall(sim.AddShapesFromOptions(NULL, std::move(shape)));
   }
-  PetscCall(sim.AddShapesFromOptions(NULL));
-  PetscCall(DefaultScene(ctx, sim.Shapes().MaxBoundingRadius()));
+  sim.SetDefaultDensity(2500);
+  sim.SetDefaultTimeStep(1e-5);
+  sim.SetDefaultFinalTime(0.3);
+  std::unique_ptr<ContactLaw> law;
+  PetscCall(ContactLawCreateType(comm, NULL, CONTACT_HERTZ, &law));
+  law->SetFriction(0.5);
+  law->SetElasticModuli(1e7, 0.3);
+  law->SetRestitution(0.5);
+  PetscCall(ContactLawSetFromOptions(*law));
+  sim.SetContactLaw(std::move(law));
+  // Box and release region tall enough for the lattice of N grains of bounding radius r
+  // (from the shapes already built, so any shape fits and a bad shape is reported as such).
+  const double r = sim.Shapes().MaxBoundingRadius(), h = 2.1 * r, L = 0.1;
+  PetscCheck(L > 2 * r, comm, PETSC_ERR_ARG_OUTOFRANGE, "The grains (bounding radius %g m) do not fit the %g m box of ex3", r, L);
+  const PetscInt per_layer = (PetscInt)std::pow(std::floor((L - 2 * r) / h) + 1, 2);
+  const double   H = (double)(ctx->n / per_layer + 2) * h + 2 * r;
+  {
+    std::unique_ptr<Wall> box;
+    const double          lo[3] = {0, 0, 0}, hi[3] = {L, L, H + 0.01};
+    PetscCall(WallCreateType(comm, NULL, WALL_BOX, &box));
+    WallBoxSetBounds(*box, lo, hi);
+    PetscCall(WallSetFromOptions(*box));
+    sim.SetWall(std::move(box));
+  }
   PetscCall(sim.SetFromOptions());
   std::unique_ptr<Generator> gen;
-  PetscCall(GeneratorCreate(PETSC_COMM_WORLD, NULL, &gen));
-  PetscBool set;
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-generator_n", &set));
-  if (!set) gen->SetCount(ctx->n);
+  {
+    const double lo[3] = {0, 0, 0}, hi[3] = {L, L, H};
+    PetscCall(GeneratorCreateType(comm, NULL, GENERATOR_LATTICE, &gen));
+    gen->SetRegion(lo, hi);
+    gen->SetCount(ctx->n); // -generator_n overrides -n_particles
+    GeneratorLatticeSetJitter(*gen, 0.5);
+    PetscCall(GeneratorSetFromOptions(*gen));
+  }
   PetscCall(gen->Generate(sim));
   PetscCall(sim.SetUp());
+  PetscBool set;
   PetscCall(PetscOptionsHasName(NULL, NULL, "-sim_view", &set));
   if (set) PetscCall(sim.View(PETSC_VIEWER_STDOUT_WORLD));
   PetscCall(sim.Run());

@@ -142,7 +142,7 @@ double MeanSpeed(const std::vector<ParticleRecord> &p)
 double Mass(const Sim &sim, const std::vector<ParticleRecord> &p)
 {
   double m = 0;
-  for (auto &q : p) m += sim.Mat().density * sim.Shapes()[q.shape].volume;
+  for (auto &q : p) m += sim.ShapeMaterial(q.shape).density * sim.Shapes()[q.shape].volume;
   return m;
 }
 

@@ -148,6 +148,15 @@ struct ContactWork {
 class ContactLaw : public Object {
 public:
   virtual PetscErrorCode SetUp() { return 0; }
+  // Driver setters, PETSc style: called between ContactLawCreateType and
+  // ContactLawSetFromOptions, whose options override them. A law takes the
+  // values it has a parameter for and ignores the others, so a driver gives
+  // its scene's defaults whatever -contact_type the user picks.
+  virtual void SetStiffness(double kn, double kt) { (void)kn, (void)kt; } // N/m; kt < 0: the law's default from kn
+  virtual void SetFriction(double mu) { (void)mu; }
+  virtual void SetDampingRatio(double zeta) { (void)zeta; }
+  virtual void SetElasticModuli(double E, double nu) { (void)E, (void)nu; } // laws derived from the moduli (hertz)
+  virtual void SetRestitution(double e) { (void)e; }                        // laws whose damping follows it (hertz)
   // Forces, torques and history update for every pair, once per step.
   virtual PetscErrorCode ComputeForces(ContactWork &work) const = 0;
   // Whether tangential springs must be stored (false with mu = 0 or kt = 0).
@@ -184,6 +193,10 @@ protected:
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);
 PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create);
 PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<ContactLaw> *law);
+// Life cycle in pieces: the type (-contact_type, default deftype), then the setters,
+// then ContactLawSetFromOptions (options under the law's prefix) and SetUp.
+PetscErrorCode ContactLawCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<ContactLaw> *law);
+PetscErrorCode ContactLawSetFromOptions(ContactLaw &law);
 
 PetscErrorCode ContactLawCreate_Linear(std::unique_ptr<ContactLaw> *);
 PetscErrorCode ContactLawCreate_Hertz(std::unique_ptr<ContactLaw> *);

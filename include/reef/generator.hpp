@@ -45,6 +45,8 @@ PetscErrorCode GeneratorCreate(MPI_Comm comm, const char prefix[], std::unique_p
 // then GeneratorSetFromOptions.
 PetscErrorCode GeneratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Generator> *gen);
 PetscErrorCode GeneratorSetFromOptions(Generator &gen);
+// Type setter (no-op on other types): random displacement of each site, a fraction of the gap.
+void GeneratorLatticeSetJitter(Generator &gen, double jitter);
 PetscErrorCode GeneratorCreate_Insert(std::unique_ptr<Generator> *);
 PetscErrorCode GeneratorCreate_Lattice(std::unique_ptr<Generator> *);
 PetscErrorCode GeneratorCreate_Random(std::unique_ptr<Generator> *);

@@ -80,6 +80,12 @@ PetscErrorCode ShapeRegister(const char name[], ShapeCreateFn create);
 PetscErrorCode ShapeCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Shape> *shape);
 // Same with the type given in code (option -shape_type still overrides).
 PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const char type[], std::unique_ptr<Shape> *shape);
+// Life cycle in pieces: the type (-shape_type, default deftype), then setters, then
+// ShapeSetFromOptions (the type's options override the setters), then SetUp.
+PetscErrorCode ShapeCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Shape> *shape);
+PetscErrorCode ShapeSetFromOptions(Shape &shape);
+// Type setter (no-op on other types): the radius of a sphere (m).
+void ShapeSphereSetRadius(Shape &shape, double radius);
 
 // Helpers for implementations: finish a template from its node set.
 // Groups nodes into clusters of about `per_cluster` nodes by spatial bisection

@@ -48,7 +48,10 @@ struct ParticleRecord {
   double   f[3] = {0, 0, 0}, t[3] = {0, 0, 0}; // contact + wall force and torque of the last step (gravity excluded)
 };
 
+// A particle material. A run has the default one (-material_*) and any named in
+// -materials a,b (options -a_material_*); a shape takes one by -shape_material NAME.
 struct Material {
+  std::string name;      // empty: the default material
   double density = 2650; // kg/m^3
   double E = 0, nu = 0;  // for Hertz (0: unset)
 };
@@ -102,7 +105,10 @@ public:
   PetscErrorCode AddShapeFromOptions(const char prefix[], PetscInt *index);
   // The shapes of a run: every template of -shape_library FILE.h5 (built once each as
   // -shape_library_as sh|ls|native, drawn by their weights), or else the one shape of -shape_type.
-  PetscErrorCode AddShapesFromOptions(const char prefix[]);
+  // `fallback`, if given, is the driver's shape for the case without a library (made by
+  // ShapeCreateType with its setters); its options are read here and it is set up.
+  // -shape_material NAME (under prefix) gives the shapes a material of -materials.
+  PetscErrorCode AddShapesFromOptions(const char prefix[], std::unique_ptr<Shape> fallback = nullptr);
   PetscErrorCode AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index);
   // Adds the particles given on this rank (collective); global ids follow rank order.
   PetscErrorCode AddParticles(const std::vector<ParticleRecord> &parts);
@@ -121,7 +127,11 @@ public:
   PetscInt         StepsToRun() const;
   double           CriticalTimeStep() const { return dt_crit_; }
   const ShapeLibrary &Shapes() const { return lib_; }
-  const Material  &Mat() const { return mat_; }
+  const Material  &Mat() const { return mat_; } // the default material (-material_*)
+  // The material of template s (after SetUp; before it, the default one).
+  const Material  &ShapeMaterial(PetscInt s) const { return (size_t)s < tmat_.size() ? mats_[tmat_[s]] : mat_; }
+  // Gives template s the material of that name (-materials), resolved at SetUp; "" is the default.
+  void             SetShapeMaterial(PetscInt s, const std::string &name);
   ContactLaw      &Law() { return *law_; }
   const std::vector<std::unique_ptr<Wall>> &Walls() const { return walls_; }
   std::array<double, 3> DomainLo() const { return lo_; }
@@ -175,6 +185,20 @@ public:
   void SetContactLaw(std::unique_ptr<ContactLaw> law) { law_ = std::move(law); }
   void SetIntegrator(std::unique_ptr<Integrator> integ) { integ_ = std::move(integ); }
   void AddWall(std::unique_ptr<Wall> wall) { walls_.push_back(std::move(wall)); }
+  // The wall of -wall_type made by the driver with its scene's defaults (WallCreateType,
+  // setters, WallSetFromOptions): Sim then makes none from -wall_type itself.
+  void SetWall(std::unique_ptr<Wall> wall)
+  {
+    walls_.push_back(std::move(wall));
+    options_wall_made_ = true;
+  }
+  // Default gravity (-gravity overrides).
+  void SetDefaultGravity(const double g[3])
+  {
+    for (int k = 0; k < 3; ++k) gravity_[k] = g[k];
+  }
+  // Default run length in simulated time (s), used only when neither -steps nor -t_final is given.
+  void SetDefaultFinalTime(double t) { default_t_final_ = t; }
   // Default time step, density and domain (-dt, -material_density, -domain_lo/hi override them).
   void SetDefaultTimeStep(double dt) { dt_ = dt; }
   void SetDefaultDensity(double rho) { mat_.density = rho; }
@@ -206,6 +230,7 @@ private:
     PetscInt  *shape = nullptr, *flags = nullptr;
     int64_t   *gid = nullptr;
   };
+  PetscErrorCode AddDriverShape(const char prefix[], std::unique_ptr<Shape> s, PetscInt *index);
   PetscErrorCode GetFields();
   PetscErrorCode RestoreFields();
   PetscErrorCode CreateSwarm();
@@ -241,6 +266,11 @@ private:
   PetscInt    n_owned_ = 0, n_ghost_ = 0;
 
   ShapeLibrary lib_;
+  std::vector<std::string> tmat_name_; // per template: its material's name (SetShapeMaterial)
+  std::vector<PetscInt>    tmat_;      // per template: index into mats_ (SetUp)
+  std::vector<Material>    mats_;      // the default material first, then -materials
+  bool     options_wall_made_ = false; // SetWall: the -wall_type wall came from the driver
+  double   default_t_final_ = -1;
   std::string  lib_file_, lib_as_; // -shape_library and its representation (empty: shapes added one by one)
   Material     mat_;
   std::unique_ptr<ContactLaw> law_;

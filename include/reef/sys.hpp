@@ -100,7 +100,7 @@ struct Registry {
 //   ObjectSetFromOptions reads the type's options under the object's prefix, which
 //                        override the setters' values;
 //   SetUp                (objects that have one) checks and builds.
-// ObjectCreate does the first and third at once (all under one -help heading).
+// ObjectCreate does the first and third at once.
 template <class T>
 PetscErrorCode ObjectCreateType(MPI_Comm comm, const char prefix[], const char option[], const char deftype[], const char heading[], const Registry &reg,
                                 std::unique_ptr<T> *obj)
@@ -123,39 +123,28 @@ PetscErrorCode ObjectCreateType(MPI_Comm comm, const char prefix[], const char o
   PetscFunctionReturn(0);
 }
 
-// Reads the options of an object made by ObjectCreateType, under its prefix.
+// Reads the options of an object made by ObjectCreateType, under its prefix. The
+// -help heading names the type: PETSc prints a (prefix, heading) pair only once.
 template <class T>
 PetscErrorCode ObjectSetFromOptions(T &obj, const char heading[])
 {
+  const std::string title = std::string(heading) + ": " + obj.Type();
   PetscFunctionBegin;
-  PetscOptionsBegin(obj.Comm(), obj.Prefix().empty() ? NULL : obj.Prefix().c_str(), heading, "ReefDEM");
+  PetscOptionsBegin(obj.Comm(), obj.Prefix().empty() ? NULL : obj.Prefix().c_str(), title.c_str(), "ReefDEM");
   PetscCall(obj.SetFromOptions(PetscOptionsObject));
   PetscOptionsEnd();
   PetscFunctionReturn(0);
 }
 
 // Creates an object of the type named by option `option` (default `deftype`),
-// then reads the type's options, all under one -help heading.
+// then reads the type's options: ObjectCreateType + ObjectSetFromOptions.
 template <class T>
 PetscErrorCode ObjectCreate(MPI_Comm comm, const char prefix[], const char option[], const char deftype[], const char heading[], const Registry &reg,
                             std::unique_ptr<T> *obj)
 {
-  using Factory = PetscErrorCode (*)(std::unique_ptr<T> *);
-  char      type[64];
-  PetscBool set;
-  Factory   create = nullptr;
-
   PetscFunctionBegin;
-  PetscCall(PetscStrncpy(type, deftype, sizeof(type)));
-  PetscOptionsBegin(comm, prefix, heading, "ReefDEM");
-  PetscCall(PetscOptionsFList(option, heading, "ObjectCreate", reg.list, type, type, sizeof(type), &set));
-  PetscCall(PetscFunctionListFind(reg.list, type, &create));
-  PetscCheck(create, comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "Unknown type \"%s\" for option -%s%s; valid types are: %s", type, prefix ? prefix : "", option + 1,
-             reg.Names().c_str());
-  PetscCall(create(obj));
-  (*obj)->SetIdentity(comm, type, prefix ? prefix : "");
-  PetscCall((*obj)->SetFromOptions(PetscOptionsObject));
-  PetscOptionsEnd();
+  PetscCall(ObjectCreateType(comm, prefix, option, deftype, heading, reg, obj));
+  PetscCall(ObjectSetFromOptions(**obj, heading));
   PetscFunctionReturn(0);
 }
 

@@ -48,6 +48,14 @@ using WallCreateFn = PetscErrorCode (*)(std::unique_ptr<Wall> *);
 PetscErrorCode WallRegister(const char name[], WallCreateFn create);
 // Reads -wall_type under prefix; returns null in *wall when -wall_type is not given.
 PetscErrorCode WallCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Wall> *wall);
+// Life cycle in pieces: the type (-wall_type under prefix, default deftype, made
+// whether or not the option is given), then setters, then WallSetFromOptions,
+// which reads the type's options (they override the setters) and sets it up.
+PetscErrorCode WallCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Wall> *wall);
+PetscErrorCode WallSetFromOptions(Wall &wall);
+// Type setters: no-ops on walls of another type.
+void WallBoxSetBounds(Wall &w, const double lo[3], const double hi[3]);
+void WallPlaneSetPlane(Wall &w, const double point[3], const double normal[3]);
 // A wall made in code from the given planes (drivers: e.g. a box with a gate, several walls).
 PetscErrorCode WallCreateFromPlanes(MPI_Comm comm, const std::string &name, const std::vector<WallPlane> &planes, std::unique_ptr<Wall> *wall);
 PetscErrorCode WallCreate_Plane(std::unique_ptr<Wall> *);

@@ -118,7 +118,16 @@ PetscErrorCode Sim::SceneDescription(std::vector<std::pair<std::string, std::str
   parts->push_back({"particles", ""}); // filled by the checkpoint writer (the count is global)
   PetscCall(ViewText(*law_, &text));
   parts->push_back({"law", text});
-  parts->push_back({"material", "density " + G17(mat_.density) + " kg/m^3, E " + G17(mat_.E) + " Pa, nu " + G17(mat_.nu)});
+  {
+    // One material reads as it always has; named ones (-materials) follow with their shapes.
+    std::string m = "density " + G17(mat_.density) + " kg/m^3, E " + G17(mat_.E) + " Pa, nu " + G17(mat_.nu);
+    for (size_t k = 1; k < mats_.size(); ++k) {
+      m += "; " + mats_[k].name + ": density " + G17(mats_[k].density) + " kg/m^3, E " + G17(mats_[k].E) + " Pa, nu " + G17(mats_[k].nu) + ", shapes";
+      for (size_t s = 0; s < tmat_.size(); ++s)
+        if (tmat_[s] == (PetscInt)k) m += " " + std::to_string(s);
+    }
+    parts->push_back({"material", m});
+  }
   {
     std::ostringstream o;
     for (size_t w = 0; w < planes_.size(); ++w) {

@@ -32,6 +32,8 @@ PetscErrorCode Sim::SetFromOptions()
   PetscInt  n;
   PetscBool set, analytic = PETSC_TRUE;
   char      buf[PETSC_MAX_PATH_LEN];
+  char     *wnames[16]; // -walls
+  PetscInt  nw = 0;
   PetscFunctionBegin;
   PetscCall(ReefCoreInitialize());
   PetscOptionsBegin(comm_, NULL, "Simulation options", "Sim");
@@ -69,6 +71,26 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCheck(mat_.density > 0 && std::isfinite(mat_.density), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-material_density must be positive (kg/m^3), got %g", mat_.density);
   PetscCall(PetscOptionsReal("-material_E", "Particle Young's modulus (Pa; 0: the contact law's)", "Sim", mat_.E, &mat_.E, NULL));
   PetscCall(PetscOptionsReal("-material_nu", "Particle Poisson's ratio", "Sim", mat_.nu, &mat_.nu, NULL));
+  {
+    char    *names[16];
+    PetscInt nm = 16;
+    PetscCall(PetscOptionsStringArray("-materials", "Further materials a,b,...: each reads -a_material_density, -a_material_E, -a_material_nu; a shape takes one by -shape_material a", "Sim",
+                                      names, &nm, &set));
+    mats_.assign(1, mat_);
+    for (PetscInt i = 0; set && i < nm; ++i) {
+      Material m = mat_; // unset values follow the default material
+      m.name     = names[i];
+      PetscCall(PetscFree(names[i]));
+      PetscCheck(!m.name.empty(), comm_, PETSC_ERR_ARG_WRONG, "-materials: empty material name");
+      for (const Material &o : mats_) PetscCheck(o.name != m.name, comm_, PETSC_ERR_ARG_WRONG, "-materials names \"%s\" twice", m.name.c_str());
+      const std::string pre = "-" + m.name + "_material_";
+      PetscCall(PetscOptionsReal((pre + "density").c_str(), "Density of this material (kg/m^3)", "Sim", m.density, &m.density, NULL));
+      PetscCheck(m.density > 0 && std::isfinite(m.density), comm_, PETSC_ERR_ARG_OUTOFRANGE, "%sdensity must be positive (kg/m^3), got %g", pre.c_str(), m.density);
+      PetscCall(PetscOptionsReal((pre + "E").c_str(), "Young's modulus of this material (Pa)", "Sim", m.E, &m.E, NULL));
+      PetscCall(PetscOptionsReal((pre + "nu").c_str(), "Poisson's ratio of this material", "Sim", m.nu, &m.nu, NULL));
+      mats_.push_back(m);
+    }
+  }
   PetscCall(PetscOptionsReal("-max_velocity", "A particle faster than this stops the run as unstable (m/s)", "Sim", max_velocity_, &max_velocity_, NULL));
   PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
   PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
@@ -104,7 +126,11 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint file", "Sim", buf, buf, sizeof(buf), NULL));
   restart_file_ = buf;
   PetscCall(RestartAllowFromOptions(PetscOptionsObject));
+  nw = 16;
+  PetscCall(PetscOptionsStringArray("-walls", "Further walls a,b,...: each made from -a_wall_type and its options under the prefix a_", "Sim", wnames, &nw, &set));
+  if (!set) nw = 0;
   PetscOptionsEnd();
+  if (steps_ < 0 && t_final_ < 0 && default_t_final_ >= 0) t_final_ = default_t_final_;
 
   // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
   if (!law_) PetscCall(ContactLawCreate(comm_, NULL, &law_));
@@ -112,28 +138,66 @@ PetscErrorCode Sim::SetFromOptions()
   if (!integ_) PetscCall(IntegratorCreate(comm_, NULL, &integ_));
   if (!det_) PetscCall(DetectorCreate(comm_, NULL, &det_));
   std::unique_ptr<Wall> w;
-  PetscCall(WallCreate(comm_, NULL, &w));
+  if (!options_wall_made_) PetscCall(WallCreate(comm_, NULL, &w)); // the driver's SetWall stands for it
   if (w) walls_.push_back(std::move(w));
+  for (PetscInt i = 0; i < nw; ++i) {
+    const std::string pre = std::string(wnames[i]) + "_";
+    PetscCall(PetscFree(wnames[i]));
+    PetscCall(WallCreate(comm_, pre.c_str(), &w));
+    PetscCheck(w, comm_, PETSC_ERR_ARG_WRONG, "-walls names \"%s\", but -%swall_type is not given (valid types: plane, box)", pre.substr(0, pre.size() - 1).c_str(), pre.c_str());
+    walls_.push_back(std::move(w));
+  }
   planes_.clear(), plane_E_.clear(), plane_nu_.clear();
   for (auto &wall : walls_)
     for (const WallPlane &p : wall->Planes()) planes_.push_back(p), plane_E_.push_back(wall->E()), plane_nu_.push_back(wall->Nu());
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
+// -shape_material NAME under prefix (empty: the default material).
+static PetscErrorCode ShapeMaterialOption(const char prefix[], std::string *name)
 {
-  std::unique_ptr<Shape> s;
-  PetscBool              view = PETSC_FALSE;
+  char      buf[256] = "";
+  PetscBool set;
   PetscFunctionBegin;
-  PetscCall(ShapeCreate(comm_, prefix, &s));
-  PetscCall(s->SetUp());
-  PetscCall(PetscOptionsGetBool(NULL, prefix, "-shape_view", &view, NULL));
-  if (view) PetscCall(s->View(PETSC_VIEWER_STDOUT_(comm_)));
-  PetscCall(AddShape(s->Template(), index));
+  PetscCall(PetscOptionsGetString(NULL, prefix, "-shape_material", buf, sizeof buf, &set));
+  *name = set ? buf : "";
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AddShapesFromOptions(const char prefix[])
+PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
+{
+  std::unique_ptr<Shape> s;
+  PetscFunctionBegin;
+  PetscCall(ShapeCreateType(comm_, prefix, SHAPE_SPHERE, &s));
+  PetscCall(AddDriverShape(prefix, std::move(s), index));
+  PetscFunctionReturn(0);
+}
+
+// Reads the options of a shape made by ShapeCreateType, sets it up and adds it.
+PetscErrorCode Sim::AddDriverShape(const char prefix[], std::unique_ptr<Shape> s, PetscInt *index)
+{
+  PetscBool   view = PETSC_FALSE;
+  PetscInt    i;
+  std::string mat;
+  PetscFunctionBegin;
+  PetscCall(ShapeSetFromOptions(*s));
+  PetscCall(s->SetUp());
+  PetscCall(PetscOptionsGetBool(NULL, prefix, "-shape_view", &view, NULL));
+  if (view) PetscCall(s->View(PETSC_VIEWER_STDOUT_(comm_)));
+  PetscCall(AddShape(s->Template(), &i));
+  PetscCall(ShapeMaterialOption(prefix, &mat));
+  SetShapeMaterial(i, mat);
+  if (index) *index = i;
+  PetscFunctionReturn(0);
+}
+
+void Sim::SetShapeMaterial(PetscInt s, const std::string &name)
+{
+  if ((size_t)s >= tmat_name_.size()) tmat_name_.resize(s + 1);
+  tmat_name_[s] = name;
+}
+
+PetscErrorCode Sim::AddShapesFromOptions(const char prefix[], std::unique_ptr<Shape> fallback)
 {
   char      file[PETSC_MAX_PATH_LEN] = "", as[32] = "native";
   PetscBool set;
@@ -143,11 +207,16 @@ PetscErrorCode Sim::AddShapesFromOptions(const char prefix[])
   PetscCall(PetscOptionsString("-shape_library_as", "Representation of the library's templates in the DEM: sh | ls | sphere | native", "Sim", as, as, sizeof as, NULL));
   PetscOptionsEnd();
   if (!set || !file[0]) {
-    PetscCall(AddShapeFromOptions(prefix, NULL));
+    if (fallback) PetscCall(AddDriverShape(prefix, std::move(fallback), NULL));
+    else PetscCall(AddShapeFromOptions(prefix, NULL));
     PetscFunctionReturn(0);
   }
   ShapeLibraryLoadInfo info;
+  const PetscInt       first = lib_.Size();
+  std::string          mat;
   PetscCall(ShapeLibraryLoad(comm_, prefix, file, as, &lib_, &info));
+  PetscCall(ShapeMaterialOption(prefix, &mat));
+  for (PetscInt s = first; s < lib_.Size(); ++s) SetShapeMaterial(s, mat);
   lib_file_ = file, lib_as_ = as;
   PetscFunctionReturn(0);
 }
@@ -228,7 +297,7 @@ PetscErrorCode Sim::CheckTimeStep()
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
     const double         R = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
-    dt_crit_               = std::min(dt_crit_, law_->CriticalTimeStep(tmass_[s], R, mat_.E, mat_.nu, 0));
+    dt_crit_               = std::min(dt_crit_, law_->CriticalTimeStep(tmass_[s], R, mats_[tmat_[s]].E, mats_[tmat_[s]].nu, 0));
   }
   // Flat faces: under a law whose force follows the intruding area (feng) a face is
   // far stiffer than a curved contact. Its normal mode on a wall (mass m) and face
@@ -278,17 +347,34 @@ PetscErrorCode Sim::SetUp()
   PetscCheck(law_, comm_, PETSC_ERR_ORDER, "Call Sim::SetFromOptions() before Sim::SetUp()");
   PetscCheck(lib_.Size() > 0, comm_, PETSC_ERR_ORDER, "The simulation has no shapes: add one before SetUp()");
   tmass_.resize(lib_.Size()), tinertia_.resize(3 * lib_.Size());
+  if (mats_.empty()) mats_.assign(1, mat_);
+  tmat_.assign(lib_.Size(), 0);
+  tmat_name_.resize(lib_.Size());
+  bool one_elastic = true; // every material has the same E and nu (the fused sphere kernel takes one pair)
+  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+    const std::string &nm = tmat_name_[s];
+    if (nm.empty()) continue;
+    std::string valid;
+    for (size_t m = 1; m < mats_.size(); ++m) {
+      if (mats_[m].name == nm) tmat_[s] = (PetscInt)m;
+      valid += (m > 1 ? ", " : "") + mats_[m].name;
+    }
+    PetscCheck(tmat_[s] > 0, comm_, PETSC_ERR_ARG_WRONG, "Shape %" PetscInt_FMT " (%s) asks for material \"%s\" (-shape_material), which -materials does not name (it names: %s)", s,
+               lib_[s].name.c_str(), nm.c_str(), valid.empty() ? "none" : valid.c_str());
+    one_elastic = one_elastic && mats_[tmat_[s]].E == mat_.E && mats_[tmat_[s]].nu == mat_.nu;
+  }
   bool all_spheres = true;
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
-    tmass_[s] = mat_.density * lib_[s].volume;
-    for (int k = 0; k < 3; ++k) tinertia_[3 * s + k] = mat_.density * lib_[s].inertia[k];
+    const double rho = mats_[tmat_[s]].density;
+    tmass_[s]        = rho * lib_[s].volume;
+    for (int k = 0; k < 3; ++k) tinertia_[3 * s + k] = rho * lib_[s].inertia[k];
     all_spheres = all_spheres && lib_[s].kind == ShapeKind::Sphere;
   }
   // Spheres without friction feel no torque: no rotation is integrated.
   rotate_      = !(all_spheres && law_->Friction() <= 0);
   // History: tangential springs, and the damping state of pairs that go through the node path.
   use_history_ = law_->NeedsHistory() || (law_->Damped() && !(all_spheres && analytic_spheres_));
-  batch_       = analytic_spheres_ && law_->HasSphereBatch();
+  batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
   if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
@@ -384,7 +470,8 @@ void Sim::FillBody(PetscInt i, BodyState &b) const
   b.mass   = mass_[i];
   b.radius = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
   b.size   = t.equivalent_diameter;
-  b.E = mat_.E, b.nu = mat_.nu;
+  const Material &m = mats_[tmat_[fl_.shape[i]]];
+  b.E = m.E, b.nu = m.nu;
   b.shape = &t;
 }
 
@@ -489,8 +576,8 @@ PetscErrorCode Sim::ComputeForces()
       for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
       for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
       A.mass = 0, A.radius = 0, A.size = 0, A.shape = &plane_tpl_[w];
-      A.E = plane_E_[w] > 0 ? plane_E_[w] : mat_.E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : mat_.nu;
       FillBody(i, bodies_[2 * k + 1]);
+      A.E = plane_E_[w] > 0 ? plane_E_[w] : bodies_[2 * k + 1].E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : bodies_[2 * k + 1].nu; // unset: the particle's
       const ShapeTemplate &t = lib_[fl_.shape[i]];
       if (analytic_spheres_ && t.kind == ShapeKind::Sphere) {
         const double delta = t.bounding_radius - h;

@@ -24,6 +24,21 @@ PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ContactLawCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<ContactLaw> *law)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreateType(comm, prefix, "-contact_type", deftype, "Contact law", ContactLawList, law));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLawSetFromOptions(ContactLaw &law)
+{
+  PetscFunctionBegin;
+  PetscCall(ObjectSetFromOptions(law, "Contact law"));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
 {
   PetscFunctionBegin;

@@ -29,6 +29,21 @@ PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const cha
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ShapeCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Shape> *shape)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreateType(comm, prefix, "-shape_type", deftype, "Particle shape", ShapeList, shape));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ShapeSetFromOptions(Shape &shape)
+{
+  PetscFunctionBegin;
+  PetscCall(ObjectSetFromOptions(shape, "Particle shape"));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Shape::View(PetscViewer viewer) const
 {
   PetscFunctionBegin;

@@ -30,6 +30,22 @@ PetscErrorCode WallCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Wa
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode WallCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Wall> *wall)
+{
+  PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize());
+  PetscCall(ObjectCreateType(comm, prefix, "-wall_type", deftype, "Walls", WallList, wall));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WallSetFromOptions(Wall &wall)
+{
+  PetscFunctionBegin;
+  PetscCall(ObjectSetFromOptions(wall, "Walls"));
+  PetscCall(wall.SetUp());
+  PetscFunctionReturn(0);
+}
+
 namespace {
 // Planes given in code; no options of its own.
 class WallPlanes : public Wall {

@@ -37,7 +37,7 @@ public:
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Feng energy-conserving contact options");
     PetscCall(PetscOptionsReal("-contact_kn", "Equivalent normal stiffness (N/m)", "ContactFeng", kn_, &kn_, NULL));
-    kt_ = 2.0 / 7.0 * kn_;
+    if (!kt_set_) kt_ = 2.0 / 7.0 * kn_;
     PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness of a contact (N/m), default 2/7 kn", "ContactFeng", kt_, &kt_, NULL));
     PetscCall(PetscOptionsReal("-contact_cs", "Sigmoid constant c_s of eq. 9", "ContactFeng", cs_, &cs_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactFeng", mu_, &mu_, NULL));
@@ -47,6 +47,9 @@ public:
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
+  void SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
+  void SetFriction(double mu) override { mu_ = mu; }
+  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
@@ -87,6 +90,7 @@ private:
 
 private:
   double kn_ = 1e5, kt_ = 2.0 / 7.0 * 1e5, cs_ = 100, mu_ = 0.5, zeta_ = 0, dmax_ = 0.45;
+  bool   kt_set_ = false; // kt given by a setter (else 2/7 kn)
 };
 
 PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const

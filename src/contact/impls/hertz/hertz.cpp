@@ -11,6 +11,13 @@
 namespace reef {
 namespace {
 
+// LIGGGHTS' damping ratio of a Hertz contact with restitution e.
+double DampingRatioFromRestitution(double e)
+{
+  const double l = std::log(e);
+  return -std::sqrt(5.0 / 6.0) * l / std::sqrt(l * l + M_PI * M_PI);
+}
+
 class ContactHertz : public ContactLaw {
 public:
   PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
@@ -27,13 +34,16 @@ public:
     PetscCall(PetscOptionsReal("-contact_restitution", "Restitution coefficient; sets the damping ratio as LIGGGHTS does (zeta = -sqrt(5/6) ln e / sqrt(ln^2 e + pi^2))", "ContactHertz", e, &e, &eset));
     if (eset) {
       PetscCheck(e > 0 && e <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_restitution must be in (0, 1], got %g", prefix_.c_str(), e);
-      const double l = std::log(e);
-      zeta_          = -std::sqrt(5.0 / 6.0) * l / std::sqrt(l * l + M_PI * M_PI);
+      zeta_ = DampingRatioFromRestitution(e);
     }
     PetscCall(PetscOptionsBool("-contact_tangential", "Mindlin tangential spring (off: frictionless)", "ContactHertz", tangential_, &tangential_, NULL));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
+  void SetFriction(double mu) override { mu_ = mu; }
+  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
+  void SetElasticModuli(double E, double nu) override { E_ = E, nu_ = nu; }
+  void SetRestitution(double e) override { zeta_ = e > 0 && e <= 1 ? DampingRatioFromRestitution(e) : -1; } // SetUp reports a bad e
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;

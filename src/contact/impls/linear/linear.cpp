@@ -20,7 +20,7 @@ public:
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Linear spring-dashpot options");
     PetscCall(PetscOptionsReal("-contact_kn", "Normal stiffness (N/m)", "ContactLinear", kn_, &kn_, NULL));
-    kt_ = 2.0 / 7.0 * kn_;
+    if (!kt_set_) kt_ = 2.0 / 7.0 * kn_;
     PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness (N/m), default 2/7 kn", "ContactLinear", kt_, &kt_, NULL));
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta (0 <= zeta < 1)", "ContactLinear", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactLinear", mu_, &mu_, NULL));
@@ -28,6 +28,9 @@ public:
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
+  void SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
+  void SetFriction(double mu) override { mu_ = mu; }
+  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
@@ -76,6 +79,7 @@ public:
 
 private:
   double kn_ = 1e5, kt_ = 0, zeta_ = 0, mu_ = 0.5;
+  bool   kt_set_ = false; // kt given by a setter (else 2/7 kn)
 };
 
 } // namespace

@@ -77,11 +77,18 @@ public:
     PetscFunctionReturn(0);
   }
 
+  void SetJitter(double j) { jitter_ = j; }
+
 private:
   double spacing_ = 0, jitter_ = 0;
 };
 
 } // namespace
+
+void GeneratorLatticeSetJitter(Generator &g, double jitter)
+{
+  if (auto *l = dynamic_cast<GeneratorLattice *>(&g)) l->SetJitter(jitter);
+}
 
 PetscErrorCode GeneratorCreate_Lattice(std::unique_ptr<Generator> *g)
 {

@@ -27,6 +27,8 @@ public:
     PetscFunctionReturn(0);
   }
 
+  void SetRadius(double r) { radius_ = r; }
+
 private:
   double   radius_ = 0.005;
   PetscInt nodes_  = 1000;
@@ -65,6 +67,11 @@ PetscErrorCode SphereTemplateCreate(double R, PetscInt nodes, std::shared_ptr<Sh
   PetscCall(SurfaceNodesCluster(nd, 32));
   *out = t;
   PetscFunctionReturn(0);
+}
+
+void ShapeSphereSetRadius(Shape &s, double radius)
+{
+  if (auto *p = dynamic_cast<ShapeSphere *>(&s)) p->SetRadius(radius);
 }
 
 PetscErrorCode ShapeCreate_Sphere(std::unique_ptr<Shape> *s)

@@ -20,7 +20,7 @@ class WallBox : public Wall {
 public:
   PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
   {
-    PetscReal lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    PetscReal *lo = lo_, *hi = hi_; // defaults: WallBoxSetBounds, else the unit cube
     PetscInt  nlo = 3, nhi = 3, nopen = 6;
     PetscBool set;
     char     *open[6];
@@ -76,7 +76,6 @@ public:
       if (f == fm) { w.v[a] = s * vmove; w.t_move = tmove; }
       planes_.push_back(w);
     }
-    for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
     PetscFunctionReturn(0);
   }
   PetscErrorCode View(PetscViewer v) const override
@@ -88,11 +87,21 @@ public:
     PetscFunctionReturn(0);
   }
 
+  void SetBounds(const double lo[3], const double hi[3])
+  {
+    for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
+  }
+
 private:
-  double lo_[3] = {0, 0, 0}, hi_[3] = {0, 0, 0};
+  double lo_[3] = {0, 0, 0}, hi_[3] = {1, 1, 1};
 };
 
 } // namespace
+
+void WallBoxSetBounds(Wall &w, const double lo[3], const double hi[3])
+{
+  if (auto *b = dynamic_cast<WallBox *>(&w)) b->SetBounds(lo, hi);
+}
 
 PetscErrorCode WallCreate_Box(std::unique_ptr<Wall> *w)
 {

@@ -10,7 +10,7 @@ class WallPlaneType : public Wall {
 public:
   PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
   {
-    PetscReal p[3] = {0, 0, 0}, n[3] = {0, 0, 1}, v[3] = {0, 0, 0};
+    PetscReal *p = p_, *n = n_, v[3] = {0, 0, 0}; // defaults: WallPlaneSetPlane, else z = 0 facing +z
     PetscInt  np = 3, nn = 3, nv = 3;
     PetscBool set;
     WallPlane w;
@@ -28,7 +28,7 @@ public:
     PetscOptionsHeadEnd();
     const double nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     PetscCheck(nl > 0 && std::isfinite(nl), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%swall_plane_normal must be a non-zero vector", prefix_.c_str());
-    w.name = "plane";
+    w.name = prefix_ + "plane"; // several plane walls (-walls) keep distinct names
     for (int k = 0; k < 3; ++k) w.p0[k] = p[k], w.n[k] = n[k] / nl, w.v[k] = v[k];
     planes_.assign(1, w);
     PetscFunctionReturn(0);
@@ -40,9 +40,21 @@ public:
     PetscCall(PetscViewerASCIIPrintf(v, "Wall plane through (%g, %g, %g), normal (%g, %g, %g)\n", w.p0[0], w.p0[1], w.p0[2], w.n[0], w.n[1], w.n[2]));
     PetscFunctionReturn(0);
   }
+  void SetPlane(const double p[3], const double n[3])
+  {
+    for (int k = 0; k < 3; ++k) p_[k] = p[k], n_[k] = n[k];
+  }
+
+private:
+  double p_[3] = {0, 0, 0}, n_[3] = {0, 0, 1};
 };
 
 } // namespace
+
+void WallPlaneSetPlane(Wall &w, const double point[3], const double normal[3])
+{
+  if (auto *p = dynamic_cast<WallPlaneType *>(&w)) p->SetPlane(point, normal);
+}
 
 PetscErrorCode WallCreate_Plane(std::unique_ptr<Wall> *w)
 {
