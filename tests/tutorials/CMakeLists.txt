@@ -38,3 +38,7 @@ reef_pytest(sh_from_ls check_sh_from_ls.py $<TARGET_FILE:ex1>)
 reef_pytest(ct_to_dem check_ct_to_dem.py $<TARGET_FILE:ex4> $<TARGET_FILE:ex1> ${PROJECT_SOURCE_DIR}/share/options/ex4.opts)
 reef_pytest(ex5_tiny_collapse check_collapse.py $<TARGET_FILE:ex5>)
 set_tests_properties(ex5_tiny_collapse PROPERTIES PROCESSORS 2)
+# The demo's collapse (scripts/demo) with grains of a small CT library made by reef-ctgen and reef-ct.
+if(TARGET reef-ct AND TARGET reef-ctgen)
+  reef_pytest(ex5_library_collapse check_collapse_library.py $<TARGET_FILE_DIR:ex5> ${PROJECT_SOURCE_DIR})
+endif()
