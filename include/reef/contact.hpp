@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <unordered_map>
+#include <algorithm>
 #include <vector>
 
 namespace reef {
@@ -225,6 +226,37 @@ inline void RelativeVelocity(const BodyState &A, const BodyState &B, const doubl
 // dashpot on the tangential relative velocity while the contact sticks (spring
 // plus dashpot capped by mu fn; a sliding contact carries mu fn exactly).
 void TangentialUpdate(double s[3], const double n[3], const double vr[3], double dt, double kt, double fn, double mu, double ft[3], double ct = 0);
+
+// A node-path pair's per-node springs, kept in record order (nodes of B in A by
+// ascending index, then nodes of A in B), so that this step's records find
+// theirs in one forward walk; a list in another order (an older checkpoint) is
+// sorted once. Take the records in order, Keep each spring, then Finish.
+class NodeSprings {
+public:
+  // `fresh` is scratch storage, reused from pair to pair.
+  NodeSprings(std::vector<TangentialSpring> &kept, std::vector<TangentialSpring> &fresh) : kept_(kept), fresh_(fresh)
+  {
+    auto before = [](const TangentialSpring &a, const TangentialSpring &b) { return Order(a.node) < Order(b.node); };
+    if (!std::is_sorted(kept_.begin(), kept_.end(), before)) std::sort(kept_.begin(), kept_.end(), before);
+    fresh_.clear();
+  }
+  // The spring of this record's node (zero if it has none yet).
+  TangentialSpring Take(PetscInt node)
+  {
+    const int64_t key = Order(node);
+    while (walk_ < kept_.size() && Order(kept_[walk_].node) < key) ++walk_;
+    if (walk_ < kept_.size() && kept_[walk_].node == node) return kept_[walk_];
+    return {node, {0, 0, 0}};
+  }
+  void Keep(const TangentialSpring &s) { fresh_.push_back(s); }
+  void Finish() { kept_.swap(fresh_); } // nodes that left the contact lose their springs
+
+private:
+  // Record order: nodes of B (index >= 0) first, then nodes of A (-1 - index).
+  static int64_t Order(PetscInt node) { return node >= 0 ? (int64_t)node : (int64_t)PETSC_MAX_INT + (int64_t)(-1 - node); }
+  std::vector<TangentialSpring> &kept_, &fresh_;
+  size_t walk_ = 0;
+};
 
 // Normal damping of a node-path pair: a dashpot on the rate of change of the
 // pair's elastic normal wrench W = (force on B, torque on B about B's centroid),

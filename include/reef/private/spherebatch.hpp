@@ -159,7 +159,8 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
 template <class Normal>
 void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk)
 {
-  double pe = 0;
+  double                        pe = 0;
+  std::vector<TangentialSpring> fresh; // scratch of NodeSprings
   for (size_t k = 0; k < wk.pairs->size(); ++k) {
     ContactPair     &pr = (*wk.pairs)[k];
     const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
@@ -194,11 +195,33 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
         fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
       }
     }
-    if (tangential && kt > 0 && he) {
+    if (tangential && kt > 0 && he && pr.analytic) {
       if (he->springs.empty()) he->springs.push_back({0, {0, 0, 0}});
       double ft[3];
       TangentialUpdate(he->springs[0].s, pc.n, vr, wk.dt, kt, fnormal, mu, ft); // capped by mu times the normal force applied
       for (int c = 0; c < 3; ++c) f[c] += ft[c];
+    } else if (tangential && kt > 0 && he) {
+      // Node path: the friction is spread over the intruding nodes in the shares
+      // w_i d_i / sum w d that place the normal force at pc.p, each node with its
+      // spring (stiffness kt and cap mu fn in that share). A face then resists
+      // twisting and sliding as a whole; one spring at pc.p resisted no twist and
+      // let a cube spin and creep on an incline (docs/contact.md).
+      const Intrusions &rec = *wk.rec;
+      double            sw  = 0;
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw += rec.w[r] * rec.d[r];
+      NodeSprings springs(he->springs, fresh);
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
+          const double     share = sw > 0 ? rec.w[r] * rec.d[r] / sw : 0, *p = &rec.p[3 * r];
+          double           vri[3], ft[3];
+          TangentialSpring sp = springs.Take(rec.node[r]);
+          RelativeVelocity(A, B, p, vri);
+          TangentialUpdate(sp.s, pc.n, vri, wk.dt, kt * share, fnormal * share, mu, ft);
+          PairAddForce(pr, A, B, p, ft);
+          springs.Keep(sp);
+        }
+      springs.Finish();
     }
     PairAddForce(pr, A, B, pc.p, f);
     pe += pr.share * pe_c;

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace reef {
 namespace {
@@ -143,17 +144,9 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         Te[0] += rb[1] * F[2] - rb[2] * F[1], Te[1] += rb[2] * F[0] - rb[0] * F[2], Te[2] += rb[0] * F[1] - rb[1] * F[0];
       }
     }
-    ContactHistoryEntry *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
-    // Springs are kept in record order (nodes of B in A ascending, then nodes of
-    // A in B ascending), so this step's records find theirs in one forward walk;
-    // a list in another order (an older checkpoint) is sorted once.
-    auto order = [](PetscInt node) { return node >= 0 ? (int64_t)node : (int64_t)PETSC_MAX_INT + (int64_t)(-1 - node); };
-    auto before = [&](const TangentialSpring &a, const TangentialSpring &b) { return order(a.node) < order(b.node); };
-    size_t walk = 0;
-    if (tang) {
-      if (!std::is_sorted(he->springs.begin(), he->springs.end(), before)) std::sort(he->springs.begin(), he->springs.end(), before);
-      fresh.clear();
-    }
+    ContactHistoryEntry      *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
+    std::optional<NodeSprings> springs;
+    if (tang) springs.emplace(he->springs, fresh);
     m = 0;
     for (int dir = 0; dir < 2; ++dir)
       for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
@@ -162,21 +155,17 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         if (tang) {
           double vr[3];
           RelativeVelocity(A, B, p, vr);
-          const PetscInt   node = rec.node[r];
-          TangentialSpring sp{node, {0, 0, 0}};
-          const int64_t    key  = order(node);
-          while (walk < he->springs.size() && order(he->springs[walk].node) < key) ++walk;
-          if (walk < he->springs.size() && he->springs[walk].node == node) sp = he->springs[walk];
-          const double kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
-          double       ft[3];
+          TangentialSpring sp  = springs->Take(rec.node[r]);
+          const double     kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
+          double           ft[3];
           // The pair's tangential dashpot 2 zeta sqrt(kt m*), shared like the stiffness.
           TangentialUpdate(sp.s, n, vr, wk.dt, kti, fi[m], mu_, ft, 2 * zeta_ * std::sqrt(mstar / kt_) * kti);
           for (int c = 0; c < 3; ++c) F[c] += ft[c];
-          fresh.push_back(sp);
+          springs->Keep(sp);
         }
         PairAddForce(pr, A, B, p, F);
       }
-    if (tang) he->springs.swap(fresh);
+    if (tang) springs->Finish();
     if (he && zeta_ > 0) {
       double       Fd[3], Td[3];
       PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
