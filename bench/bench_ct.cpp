@@ -5,6 +5,7 @@ static const char help[] = "CT pipeline stage throughput on a synthetic n^3 volu
 
 #include <reef/ctpipeline.hpp>
 #include <reef/ctsynth.hpp>
+#include <reef/sys.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -105,7 +106,7 @@ static PetscErrorCode Run()
   struct rusage u;
   getrusage(RUSAGE_SELF, &u);
   j["peak_rss_gb"] = u.ru_maxrss / 1048576.0;
-  if (out[0]) PetscCall(reef::ImageWriteFileAtomic(out, j.dump(1) + "\n"));
+  if (out[0]) PetscCall(reef::WriteFileAtomic(PETSC_COMM_SELF, out, j.dump(1) + "\n"));
   PetscFunctionReturn(0);
 }
 

@@ -12,6 +12,7 @@ static const char help[] = "Synthetic CT volume -> CT pipeline -> shape library 
 
 #include <reef/ctpipeline.hpp>
 #include <reef/ctsynth.hpp>
+#include <reef/sys.hpp>
 
 #include <cmath>
 #include <sys/stat.h>
@@ -92,7 +93,7 @@ static PetscErrorCode Run(AppCtx *ctx)
   out["placed"]     = truth.size();
   out["comparison"] = cmp;
   out["library"]    = po.library;
-  if (!ctx->summary.empty()) PetscCall(reef::ImageWriteFileAtomic(ctx->summary, out.dump(1) + "\n"));
+  if (!ctx->summary.empty()) PetscCall(reef::WriteFileAtomic(PETSC_COMM_SELF, ctx->summary, out.dump(1) + "\n"));
   PetscFunctionReturn(0);
 }
 

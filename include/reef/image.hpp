@@ -42,8 +42,6 @@ PetscErrorCode VolumeWriteRaw(const std::string &header, const Volume &vol, cons
 PetscErrorCode VolumeWriteTIFF(const std::string &path, const Volume &vol);
 PetscErrorCode VolumeWriteHDF5(const std::string &path, const std::string &dataset, const Volume &vol);
 
-// Writes text to path atomically (temporary file in the same folder, then rename).
-PetscErrorCode ImageWriteFileAtomic(const std::string &path, const std::string &text);
 
 // ---------------------------------------------------------------- filters (in place, slab by slab)
 // Adaptive Wiener filter (MATLAB wiener2 extended to 3-D): with local mean m and

@@ -75,6 +75,8 @@ private:
 PetscErrorCode ShapeLibraryWrite(const std::string &path, const std::vector<ShapeLibraryEntry> &entries, const std::map<std::string, std::string> &attrs);
 // Reads every group of a library (data: also the LS grids). Each bad group is an error naming it and the cause.
 PetscErrorCode ShapeLibraryRead(const std::string &path, bool data, std::vector<ShapeLibraryEntry> *entries, std::map<std::string, std::string> *attrs = nullptr);
+// Reads the level-set grid of any group: an entry ("/p0003") or a further grid of one ("/p0003/ls_200um").
+PetscErrorCode ShapeLibraryReadGrid(const std::string &path, const std::string &group, ShapeLibraryGrid *grid);
 // Reads one group.
 PetscErrorCode ShapeLibraryReadEntry(const std::string &path, const std::string &group, bool data, ShapeLibraryEntry *e);
 

@@ -344,8 +344,8 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   st->timing["levelset"]   = tls;
   st->peak_rss_gb          = PeakRSSGB();
   nlohmann::json sum       = PipelineSummary(o, *res, *st, false);
-  if (!o.summary.empty()) PetscCall(ImageWriteFileAtomic(o.summary, sum.dump(1) + "\n"));
-  if (!o.morph_json.empty()) PetscCall(ImageWriteFileAtomic(o.morph_json, PipelineSummary(o, *res, *st, true).dump(1) + "\n"));
+  if (!o.summary.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.summary, sum.dump(1) + "\n"));
+  if (!o.morph_json.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.morph_json, PipelineSummary(o, *res, *st, true).dump(1) + "\n"));
   if (!o.csv.empty()) {
     std::ostringstream c;
     c.precision(9);
@@ -356,7 +356,7 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
         << r.m.area << ',' << r.m.volume << ',' << r.m.L[0] << ',' << r.m.L[1] << ',' << r.m.L[2] << ',' << r.m.a_yx << ',' << r.m.a_zx << ','
         << r.m.sphericity << ',' << r.m.roundness << ',' << r.m.r_ins << ',' << r.m.ncorners << ',' << r.m.pore_mean_thickness << ',' << r.m.centroid[0]
         << ',' << r.m.centroid[1] << ',' << r.m.centroid[2] << '\n';
-    PetscCall(ImageWriteFileAtomic(o.csv, c.str()));
+    PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.csv, c.str()));
   }
   PetscFunctionReturn(0);
 }

@@ -1,6 +1,7 @@
 // Synthetic coral-sand CT volumes with exact truth (see include/reef/ctsynth.hpp).
 #include <reef/ctsynth.hpp>
 #include <reef/morph.hpp>
+#include <reef/sys.hpp>
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
@@ -592,7 +593,7 @@ PetscErrorCode SynthWrite(const std::string &prefix, const Volume &grey, const G
   j["grey"]       = {{"air", o.grey_air}, {"wall", o.grey_wall}, {"gel", o.grey_gel}, {"solid", o.grey_solid}, {"blur_sigma_voxels", o.blur}, {"noise_sigma", o.noise}};
   j["seed"]       = o.seed;
   j["note"]       = "solid/apparent volumes are the exact sums of the rendered partial-volume fractions; labels mark envelope fraction >= 0.5";
-  PetscCall(ImageWriteFileAtomic(prefix + "_truth.json", j.dump(1) + "\n"));
+  PetscCall(WriteFileAtomic(PETSC_COMM_SELF, prefix + "_truth.json", j.dump(1) + "\n"));
   PetscFunctionReturn(0);
 }
 

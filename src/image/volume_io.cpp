@@ -1,5 +1,6 @@
 // Volume I/O: raw + JSON header, multi-page TIFF (libtiff), HDF5 (C API, serial use).
 #include <reef/image.hpp>
+#include <reef/sys.hpp>
 
 #include <hdf5.h>
 #include <nlohmann/json.hpp>
@@ -299,19 +300,6 @@ PetscErrorCode ReadHDF5(const std::string &spec, double voxel_size, Volume *vol)
 
 } // namespace
 
-PetscErrorCode ImageWriteFileAtomic(const std::string &path, const std::string &text)
-{
-  PetscFunctionBegin;
-  std::string tmp = path + ".tmp." + std::to_string((long long)getpid());
-  FILE       *fp  = std::fopen(tmp.c_str(), "wb");
-  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s (does its folder exist?)", path.c_str());
-  size_t w = std::fwrite(text.data(), 1, text.size(), fp);
-  int    c = std::fclose(fp);
-  PetscCheck(w == text.size() && c == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Short write to %s (disk full?)", tmp.c_str());
-  PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", tmp.c_str(), path.c_str());
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode VolumeReadHeader(const std::string &header, Index3 *dims, double *voxel, std::string *dtype, std::string *byte_order, std::string *rawpath)
 {
   nlohmann::json j;
@@ -406,7 +394,7 @@ PetscErrorCode VolumeWriteRaw(const std::string &header, const Volume &vol, cons
   j["dtype"]      = dtype;
   j["byte_order"] = "little";
   j["data"]       = raw;
-  PetscCall(ImageWriteFileAtomic(header, j.dump(1) + "\n"));
+  PetscCall(WriteFileAtomic(PETSC_COMM_SELF, header, j.dump(1) + "\n"));
   PetscFunctionReturn(0);
 }
 

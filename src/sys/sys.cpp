@@ -116,6 +116,7 @@ PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std
     PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write file %s (is the folder there and writable?)", tmp.c_str());
     const size_t n = std::fwrite(text.data(), 1, text.size(), fp);
     const int    c = std::fclose(fp);
+    if (n != text.size() || c != 0) std::remove(tmp.c_str()); // leave no half file behind
     PetscCheck(n == text.size() && c == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing %s failed (disk full?)", tmp.c_str());
     PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", tmp.c_str(), path.c_str());
   }

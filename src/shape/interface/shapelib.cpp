@@ -420,6 +420,24 @@ PetscErrorCode ShapeLibraryReadEntry(const std::string &path, const std::string 
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ShapeLibraryReadGrid(const std::string &path, const std::string &group, ShapeLibraryGrid *grid)
+{
+  hid_t f;
+  bool  present = false;
+  PetscFunctionBegin;
+  PetscCall(OpenLibrary(path, &f));
+  const std::string where = path + ":" + group;
+  const hid_t       g     = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+  if (g < 0) H5Fclose(f);
+  PetscCheck(g >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Shape library %s has no group %s", path.c_str(), group.c_str());
+  const PetscErrorCode ierr = ReadGrid(g, where, true, grid, &present);
+  H5Gclose(g);
+  H5Fclose(f);
+  PetscCall(ierr);
+  PetscCheck(present, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s holds no level-set grid (no phi dataset)", where.c_str());
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ShapeLibraryRead(const std::string &path, bool data, std::vector<ShapeLibraryEntry> *entries, std::map<std::string, std::string> *attrs)
 {
   hid_t f;

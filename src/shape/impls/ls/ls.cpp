@@ -5,7 +5,6 @@
 #include <reef/ls.hpp>
 #include <reef/shapelib.hpp>
 
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cstring>
@@ -128,45 +127,14 @@ static PetscErrorCode LSGridRead(const std::string &path, LSGrid<double> *g)
 // (z, y, x; x fastest), Phi > 0 inside.
 static PetscErrorCode LSGridReadLibrary(const std::string &spec, LSGrid<double> *g)
 {
+  ShapeLibraryGrid L;
   PetscFunctionBegin;
   const size_t colon = spec.rfind(".h5:");
   PetscCheck(colon != std::string::npos, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-shape_ls_file %s: a shape library entry is FILE.h5:/GROUP", spec.c_str());
-  const std::string file = spec.substr(0, colon + 3), group = spec.substr(colon + 4);
-  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot open shape library %s (-shape_ls_file)", file.c_str());
-  hid_t gr = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
-  if (gr < 0) H5Fclose(f);
-  PetscCheck(gr >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Shape library %s has no group %s (-shape_ls_file)", file.c_str(), group.c_str());
-  double    h = 0, origin[3] = {0, 0, 0};
-  long long dims[3] = {0, 0, 0};
-  auto      attr = [&](const char *name, hid_t type, void *buf) {
-    if (H5Aexists(gr, name) <= 0) return false;
-    hid_t a = H5Aopen(gr, name, H5P_DEFAULT);
-    const bool ok = a >= 0 && H5Aread(a, type, buf) >= 0;
-    if (a >= 0) H5Aclose(a);
-    return ok;
-  };
-  const bool okh = attr("spacing", H5T_NATIVE_DOUBLE, &h), oko = attr("origin", H5T_NATIVE_DOUBLE, origin), okd = attr("dims", H5T_NATIVE_LLONG, dims);
-  bool       okv = false;
-  if (okh && oko && okd && h > 0 && dims[0] > 1 && dims[1] > 1 && dims[2] > 1 && dims[0] < (1LL << 31) && dims[1] < (1LL << 31) && dims[2] < (1LL << 31) &&
-      ShapeCheckAllocation((double)dims[0] * dims[1] * dims[2] * sizeof(double), spec + ": level-set grid") == 0) {
-    for (int a = 0; a < 3; ++a) g->n[a] = (int)dims[a], g->origin[a] = origin[a];
-    g->h = h, g->inv_h = 1 / h;
-    g->v.assign(g->Size(), 0.0);
-    hid_t d = H5Dopen2(gr, "phi", H5P_DEFAULT);
-    if (d >= 0) {
-      hid_t         sp = H5Dget_space(d);
-      const hssize_t np = H5Sget_simple_extent_npoints(sp);
-      okv = np == (hssize_t)g->Size() && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, g->v.data()) >= 0;
-      H5Sclose(sp);
-      H5Dclose(d);
-    }
-  }
-  H5Gclose(gr);
-  H5Fclose(f);
-  PetscCheck(okh && oko && okd, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: group %s lacks the spacing, origin or dims attribute of a level-set entry", file.c_str(), group.c_str());
-  PetscCheck(okv, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "%s: group %s has no phi dataset of %lld x %lld x %lld values that fits memory", file.c_str(), group.c_str(), dims[0], dims[1],
-             dims[2]);
+  PetscCall(ShapeLibraryReadGrid(spec.substr(0, colon + 3), spec.substr(colon + 4), &L)); // the library module reads every HDF5 group
+  for (int a = 0; a < 3; ++a) g->n[a] = (int)L.dims[a], g->origin[a] = L.origin[a];
+  g->h = L.spacing, g->inv_h = 1 / L.spacing;
+  g->v.assign(L.phi.begin(), L.phi.end());
   PetscCall(LSGridCheck(*g, spec));
   PetscFunctionReturn(0);
 }
