@@ -7,7 +7,7 @@ static char help[] = "RF-SH virtual grains: new SH grains with the statistics of
   -mesh_dir DIR        one closed STL per generated grain, DIR/<name>.stl, metres, centred on its centroid\n\
   -source_mesh_dir DIR the source grains' SH surfaces the same way (for galleries)\n\
   -mesh_level L        icosphere subdivisions of those meshes (default 4: 5120 triangles)\n\
-  -rfsh_shrink 1|auto|k, -rfsh_covariance pca|shrinkage|cholesky, -rfsh_pca_energy, -rfsh_size_dist, -rfsh_min_radius,\n\
+  -rfsh_shrink 1|auto|k, -rfsh_covariance pca|shrinkage|cholesky, -rfsh_pca_energy, -rfsh_draw gaussian|kde, -rfsh_kde_bandwidth, -rfsh_size_dist, -rfsh_min_radius,\n\
   -rfsh_morph_voxels, -rfsh_skip_invalid, -shape_sh_degree N (default: the source's, 10 for meshes), -shape_sh_nodes\n";
 
 #include <reef/reef.hpp>
@@ -128,6 +128,7 @@ static PetscErrorCode Run()
   j["coefficients"] = (int)model.mean.size();
   j["shrink"]      = model.shrink;
   j["covariance"]  = {{"method", model.covariance}, {"rank", model.rank}, {"shrinkage", model.shrinkage}};
+  j["draw"]        = {{"method", opt.draw}, {"bandwidth", opt.draw == "kde" ? opt.kde_bandwidth : 0.0}};
   j["nearest"]     = {{"generated_to_source", dg}, {"source_to_source", ds}, {"generated_to_source_quantiles", Quantiles(dg)}, {"source_to_source_quantiles", Quantiles(ds)}};
   // Low-degree coefficients (n <= 3) of every grain, for the correlation figure.
   const int      K3  = std::min<int>(16, (int)model.mean.size());

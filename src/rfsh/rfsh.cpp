@@ -322,6 +322,7 @@ PetscErrorCode RFSHBuildModel(const std::vector<RFSHGrain> &src, const RFSHOptio
     M->L    = llt.matrixL();
     M->rank = (int)K;
   } else SETERRQ(PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-rfsh_covariance %s; valid values are pca, shrinkage, cholesky", opt.covariance.c_str());
+  M->centred = X.transpose();
   M->sizes.clear();
   for (auto &g : src) M->sizes.push_back(g.d_eq);
   // Silverman's bandwidth of log d.
@@ -354,12 +355,17 @@ PetscErrorCode RFSHSample(const RFSHModel &M, const RFSHOptions &opt, PetscInt n
     PetscCheck((kind == "lognormal" && p1 > 0 && p2 >= 0) || (kind == "uniform" && p1 > 0 && p2 >= p1), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
                "-rfsh_size_dist %s; valid: lognormal:MEDIAN,SIGMA with MEDIAN > 0, SIGMA >= 0, or uniform:DMIN,DMAX with 0 < DMIN <= DMAX (m)", opt.size_dist.c_str());
   }
-  auto size = [&]() {
+  // The source grain a kde draw starts from (< 0: none); its size goes with its shape.
+  long parent = -1;
+  auto size   = [&]() {
     if (kind == "lognormal") return p1 * std::exp(p2 * N01(rng));
     if (kind == "uniform") return p1 + (p2 - p1) * U(rng);
-    const size_t j = std::min(M.sizes.size() - 1, (size_t)(U(rng) * M.sizes.size()));
+    const size_t j = parent >= 0 ? (size_t)parent : std::min(M.sizes.size() - 1, (size_t)(U(rng) * M.sizes.size()));
     return M.sizes[j] * std::exp(M.log_bandwidth * N01(rng));
   };
+  PetscCheck(opt.draw == "gaussian" || opt.draw == "kde", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-rfsh_draw %s; valid values are gaussian, kde", opt.draw.c_str());
+  const bool   kde = opt.draw == "kde";
+  const double h = opt.kde_bandwidth, shrink_back = 1 / std::sqrt(1 + h * h);
   out->clear();
   *rejected = 0;
   const PetscInt limit = 50 * n + 200;
@@ -372,7 +378,11 @@ PetscErrorCode RFSHSample(const RFSHModel &M, const RFSHOptions &opt, PetscInt n
     bool ok = false;
     while (!ok) {
       for (int q = 0; q < M.rank; ++q) z[q] = N01(rng);
-      const Vec    v = M.mean + M.L * z;
+      Vec v;
+      if (kde) { // Silverman's smoothed bootstrap: mean and covariance kept, the source's skew and outliers too
+        parent = std::min<long>((long)M.centred.cols() - 1, (long)(U(rng) * M.centred.cols()));
+        v      = M.mean + shrink_back * (M.centred.col(parent) + h * (M.L * z));
+      } else v = M.mean + M.L * z;
       const double d = size();
       PetscCall(RFSHGrainFromVector(M, opt, v, d, &g, &ok));
       if (!ok) {
@@ -463,6 +473,13 @@ PetscErrorCode RFSHOptionsFromOptions(MPI_Comm comm, const char prefix[], RFSHOp
   o->covariance = buf;
   PetscCheck(o->covariance == "pca" || o->covariance == "shrinkage" || o->covariance == "cholesky", comm, PETSC_ERR_ARG_WRONG,
              "-%srfsh_covariance %s; valid values are pca, shrinkage, cholesky", prefix ? prefix : "", buf);
+  PetscCall(PetscStrncpy(buf, o->draw.c_str(), sizeof buf));
+  PetscCall(PetscOptionsString("-rfsh_draw", "How new vectors are drawn: gaussian (mean + L z, the paper) | kde (a source grain's vector plus h L z, rescaled to keep the covariance)", "RFSH",
+                               o->draw.c_str(), buf, sizeof buf, NULL));
+  o->draw = buf;
+  PetscCheck(o->draw == "gaussian" || o->draw == "kde", comm, PETSC_ERR_ARG_WRONG, "-%srfsh_draw %s; valid values are gaussian, kde", prefix ? prefix : "", buf);
+  PetscCall(PetscOptionsReal("-rfsh_kde_bandwidth", "kde: kernel width h as a fraction of the source spread (kernel covariance h^2 S)", "RFSH", o->kde_bandwidth, &o->kde_bandwidth, NULL));
+  PetscCheck(o->kde_bandwidth > 0 && std::isfinite(o->kde_bandwidth), comm, PETSC_ERR_ARG_OUTOFRANGE, "-%srfsh_kde_bandwidth %g; valid values are > 0", prefix ? prefix : "", o->kde_bandwidth);
   PetscCall(PetscOptionsReal("-rfsh_pca_energy", "pca: share of the variance the kept components carry", "RFSH", o->pca_energy, &o->pca_energy, NULL));
   PetscCheck(o->pca_energy > 0 && o->pca_energy <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%srfsh_pca_energy %g; valid values lie in (0, 1]", prefix ? prefix : "", o->pca_energy);
   PetscCall(PetscStrncpy(buf, o->size_dist.c_str(), sizeof buf));
