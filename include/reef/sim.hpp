@@ -307,6 +307,8 @@ private:
   std::vector<double>   bw_point_, bw_normal_, bw_vel_, bw_E_, bw_nu_, bw_f_, bw_depth_;
   std::vector<double>   plane_E_, plane_nu_;
   std::vector<double>   imass_;
+  std::vector<unsigned char> texact_; // per template: exact point contacts of its kind are used (-contact_sphere_analytic)
+  std::vector<unsigned char> fused_;  // per particle: its exact pairs run in the law's fused kernel
   std::vector<unsigned char> round_;    // 1: sphere (orientation not integrated)         // mass seen by the integrator (0: velocity prescribed)
   int64_t  next_gid_ = 0;
   bool     domain_set_ = false;

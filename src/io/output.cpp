@@ -1,5 +1,6 @@
 // HDF5 snapshots (PetscViewerHDF5, one file per run, one group per output
 // time) with an XDMF sidecar for ParaView, and exact checkpoints.
+#include <reef/private/narrowphase.hpp>
 #include <reef/sim.hpp>
 
 #include <petscviewerhdf5.h>
@@ -76,7 +77,7 @@ ShapeSurfaceFn GetShapeSurfaceFunction() { return surface_fn; }
 bool Sim::WantSurfaces() const
 {
   bool round = true;
-  for (PetscInt s = 0; s < lib_.Size(); ++s) round = round && lib_[s].kind == ShapeKind::Sphere;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) round = round && NarrowPhaseKindOps(lib_[s].kind).isotropic;
   return output_surfaces_ && !round && surface_fn;
 }
 
@@ -220,7 +221,7 @@ static std::vector<std::string> SnapshotFields(const std::vector<std::string> &a
 {
   std::vector<std::string> f = asked;
   bool                     round = true;
-  for (PetscInt s = 0; s < lib.Size(); ++s) round = round && lib[s].kind == ShapeKind::Sphere;
+  for (PetscInt s = 0; s < lib.Size(); ++s) round = round && NarrowPhaseKindOps(lib[s].kind).isotropic;
   if (!round)
     for (const char *need : {"quaternion", "shape"})
       if (std::find(f.begin(), f.end(), need) == f.end()) f.push_back(need);

@@ -230,7 +230,7 @@ PetscErrorCode Sim::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *i
              t->bounding_radius);
   PetscCheck(NarrowPhaseGetKernel(t->kind), comm_, PETSC_ERR_ARG_WRONG, "Shape type %s has no narrow-phase kernel registered", t->type.c_str());
   // Non-spherical grains touch through their surface nodes only: none means grains pass through everything.
-  PetscCheck(t->kind == ShapeKind::Sphere || t->nodes.size() > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+  PetscCheck(NarrowPhaseKindOps(t->kind).exact_pair || t->nodes.size() > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "Shape \"%s\" (type %s) has no surface nodes, so its grains could never touch anything: give -shape_%s_nodes N with N > 0", t->name.c_str(), t->type.c_str(), t->type.c_str());
   const PetscInt i = lib_.Add(std::move(t));
   if (index) *index = i;
@@ -271,14 +271,15 @@ PetscInt Sim::StepsToRun() const
 void Sim::UpdateDerived()
 {
   const PetscInt n = n_owned_ + n_ghost_;
-  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n);
+  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n), fused_.resize(n);
   for (PetscInt i = 0; i < n; ++i) {
     const PetscInt s = fl_.shape[i];
     mass_[i]         = tmass_[s];
     imass_[i]        = (fl_.flags[i] & PARTICLE_FIXED) ? 0.0 : tmass_[s];
     for (int k = 0; k < 3; ++k) inertia_[3 * i + k] = tinertia_[3 * s + k];
     bradius_[i] = lib_[s].bounding_radius;
-    round_[i]   = lib_[s].kind == ShapeKind::Sphere;
+    round_[i]   = NarrowPhaseKindOps(lib_[s].kind).isotropic;
+    fused_[i]   = batch_ && NarrowPhaseKindOps(lib_[s].kind).fused;
   }
 }
 
@@ -296,7 +297,7 @@ PetscErrorCode Sim::CheckTimeStep()
   dt_crit_ = PETSC_MAX_REAL;
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
-    const double         R = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
+    const double         R = 0.5 * t.equivalent_diameter; // a sphere's radius
     dt_crit_               = std::min(dt_crit_, law_->CriticalTimeStep(tmass_[s], R, mats_[tmat_[s]].E, mats_[tmat_[s]].nu, 0));
   }
   // Flat faces: under a law whose force follows the intruding area (feng) a face is
@@ -308,7 +309,7 @@ PetscErrorCode Sim::CheckTimeStep()
   const bool area_law = law_->FaceStiffness(1.0, 1.0) > 0; // point laws: no face search
   for (PetscInt s = 0; area_law && s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
-    if (t.kind == ShapeKind::Sphere && analytic_spheres_) continue;
+    if (texact_[s]) continue; // one exact point: no face
     const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter), K = law_->FaceStiffness(A, t.equivalent_diameter);
     if (!(K > 0)) continue;
     const double dw = 2 * std::sqrt(tmass_[s] / K);
@@ -363,17 +364,21 @@ PetscErrorCode Sim::SetUp()
                lib_[s].name.c_str(), nm.c_str(), valid.empty() ? "none" : valid.c_str());
     one_elastic = one_elastic && mats_[tmat_[s]].E == mat_.E && mats_[tmat_[s]].nu == mat_.nu;
   }
-  bool all_spheres = true;
+  bool all_exact = true, all_isotropic = true; // every template an exact point contact / orientation-free
+  texact_.assign(lib_.Size(), 0);
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
     const double rho = mats_[tmat_[s]].density;
     tmass_[s]        = rho * lib_[s].volume;
     for (int k = 0; k < 3; ++k) tinertia_[3 * s + k] = rho * lib_[s].inertia[k];
-    all_spheres = all_spheres && lib_[s].kind == ShapeKind::Sphere;
+    const ShapeKindOps &ops = NarrowPhaseKindOps(lib_[s].kind);
+    texact_[s]              = analytic_spheres_ && ops.exact_pair && ops.exact_plane;
+    all_exact               = all_exact && texact_[s];
+    all_isotropic           = all_isotropic && ops.isotropic;
   }
   // Spheres without friction feel no torque: no rotation is integrated.
-  rotate_      = !(all_spheres && law_->Friction() <= 0);
+  rotate_      = !(all_isotropic && law_->Friction() <= 0);
   // History: tangential springs, and the damping state of pairs that go through the node path.
-  use_history_ = law_->NeedsHistory() || (law_->Damped() && !(all_spheres && analytic_spheres_));
+  use_history_ = law_->NeedsHistory() || (law_->Damped() && !all_exact);
   batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
@@ -463,12 +468,12 @@ void Sim::FillBody(PetscInt i, BodyState &b) const
 {
   const ShapeTemplate &t = lib_[fl_.shape[i]];
   for (int k = 0; k < 3; ++k) b.x[k] = fl_.x[3 * i + k], b.v[k] = fl_.v[3 * i + k], b.w[k] = fl_.w[3 * i + k];
-  if (t.kind == ShapeKind::Sphere && analytic_spheres_) // no kernel reads a sphere's orientation
+  if (round_[i] && texact_[fl_.shape[i]]) // no kernel reads an exact isotropic body's orientation
     for (int k = 0; k < 9; ++k) b.R[k] = (k % 4 == 0) ? 1 : 0;
   else
     for (int k = 0; k < 9; ++k) b.R[k] = rot_[9 * i + k]; // filled once per step (ComputeForces)
   b.mass   = mass_[i];
-  b.radius = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
+  b.radius = 0.5 * t.equivalent_diameter; // a sphere's radius
   b.size   = t.equivalent_diameter;
   const Material &m = mats_[tmat_[fl_.shape[i]]];
   b.E = m.E, b.nu = m.nu;
@@ -487,7 +492,7 @@ PetscErrorCode Sim::ComputeForces()
   // Rotation matrices once per particle, not once per pair side.
   rot_.resize(9 * (size_t)(n_owned_ + n_ghost_));
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
-    if (!(round_[i] && analytic_spheres_)) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
+    if (!(round_[i] && texact_[fl_.shape[i]])) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
 
   PetscCall(PetscLogEventBegin(REEF_NarrowPhase, 0, 0, 0, 0));
   const size_t nc = cand_.size();
@@ -516,17 +521,12 @@ PetscErrorCode Sim::ComputeForces()
     FillBody(i, bodies_[2 * k]);
     FillBody(j, bodies_[2 * k + 1]);
     const ShapeTemplate &ta = lib_[fl_.shape[i]], &tb = lib_[fl_.shape[j]];
-    if (analytic_spheres_ && ta.kind == ShapeKind::Sphere && tb.kind == ShapeKind::Sphere) {
-      // Spheres under a law without the fused kernel: one exact record.
-      const double d = std::sqrt(dd), delta = rr - d;
+    if (ta.kind == tb.kind && texact_[fl_.shape[i]] && texact_[fl_.shape[j]]) {
+      // Exact pairs under a law without the fused kernel: one exact record, the kind's.
       pr.analytic = true;
       pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-      if (delta > 0 && d > 0) {
-        const double n[3] = {d0 / d, d1 / d, d2 / d}, s = ta.bounding_radius - 0.5 * delta;
-        const double pt[3] = {fl_.x[3 * i] + s * n[0], fl_.x[3 * i + 1] + s * n[1], fl_.x[3 * i + 2] + s * n[2]};
-        rec_.push(0, delta, n, pt, 1.0);
-        pr.end[0] = rec_.size();
-      }
+      NarrowPhaseKindOps(ta.kind).exact_pair(ta, fl_.x + 3 * i, tb, fl_.x + 3 * j, rec_);
+      pr.end[0] = rec_.size();
       continue;
     }
     jobs_[(int)ta.kind].push_back(2 * k);
@@ -553,7 +553,7 @@ PetscErrorCode Sim::ComputeForces()
       const double *p0 = &plane_pts_[3 * w], *u = &plane_vel_[3 * w], *x = fl_.x + 3 * i;
       const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
       if (h >= bradius_[i]) continue;
-      if (batch_ && round_[i]) {
+      if (fused_[i]) {
         bw_particle_.push_back(i), bw_slot_.push_back((PetscInt)(i * planes_.size() + w)), bw_gid_.push_back(-1 - (int64_t)w);
         for (int c = 0; c < 3; ++c) bw_point_.push_back(p0[c]), bw_normal_.push_back(pl.n[c]), bw_vel_.push_back(u[c]);
         bw_E_.push_back(plane_E_[w]), bw_nu_.push_back(plane_nu_[w]);
@@ -579,14 +579,9 @@ PetscErrorCode Sim::ComputeForces()
       FillBody(i, bodies_[2 * k + 1]);
       A.E = plane_E_[w] > 0 ? plane_E_[w] : bodies_[2 * k + 1].E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : bodies_[2 * k + 1].nu; // unset: the particle's
       const ShapeTemplate &t = lib_[fl_.shape[i]];
-      if (analytic_spheres_ && t.kind == ShapeKind::Sphere) {
-        const double delta = t.bounding_radius - h;
-        pr.analytic        = true;
-        if (delta > 0) {
-          const double s     = t.bounding_radius - 0.5 * delta;
-          const double pt[3] = {x[0] - s * pl.n[0], x[1] - s * pl.n[1], x[2] - s * pl.n[2]};
-          rec_.push(0, delta, pl.n, pt, 1.0);
-        }
+      if (texact_[fl_.shape[i]]) {
+        pr.analytic = true;
+        NarrowPhaseKindOps(t.kind).exact_plane(t, x, pl.n, h, rec_);
       } else jobs_[(int)ShapeKind::Plane].push_back(2 * k); // nodes of the grain behind the plane, by the kernel below
       pr.end[0] = rec_.size();
     }

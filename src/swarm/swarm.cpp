@@ -231,7 +231,7 @@ PetscErrorCode Sim::BalanceCuts()
   PetscFunctionBegin;
   PetscCall(GetFields());
   std::vector<double> wt(lib_.Size());
-  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = (lib_[s].kind == ShapeKind::Sphere && analytic_spheres_) ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = texact_[s] ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
   for (int a = 0; a < 3; ++a) {
     if (nproc_[a] < 2) continue;
     std::vector<double> h(nb, 0.0), g(nb);
@@ -367,12 +367,12 @@ PetscErrorCode Sim::BuildNeighbours()
       }
     }
   }
-  // Sphere pairs go to the fused kernel.
+  // Exact pairs of a fused kind (spheres) go to the law's fused kernel.
   scand_.clear(), scand_of_.clear();
   cand_slot_.assign(cand_.size(), -1);
   if (batch_)
     for (size_t c = 0; c < cand_.size(); ++c)
-      if (round_[cand_[c].first] && round_[cand_[c].second]) {
+      if (fused_[cand_[c].first] && fused_[cand_[c].second] && lib_[fl_.shape[cand_[c].first]].kind == lib_[fl_.shape[cand_[c].second]].kind) {
         cand_slot_[c] = (PetscInt)scand_.size();
         scand_.push_back(cand_[c]);
         scand_of_.push_back((PetscInt)c);

@@ -13,7 +13,7 @@ PetscErrorCode ReefCoreRegisterAll()
 {
   PetscFunctionBegin;
   PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
-  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Sphere, IntrudeKernel<SphereEval>));
+  PetscCall(NarrowPhaseRegisterKind(ShapeKind::Sphere, SphereKindOps())); // nodes, exact contacts, the fused kernel
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Plane, IntrudeKernel<PlaneEval>)); // node-to-wall pairs
   PetscCall(ContactLawRegister(CONTACT_LINEAR, ContactLawCreate_Linear));
   PetscCall(ContactLawRegister(CONTACT_HERTZ, ContactLawCreate_Hertz));

@@ -31,9 +31,27 @@ struct NarrowInput {
 };
 
 using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
-// Registers the kernel that tests nodes against the SDF of shapes of this kind.
-PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn);
-IntrudeKernelFn NarrowPhaseGetKernel(ShapeKind kind);
+// Exact one-point contacts a kind may offer in place of its nodes while
+// -contact_sphere_analytic is on: two bodies of the kind (centroids xa, xb,
+// overlapping bounding spheres), and one body at height h above a plane of
+// inward normal n. Each pushes at most one record (depth, normal from A to B,
+// point) into rec.
+using ExactPairFn  = void (*)(const ShapeTemplate &ta, const double xa[3], const ShapeTemplate &tb, const double xb[3], Intrusions &rec);
+using ExactPlaneFn = void (*)(const ShapeTemplate &t, const double x[3], const double n[3], double h, Intrusions &rec);
+// What the time step needs to know of a shape kind, registered with it, so that
+// Sim treats every kind alike (a new kind: one folder and one registration).
+struct ShapeKindOps {
+  IntrudeKernelFn kernel      = nullptr; // nodes of one body in the SDF of a body of this kind
+  bool            isotropic   = false;   // the SDF ignores orientation: none integrated without torque, no rotation matrix
+  ExactPairFn     exact_pair  = nullptr; // exact pairs of two bodies of this kind
+  ExactPlaneFn    exact_plane = nullptr; // exact contact with a wall plane
+  bool            fused       = false;   // exact pairs run in the law's fused kernel from centroids and bounding radii alone
+};
+// Registers a kind's operations (NarrowPhaseRegisterKernel: the kernel alone).
+PetscErrorCode      NarrowPhaseRegisterKind(ShapeKind kind, const ShapeKindOps &ops);
+PetscErrorCode      NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn);
+const ShapeKindOps &NarrowPhaseKindOps(ShapeKind kind);
+IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 
 // Temporal coherence of one pair side (nodes of I in the SDF of O). The side
 // keeps the nodes whose ball of radius `reach` is not certainly outside O
@@ -164,6 +182,8 @@ struct SphereEval {
   }
   bool BallOutside(const double c[3], double r) const { return std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > R; }
 };
+// The sphere kind's operations: its node kernel, exact pair and plane contacts, the fused kernel.
+ShapeKindOps SphereKindOps();
 
 // Plane wall, as the SDF owner of a wall pair: its frame has the identity rotation
 // and its origin on the plane, so Phi = -(n . p) > 0 behind the plane.

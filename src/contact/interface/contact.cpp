@@ -7,7 +7,7 @@
 namespace reef {
 
 static Registry        ContactLawList;
-static IntrudeKernelFn Kernels[(int)ShapeKind::Count] = {nullptr};
+static ShapeKindOps    KindOps[(int)ShapeKind::Count];
 
 PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create)
 {
@@ -39,15 +39,23 @@ PetscErrorCode ContactLawSetFromOptions(ContactLaw &law)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
+PetscErrorCode NarrowPhaseRegisterKind(ShapeKind kind, const ShapeKindOps &ops)
 {
   PetscFunctionBegin;
   PetscCheck((int)kind >= 0 && kind < ShapeKind::Count, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Unknown shape kind %d", (int)kind);
-  Kernels[(int)kind] = fn;
+  KindOps[(int)kind] = ops;
   PetscFunctionReturn(0);
 }
 
-IntrudeKernelFn NarrowPhaseGetKernel(ShapeKind kind) { return Kernels[(int)kind]; }
+PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
+{
+  ShapeKindOps ops;
+  ops.kernel = fn;
+  return NarrowPhaseRegisterKind(kind, ops);
+}
+
+const ShapeKindOps &NarrowPhaseKindOps(ShapeKind kind) { return KindOps[(int)kind]; }
+IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind) { return KindOps[(int)kind].kernel; }
 
 PetscErrorCode ContactLaw::MaxDepthOption(PetscOptionItems *PetscOptionsObject)
 {
