@@ -22,7 +22,7 @@ struct RFSHOptions {
   double      shrink = 1;             // -rfsh_shrink: 1 none, 0 auto (median minor/major of the source), k in (0, 1)
   std::string covariance = "pca";     // -rfsh_covariance pca | shrinkage | cholesky
   double      pca_energy = 1;         // -rfsh_pca_energy: share of the variance the kept components carry (1: every nonzero one)
-  std::string draw = "gaussian";      // -rfsh_draw gaussian (mean + L z, the paper) | kde (smoothed bootstrap around a source grain)
+  std::string draw = "kde";           // -rfsh_draw kde (smoothed bootstrap around a source grain; docs/rfsh.md) | gaussian (mean + L z, the paper)
   double      kde_bandwidth = 0.5;    // -rfsh_kde_bandwidth h: kernel covariance h^2 S, draws rescaled by 1/sqrt(1 + h^2)
   std::string size_dist = "source";   // -rfsh_size_dist source | lognormal:MEDIAN,SIGMA | uniform:DMIN,DMAX (m)
   double      min_radius = 0.05;      // -rfsh_min_radius: smallest r(u) allowed, as a fraction of the mean radius

@@ -312,25 +312,36 @@ TEST(RFSH, MeanAndCovarianceAreReproduced)
   RFSHModel M;
   ASSERT_EQ(RFSHBuildModel(src, used, &M), 0);
   EXPECT_LE(M.rank, 19); // at most n - 1 significant components
-  PetscInt rej;
-  ASSERT_EQ(RFSHSample(M, used, 600, 5, "g", &gen, &rej), 0);
-  EXPECT_EQ(rej, 0);
+  // Both draws keep the source's mean and covariance (the kde draw by its 1/sqrt(1+h^2) rescaling).
+  for (const char *draw : {"gaussian", "kde"}) {
+    SCOPED_TRACE(draw);
+    RFSHOptions od = used;
+    od.draw        = draw;
+    PetscInt rej;
+    ASSERT_EQ(RFSHSample(M, od, 600, 5, "g", &gen, &rej), 0);
+    EXPECT_EQ(rej, 0);
+    const int       K = (int)M.mean.size();
+    Eigen::MatrixXd Xs(20, K), Xg(600, K);
+    for (int i = 0; i < 20; ++i) Xs.row(i) = src[i].v.transpose();
+    for (int i = 0; i < 600; ++i) Xg.row(i) = gen[i].v.transpose();
+    const Eigen::VectorXd ms = Xs.colwise().mean(), mg = Xg.colwise().mean();
+    Xs.rowwise() -= ms.transpose(), Xg.rowwise() -= mg.transpose();
+    const Eigen::MatrixXd Ss = Xs.transpose() * Xs / 19.0, Sg = Xg.transpose() * Xg / 599.0;
+    // Mean within 4 standard errors, covariance within the sampling error of 600 draws.
+    for (int k = 0; k < K; ++k) EXPECT_LE(std::fabs(mg[k] - ms[k]), 4 * std::sqrt(Ss(k, k) / 600) + 1e-12) << k;
+    EXPECT_LT((Sg - Ss).norm() / Ss.norm(), 0.15);
+    // Generated sizes follow the source's (kernel density in log d): same median within 10 %.
+    std::vector<double> ds, dg;
+    for (auto &g : src) ds.push_back(g.d_eq);
+    for (auto &g : gen) dg.push_back(g.d_eq);
+    std::sort(ds.begin(), ds.end()), std::sort(dg.begin(), dg.end());
+    EXPECT_NEAR(dg[300] / ds[10], 1.0, 0.1);
+  }
   const int       K = (int)M.mean.size();
-  Eigen::MatrixXd Xs(20, K), Xg(600, K);
+  Eigen::MatrixXd Xs(20, K);
   for (int i = 0; i < 20; ++i) Xs.row(i) = src[i].v.transpose();
-  for (int i = 0; i < 600; ++i) Xg.row(i) = gen[i].v.transpose();
-  const Eigen::VectorXd ms = Xs.colwise().mean(), mg = Xg.colwise().mean();
-  Xs.rowwise() -= ms.transpose(), Xg.rowwise() -= mg.transpose();
-  const Eigen::MatrixXd Ss = Xs.transpose() * Xs / 19.0, Sg = Xg.transpose() * Xg / 599.0;
-  // Mean within 4 standard errors, covariance within the sampling error of 600 draws.
-  for (int k = 0; k < K; ++k) EXPECT_LE(std::fabs(mg[k] - ms[k]), 4 * std::sqrt(Ss(k, k) / 600) + 1e-12) << k;
-  EXPECT_LT((Sg - Ss).norm() / Ss.norm(), 0.15);
-  // Generated sizes follow the source's (kernel density in log d): same median within 10 %.
-  std::vector<double> ds, dg;
-  for (auto &g : src) ds.push_back(g.d_eq);
-  for (auto &g : gen) dg.push_back(g.d_eq);
-  std::sort(ds.begin(), ds.end()), std::sort(dg.begin(), dg.end());
-  EXPECT_NEAR(dg[300] / ds[10], 1.0, 0.1);
+  Xs.rowwise() -= Xs.colwise().mean();
+  const Eigen::MatrixXd Ss = Xs.transpose() * Xs / 19.0;
   // Shrinkage: full rank, same diagonal as the sample covariance.
   RFSHOptions o2 = used;
   o2.covariance  = "shrinkage";
