@@ -7,11 +7,14 @@ defined in docs/collapse.md.\n\
                                law parameters or a smaller -dt: a calibration case; nothing else)\n\
   -collapse_profile FILE.csv   free-surface profile t,x,h at -collapse_profile_times and the end\n\
   -collapse_plot PREFIX        PNG side views, profiles and the speed history (PREFIX_*.png)\n\
+  -collapse_wall_limit S       stop the fill at the first pack boundary after S s of wall time;\n\
+                               the next run with the same -collapse_packing continues it exactly\n\
   -summary FILE                JSON: n_particles, initial_height, initial_length, final_height,\n\
                                runout_length, repose_angle, repose_fit_r2, rest_time, steps,\n\
                                wall_seconds, lost, ...\n\
 Grains come from -shape_library FILE.h5 when given, else from the one shape of -shape_type.\n\
-SIGTERM/SIGINT stop the phase in progress (no packing from an unfinished fill), write the\n\
+SIGTERM/SIGINT stop the phase in progress (no packing from an unfinished fill: the next run\n\
+continues it from FILE.fill.json, the state at its last pack boundary), write the\n\
 summary marked incomplete and exit with 128 + the signal.\n";
 
 #include <reef/private/rigid.hpp>
@@ -45,6 +48,7 @@ struct AppCtx {
   double   relax = 1.0, t_collapse = 5.0;
   double   fill_speed = 0.05, fill_interval = 1.0, fill_min_interval = 0.05;
   PetscInt fill_max_packs = 1000, pack = 0;
+  double   wall_limit = -1; // -collapse_wall_limit: the fill stops at the first pack boundary past it (s of wall time; < 0 never)
   double   rest_speed = 0.005, rest_window = 0.1, rest_min_time = 0.2;
   PetscInt sample = 100;    // steps between speed samples
   double   bin = 0;         // profile bin width (m; 0: half the mean equivalent diameter)
@@ -78,6 +82,7 @@ PetscErrorCode ProcessOptions(AppCtx *c)
   PetscCall(PetscOptionsReal("-collapse_fill_interval", "Longest time between two packs (s)", "ex5", c->fill_interval, &c->fill_interval, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_min_interval", "Shortest time between two packs (s)", "ex5", c->fill_min_interval, &c->fill_min_interval, NULL));
   PetscCall(PetscOptionsInt("-collapse_fill_max_packs", "Packs inserted at most before the fill is declared a failure", "ex5", c->fill_max_packs, &c->fill_max_packs, NULL));
+  PetscCall(PetscOptionsReal("-collapse_wall_limit", "Stop the fill at the first pack boundary after this many seconds of wall time, to continue on the next run from FILE.fill.json (needs -collapse_packing; < 0: never)", "ex5", c->wall_limit, &c->wall_limit, NULL));
   PetscCall(PetscOptionsInt("-collapse_sample_interval", "Steps between two samples of the mean speed", "ex5", c->sample, &c->sample, NULL));
   PetscCall(PetscOptionsReal("-collapse_profile_bin", "Width of the profile bins along x (m; 0: half the mean equivalent diameter)", "ex5", c->bin, &c->bin, NULL));
   {
@@ -131,6 +136,17 @@ struct Scene {
   double        dmean = 0, rmax = 0, bin = 0;
   std::vector<double> major; // per template: body axis of the smallest principal moment (-1: none)
 };
+
+// Rank 0's string on every rank.
+PetscErrorCode BroadcastString(MPI_Comm comm, std::string *s)
+{
+  long long n = (long long)s->size();
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, comm));
+  s->resize((size_t)n);
+  if (n > 0) PetscCallMPI(MPI_Bcast(&(*s)[0], (int)n, MPI_CHAR, 0, comm));
+  PetscFunctionReturn(0);
+}
 
 double MeanSpeed(const std::vector<ParticleRecord> &p)
 {
@@ -538,6 +554,35 @@ PetscErrorCode Run(AppCtx *c)
   std::vector<ParticleRecord>        parts;
   double                             wall = 0, t0_fill = 0;
   PetscInt                           packs = 0, trimmed = 0, n_fill = 0;
+  // A fill in progress: at every pack boundary the state goes to FILE.fill-N.h5 and
+  // FILE.fill.json names it (written last, so it names only a complete checkpoint). A
+  // run that finds it continues the fill there, with the generator's own random
+  // numbers, so the packing is the one an uninterrupted fill makes.
+  const std::string fill_json = c->packing[0] ? std::string(c->packing) + ".fill.json" : "";
+  json              fill_state;
+  PetscBool         resume = PETSC_FALSE;
+  if (!reuse && !fill_json.empty()) {
+    PetscCall(PetscTestFile(fill_json.c_str(), 'r', &resume));
+    if (resume) {
+      std::string text;
+      if (rank == 0) {
+        std::ifstream in(fill_json);
+        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      }
+      PetscCall(BroadcastString(comm, &text));
+      try {
+        fill_state = json::parse(text);
+      } catch (const std::exception &e) {
+        SETERRQ(comm, PETSC_ERR_FILE_UNEXPECTED, "%s is not a fill state (%s): delete it to fill anew", fill_json.c_str(), e.what());
+      }
+      PetscCheck(fill_state.contains("checkpoint") && fill_state.contains("packs") && fill_state.contains("generator"), comm, PETSC_ERR_FILE_UNEXPECTED,
+                 "%s lacks checkpoint, packs or generator: delete it to fill anew", fill_json.c_str());
+      const std::string ck = fill_state["checkpoint"].get<std::string>();
+      PetscCall(PackingSceneOf(sim, *c, &ps));
+      PetscCall(PackingCheckScene(comm, ck.c_str(), ps, &t_packing, &dt_packing)); // the same column, law type and dt
+      sim.SetRestartFile(ck);
+    }
+  }
   auto sample = [&](Sim &s, int phase) -> PetscErrorCode {
     PetscFunctionBeginUser;
     std::vector<ParticleRecord> p;
@@ -554,7 +599,10 @@ PetscErrorCode Run(AppCtx *c)
     PetscFunctionBeginUser;
     PetscCall(sim.Gather(parts));
     PetscCall(PetscPrintf(comm, "%s: stopped by signal %d at t = %.4f s (step %" PetscInt_FMT "), %zu grains; %s, the summary is incomplete\n", phase, InterruptSignal(), sim.Time(),
-                          sim.StepIndex(), parts.size(), packing_ready ? "the packing is complete, the collapse did not run" : "no packing written"));
+                          sim.StepIndex(), parts.size(),
+                          packing_ready ? "the packing is complete, the collapse did not run"
+                          : !fill_json.empty() && packs > 1 ? "no packing written (the next run continues the fill from its last pack boundary, FILE.fill.json)"
+                                                            : "no packing written"));
     json j;
     j["interrupted_phase"] = phase;
     j["n_particles"]       = (PetscInt)parts.size();
@@ -594,6 +642,32 @@ PetscErrorCode Run(AppCtx *c)
     PetscCall(PetscPrintf(comm, "fill: packs of up to %" PetscInt_FMT " grains into [0, %g] x [0, %g] x [%g, %g] m until the surface passes H_i = %g m\n", gen->Count(), c->L, c->D, glo[2],
                           ghi[2], c->H));
     t0_fill = sim.Time();
+    if (resume) {
+      PetscCall(gen->SetState(fill_state["generator"].get<std::string>()));
+      packs   = fill_state["packs"].get<PetscInt>();
+      wall    = fill_state.value("wall_seconds", 0.0);
+      t0_fill = fill_state.value("t0_fill", 0.0);
+      for (auto &h : fill_state.value("history", json::array())) history.push_back({h[0].get<double>(), h[1].get<double>(), h[2].get<double>()});
+      PetscCall(sim.Gather(parts));
+      PetscCall(PetscPrintf(comm, "fill: continuing from %s after pack %" PetscInt_FMT " (%zu grains, t %.4f s)\n", fill_state["checkpoint"].get<std::string>().c_str(), packs,
+                            parts.size(), sim.Time()));
+    }
+    // The fill state at a pack boundary (rank 0 writes the JSON; every rank the checkpoint).
+    auto save_fill = [&]() -> PetscErrorCode {
+      PetscFunctionBeginUser;
+      const std::string ck = std::string(c->packing) + ".fill-" + std::to_string((long long)packs) + ".h5";
+      PetscCall(sim.WriteCheckpoint(ck));
+      PetscCall(PackingSceneOf(sim, *c, &ps));
+      PetscCall(PackingWriteScene(comm, ck, ps));
+      json j, h = json::array();
+      for (auto &x : history) h.push_back({x[0], x[1], x[2]});
+      j["checkpoint"] = ck, j["packs"] = packs, j["generator"] = gen->State(), j["wall_seconds"] = wall, j["t0_fill"] = t0_fill, j["history"] = h;
+      j["n_particles"] = (PetscInt)parts.size(), j["time"] = sim.Time(), j["step"] = sim.StepIndex();
+      PetscCall(WriteFileAtomic(comm, fill_json, j.dump(1) + "\n"));
+      if (rank == 0 && packs > 1) std::remove((std::string(c->packing) + ".fill-" + std::to_string((long long)(packs - 1)) + ".h5").c_str()); // the one before
+      PetscFunctionReturn(0);
+    };
+    const double wall0 = MPI_Wtime();
     const PetscInt nbx = std::max<PetscInt>(1, (PetscInt)std::floor(c->L / (3 * sc.rmax))), nby = std::max<PetscInt>(1, (PetscInt)std::floor(c->D / (3 * sc.rmax)));
     for (;;) {
       PetscCall(Signalled(comm, &signalled));
@@ -635,6 +709,16 @@ PetscErrorCode Run(AppCtx *c)
       PetscCall(PetscPrintf(comm, "fill: pack %" PetscInt_FMT " +%" PetscInt_FMT " grains (%zu in all), t %.3f s, mean speed %.3g m/s (pack %.3g m/s), lowest surface %.4f m\n", packs,
                             gen->Placed(), parts.size(), sim.Time(), history.empty() ? 0.0 : history.back()[2], v_pack, surface));
       if (surface >= c->H + sc.rmax) break;
+      if (!fill_json.empty()) PetscCall(save_fill());
+      if (c->wall_limit >= 0 && MPI_Wtime() - wall0 >= c->wall_limit) {
+        PetscCheck(!fill_json.empty(), comm, PETSC_ERR_ARG_WRONG, "-collapse_wall_limit needs -collapse_packing FILE to keep the fill in");
+        PetscCall(PetscPrintf(comm, "fill: -collapse_wall_limit %g s reached after pack %" PetscInt_FMT "; the next run continues from %s\n", c->wall_limit, packs, fill_json.c_str()));
+        json j;
+        j["complete"] = false, j["interrupted_phase"] = "fill", j["fill_state"] = fill_json, j["n_particles"] = (PetscInt)parts.size(), j["steps"] = sim.StepIndex(), j["time"] = sim.Time();
+        j["wall_seconds"] = wall, j["fill_packs"] = packs, j["packing_reused"] = false;
+        PetscCall(SummaryWrite(comm, j));
+        PetscFunctionReturn(0);
+      }
     }
     n_fill = (PetscInt)parts.size();
     // Relax, then trim what lies above H_i.
@@ -667,6 +751,10 @@ PetscErrorCode Run(AppCtx *c)
       PetscCallMPI(MPI_Barrier(comm));
       PetscCall(PetscPrintf(comm, "packing: written to %s\n", c->packing));
       packing_ready = true;
+      if (rank == 0) { // the fill is done: its state goes
+        std::remove((std::string(c->packing) + ".fill-" + std::to_string((long long)packs - 1) + ".h5").c_str());
+        std::remove(fill_json.c_str());
+      }
     }
   } else {
     PetscCall(sim.Gather(parts));

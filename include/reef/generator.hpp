@@ -3,6 +3,8 @@
 
 #include <reef/sys.hpp>
 
+#include <string>
+
 namespace reef {
 
 class Sim;
@@ -26,6 +28,10 @@ public:
   void SetSeed(PetscInt seed) { seed_ = seed; }
   // Particles the last Generate() of the insert generator made (it may make fewer than Count()).
   PetscInt Placed() const { return placed_; }
+  // The generator's state between Generate() calls (random numbers, calls made) as text,
+  // so that a run stopped between two calls continues with the very same draws.
+  virtual std::string State() const { return ""; }
+  virtual PetscErrorCode SetState(const std::string &state) { (void)state; return 0; }
 
 protected:
   // Options every generator reads: count, region, initial velocity, seed, orientation.

@@ -26,7 +26,7 @@ PetscErrorCode SummaryWrite(MPI_Comm comm, const json &j)
   PetscCheck(file[0], comm, PETSC_ERR_ARG_WRONG, "-summary needs a file name");
   json out = j;
   // A run stopped by SIGTERM/SIGINT still writes its summary, marked incomplete.
-  out["complete"] = InterruptSignal() == 0;
+  out["complete"] = InterruptSignal() == 0 && out.value("complete", true); // a driver may say it stopped early on purpose
   if (InterruptSignal()) out["stopped_by_signal"] = InterruptSignal();
   PetscCall(CheckFinite(out, "summary"));
   std::string text;

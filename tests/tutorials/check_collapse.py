@@ -2,7 +2,9 @@
 the final profile monotone from crest to toe, repose angle and runout inside physical
 bounds, the same summary on 1 and 2 ranks and from a reused packing; a calibration case
 (other friction, smaller dt) reuses the packing and rests lower; SIGTERM in the fill
-leaves no packing, in the collapse an incomplete summary; bad scenes (and packings of
+leaves no packing but the fill state of the last pack boundary, from which the next run
+makes the uninterrupted run's collapse bit for bit (as after -collapse_wall_limit); in the
+collapse SIGTERM leaves an incomplete summary; bad scenes (and packings of
 another scene, law or a larger dt) are refused before any long phase.
 
 usage: check_collapse.py EX5 [scripts/plot_collapse.py]
@@ -122,6 +124,25 @@ with tempfile.TemporaryDirectory() as d:
     check("SIGTERM in the fill: the phase says it stopped", "fill: stopped by signal 15" in out and "relax:" not in out, out[-400:])
     check("SIGTERM in the fill: summary incomplete, phase fill", summ.get("complete") is False and summ.get("interrupted_phase") == "fill", str(summ)[:300])
     check("SIGTERM in the fill: no packing left to reuse", not os.path.exists(pk2) and not os.path.exists(pk2 + ".part"))
+    # ... but the fill state of the last pack boundary: the next run continues the fill there
+    # and makes the very packing (and collapse) of the uninterrupted run.
+    check("SIGTERM in the fill: the fill state is kept", os.path.exists(pk2 + ".fill.json"))
+    def resumed(name, packing, extra=()):
+        sj = os.path.join(d, name + ".json")
+        _, o = run(ex5, SCENE + ["-collapse_packing", packing, "-summary", sj] + list(extra))
+        return json.load(open(sj)), o
+    s5, out = resumed("resumed", pk2)
+    check("resumed fill says so", "fill: continuing from" in out and "packing: written" in out, out[-400:])
+    check("resumed fill: the uninterrupted run's collapse, bit for bit", all(s5[k] == s1[k] for k in PHYSICS),
+          str({k: (s5[k], s1[k]) for k in PHYSICS if s5[k] != s1[k]}))
+    check("resumed fill: its state is gone once the packing is written", not os.path.exists(pk2 + ".fill.json") and not any(".fill-" in f for f in os.listdir(d)))
+    # -collapse_wall_limit 0: the fill stops after its first pack (a batch job's time limit), cleanly.
+    pk3 = os.path.join(d, "limited.h5")
+    s6, out = resumed("limited", pk3, ["-collapse_wall_limit", 0])
+    check("-collapse_wall_limit stops the fill at a pack boundary", s6.get("complete") is False and s6.get("interrupted_phase") == "fill" and s6.get("fill_packs") == 1
+          and os.path.exists(pk3 + ".fill.json") and not os.path.exists(pk3), str(s6)[:300])
+    s7, out = resumed("limited2", pk3)
+    check("limited fill continued: the same collapse", all(s7[k] == s1[k] for k in PHYSICS), str({k: (s7[k], s1[k]) for k in PHYSICS if s7[k] != s1[k]}))
     size0 = os.path.getsize(pk)
     rc, out, summ = terminated("term_collapse", pk, ["collapse: gate", "step"], ["-monitor_interval", 500])
     check("SIGTERM in the collapse: exit 143", rc == 143, f"rc {rc}\n{out[-800:]}")

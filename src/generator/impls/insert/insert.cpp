@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <unordered_map>
 
 namespace reef {
@@ -100,6 +101,21 @@ public:
                hi_[1], lo_[2], hi_[2], tries_);
     ++packs_;
     PetscCall(sim.AddParticles(parts));
+    PetscFunctionReturn(0);
+  }
+
+  std::string State() const override
+  {
+    std::ostringstream o;
+    o << packs_ << ' ' << rng_;
+    return o.str();
+  }
+  PetscErrorCode SetState(const std::string &state) override
+  {
+    std::istringstream in(state);
+    PetscFunctionBegin;
+    in >> packs_ >> rng_;
+    PetscCheck(!in.fail() && packs_ >= 0, comm_, PETSC_ERR_ARG_WRONG, "Generator insert: not a saved state (\"%.40s...\")", state.c_str());
     PetscFunctionReturn(0);
   }
 
