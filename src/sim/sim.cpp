@@ -11,8 +11,9 @@
 
 namespace reef {
 
-Sim::Sim(MPI_Comm comm) : comm_(comm)
+Sim::Sim(MPI_Comm comm)
 {
+  comm_ = comm;
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
 }
