@@ -189,6 +189,9 @@ protected:
   // The error for an overlap beyond that limit (no-op below it), naming the pair and the cure.
   PetscErrorCode CheckDepth(double ratio, int64_t gid_a, int64_t gid_b, PetscInt step) const;
   double max_depth_ = 0.45;
+  // -contact_point_depth: the depth of a node-path pair, deepest (the deepest node of each
+  // direction) or smooth (1.5 sum w d^2 / sum w d, the depth of a conservative pair potential).
+  bool smooth_depth_ = false;
 };
 
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);
@@ -204,10 +207,10 @@ PetscErrorCode ContactLawCreate_Hertz(std::unique_ptr<ContactLaw> *);
 PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
 
 // Reduces a pair's node records to one contact point: depth (mean of the
-// deepest node of each direction), area-weighted normal and point. Used by
+// deepest node of each direction; smooth: 1.5 sum w d^2 / sum w d), area-weighted normal and point. Used by
 // point laws (linear, hertz) on non-spherical shapes.
 struct PointContact { double d; double n[3]; double p[3]; };
-bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc);
+bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc, bool smooth = false);
 
 // Shared helpers for laws: relative velocity of B with respect to A at point p.
 inline void RelativeVelocity(const BodyState &A, const BodyState &B, const double p[3], double vr[3])

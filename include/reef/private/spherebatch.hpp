@@ -157,7 +157,7 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
 // stiffness K by a difference in depth, so that W_d = (c / K) dW/dt is the
 // law's own dashpot c d(delta)/dt for a point that does not move over the bodies.
 template <class Normal>
-void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk)
+void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk, bool smooth = false)
 {
   double                        pe = 0;
   std::vector<TangentialSpring> fresh; // scratch of NodeSprings
@@ -165,7 +165,7 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     ContactPair     &pr = (*wk.pairs)[k];
     const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
     PointContact     pc;
-    if (!ReducePairToPoint(pr, *wk.rec, &pc)) continue;
+    if (!ReducePairToPoint(pr, *wk.rec, &pc, smooth)) continue;
     const double size = A.size > 0 ? std::min(A.size, B.size) : B.size;
     if (pc.d > wk.worst_depth * size) wk.worst_depth = pc.d / size, wk.worst_a = pr.gid_a, wk.worst_b = pr.gid_b;
     const double Ea = A.E > 0 ? A.E : Elaw, na = A.E > 0 ? A.nu : nulaw, Eb = B.E > 0 ? B.E : Elaw, nb = B.E > 0 ? B.nu : nulaw;
@@ -181,19 +181,50 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     const double fn = law(pc.d, vn, mstar, Rs, Es, Gs, &kt, &pe_c); // elastic, but for exact spheres
     double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
     ContactHistoryEntry *he = wk.history ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
-    double       fnormal = fn;
+    // Smooth depth (-contact_point_depth smooth): U(delta) with delta = 1.5 sum w d^2 / sum w d, so
+    // node i carries law(delta) dDelta/dd_i = fn w_i (3 d_i - delta) / sum w d along its normal;
+    // the pair's elastic wrench is theirs, its normal force fn Ss (Ss = 1.5 on a flat face, 1 on a
+    // paraboloid) and its stiffness about K Ss^2.
+    double Ss = 1, Bs = 0;
+    double Fe[3] = {f[0], f[1], f[2]}, rb0[3] = {pc.p[0] - B.x[0], pc.p[1] - B.x[1], pc.p[2] - B.x[2]};
+    double Te[3] = {rb0[1] * f[2] - rb0[2] * f[1], rb0[2] * f[0] - rb0[0] * f[2], rb0[0] * f[1] - rb0[1] * f[0]};
+    const bool smooth_pair = smooth && !pr.analytic;
+    if (smooth_pair) {
+      const Intrusions &rec = *wk.rec;
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) Bs += rec.w[r] * rec.d[r];
+      Ss = 0;
+      for (int k = 0; k < 3; ++k) Fe[k] = Te[k] = 0;
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
+          const double share = rec.w[r] * (3 * rec.d[r] - pc.d) / Bs, fi = fn * share, *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+          const double Fi[3] = {fi * n[0], fi * n[1], fi * n[2]}, rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]};
+          Ss += share;
+          for (int k = 0; k < 3; ++k) Fe[k] += Fi[k];
+          Te[0] += rb[1] * Fi[2] - rb[2] * Fi[1], Te[1] += rb[2] * Fi[0] - rb[0] * Fi[2], Te[2] += rb[0] * Fi[1] - rb[1] * Fi[0];
+        }
+    }
+    double fnormal = fn * Ss;
     if (he && !pr.analytic) {
       const double c  = fn - law(pc.d, 1.0, mstar, Rs, Es, Gs, &kt1, &pe1);
-      const double dd = 1e-6 * pc.d, K = (law(pc.d + dd, 0, mstar, Rs, Es, Gs, &kt1, &pe1) - fn) / dd;
+      const double dd = 1e-6 * pc.d, K = (law(pc.d + dd, 0, mstar, Rs, Es, Gs, &kt1, &pe1) - fn) / dd * Ss * Ss;
       if (c > 0 && K > 0) {
-        const double rb[3] = {pc.p[0] - B.x[0], pc.p[1] - B.x[1], pc.p[2] - B.x[2]};
-        const double Te[3] = {rb[1] * f[2] - rb[2] * f[1], rb[2] * f[0] - rb[0] * f[2], rb[0] * f[1] - rb[1] * f[0]};
-        double       Fd[3], Td[3];
-        // (c/K) dW/dt through the shared helper: it scales by 2 zeta sqrt(m*/K), so pass zeta = c / (2 sqrt(K m*)).
-        PairWrenchDamping(*he, A, B, f, Te, K, mstar, c / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
+        double Fd[3], Td[3];
+        // (c/K) dW/dt through the shared helper: it scales by 2 zeta sqrt(m*/K), so pass zeta = c / (2 sqrt(K m*))
+        // (the law's zeta: c is its dashpot at K_law, and c / sqrt(K) is the same ratio at K = K_law Ss^2 scaled by Ss).
+        PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, c * Ss / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
         PairAddWrench(pr, A, B, Fd, Td);
         fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
       }
+    }
+    if (smooth_pair) { // the elastic force goes on node by node; f keeps the friction of a sphere-free pair (none here)
+      const Intrusions &rec = *wk.rec;
+      for (int k = 0; k < 3; ++k) f[k] = 0;
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
+          const double fi = fn * rec.w[r] * (3 * rec.d[r] - pc.d) / Bs, Fi[3] = {fi * rec.n[3 * r], fi * rec.n[3 * r + 1], fi * rec.n[3 * r + 2]};
+          PairAddForce(pr, A, B, &rec.p[3 * r], Fi);
+        }
     }
     if (tangential && kt > 0 && he && pr.analytic) {
       if (he->springs.empty()) he->springs.push_back({0, {0, 0, 0}});

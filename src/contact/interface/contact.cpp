@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace reef {
 
@@ -64,6 +65,11 @@ PetscErrorCode ContactLaw::MaxDepthOption(PetscOptionItems *PetscOptionsObject)
                              &max_depth_, NULL));
   PetscCheck(max_depth_ > 0 && max_depth_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_max_depth must be in (0, 1] (a fraction of the particle size), got %g", prefix_.c_str(),
              max_depth_);
+  char buf[16] = "deepest";
+  PetscCall(PetscOptionsString("-contact_point_depth", "Depth of a non-spherical pair: deepest (deepest node) | smooth (conservative pair potential; faces rest and stick, docs/contact.md)", "ContactLaw",
+                               buf, buf, sizeof buf, NULL));
+  PetscCheck(!std::strcmp(buf, "deepest") || !std::strcmp(buf, "smooth"), comm_, PETSC_ERR_ARG_WRONG, "-%scontact_point_depth %s; valid values are deepest, smooth", prefix_.c_str(), buf);
+  smooth_depth_ = !std::strcmp(buf, "smooth");
   PetscFunctionReturn(0);
 }
 
@@ -151,7 +157,7 @@ void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodySta
     for (int k = 0; k < 3; ++k) Fd[k] = 0, Td[k] = 0;
 }
 
-bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc)
+bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc, bool smooth)
 {
   if (pr.analytic) { // one exact record, or none when apart
     if (pr.end[0] == pr.begin[0]) return false;
@@ -173,7 +179,10 @@ bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContac
   if (!any[0] && !any[1]) return false;
   const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(nn > 0) || !(sw > 0)) return false;
-  pc->d = any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]);
+  double sw2 = 0;
+  for (int dir = 0; dir < 2; ++dir)
+    for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw2 += rec.w[r] * rec.d[r] * rec.d[r];
+  pc->d = smooth ? 1.5 * sw2 / sw : (any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]));
   for (int k = 0; k < 3; ++k) pc->n[k] = n[k] / nn, pc->p[k] = p[k] / sw;
   return true;
 }

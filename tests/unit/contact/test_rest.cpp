@@ -121,6 +121,15 @@ static void Sticks(const Opts &shape, const char *law, double landing_max)
 TEST_F(Rest, FengCubeSticksOnInclineBelowFrictionAngle) { Sticks(Cube("2000"), "feng", 1e-5); }
 TEST_F(Rest, FengCubeSticksOnInclineAt6000Nodes) { Sticks(Cube("6000"), "feng", 1e-5); }
 TEST_F(Rest, FengSHGrainSticksOnIncline) { Sticks(SHCube(), "feng", 1e-2 * h); }
+// linear with -contact_point_depth smooth (a conservative pair potential; the deepest-node
+// depth of the default rocks and creeps on a face under shear, docs/contact.md).
+static Opts Smooth(Opts shape)
+{
+  shape.push_back({"-contact_point_depth", "smooth"});
+  return shape;
+}
+TEST_F(Rest, LinearSmoothCubeSticksOnInclineBelowFrictionAngle) { Sticks(Smooth(Cube("2000")), "linear", 1e-5); }
+TEST_F(Rest, LinearSmoothCubeSticksOnInclineAt6000Nodes) { Sticks(Smooth(Cube("6000")), "linear", 1e-5); }
 
 // Above the friction angle (tan theta 0.4, mu 0.3) it slides with
 // a = g (sin theta - mu cos theta) = 0.911 m/s^2; two node counts agree.
@@ -162,6 +171,7 @@ static void SlideAndStop(const char *law, double mu, double v0, double rtol)
 
 TEST_F(Rest, FengSlidingCubeStopsAfterCoulombDistance) { SlideAndStop("feng", 0.35, 0.5, 0.02); }
 TEST_F(Rest, FengSlidingCubeDoesNotTipBelowAspectRatio) { SlideAndStop("feng", 0.6, 0.4, 0.02); }
+
 
 TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio)
 {

@@ -89,7 +89,7 @@ public:
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PointLawPairs(Normal(), E_, nu_, mu_, NeedsHistory() && wk.history, wk);
+    PointLawPairs(Normal(), E_, nu_, mu_, NeedsHistory() && wk.history, wk, smooth_depth_);
     return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 

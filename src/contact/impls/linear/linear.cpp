@@ -72,7 +72,7 @@ public:
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PointLawPairs(Normal(), 0, 0, mu_, NeedsHistory() && wk.history, wk);
+    PointLawPairs(Normal(), 0, 0, mu_, NeedsHistory() && wk.history, wk, smooth_depth_);
     return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 
