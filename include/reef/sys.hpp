@@ -111,6 +111,7 @@ PetscErrorCode ObjectCreateType(MPI_Comm comm, const char prefix[], const char o
   Factory   create = nullptr;
 
   PetscFunctionBegin;
+  PetscCall(ReefCoreInitialize()); // the core's types are registered before any lookup
   PetscCall(PetscStrncpy(type, deftype, sizeof(type)));
   PetscOptionsBegin(comm, prefix, heading, "ReefDEM");
   PetscCall(PetscOptionsFList(option, heading, "ObjectCreate", reg.list, type, type, sizeof(type), &set));

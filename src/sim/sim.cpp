@@ -349,7 +349,6 @@ PetscErrorCode Sim::SetUp()
   PetscCheck(law_, comm_, PETSC_ERR_ORDER, "Call Sim::SetFromOptions() before Sim::SetUp()");
   PetscCheck(lib_.Size() > 0, comm_, PETSC_ERR_ORDER, "The simulation has no shapes: add one before SetUp()");
   tmass_.resize(lib_.Size()), tinertia_.resize(3 * lib_.Size());
-  if (mats_.empty()) mats_.assign(1, mat_);
   tmat_.assign(lib_.Size(), 0);
   tmat_name_.resize(lib_.Size());
   bool one_elastic = true; // every material has the same E and nu (the fused sphere kernel takes one pair)

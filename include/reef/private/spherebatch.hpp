@@ -185,23 +185,25 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     // node i carries law(delta) dDelta/dd_i = fn w_i (3 d_i - delta) / sum w d along its normal;
     // the pair's elastic wrench is theirs, its normal force fn Ss (Ss = 1.5 on a flat face, 1 on a
     // paraboloid) and its stiffness about K Ss^2.
-    double Ss = 1, Bs = 0;
+    const Intrusions &rec         = *wk.rec;
+    const bool        smooth_pair = smooth && !pr.analytic;
+    double            Ss = 1, sw = 0; // sw: sum w d over the node records (the shares' denominator)
+    if (!pr.analytic)
+      for (int dir = 0; dir < 2; ++dir)
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw += rec.w[r] * rec.d[r];
     double Fe[3] = {f[0], f[1], f[2]}, rb0[3] = {pc.p[0] - B.x[0], pc.p[1] - B.x[1], pc.p[2] - B.x[2]};
     double Te[3] = {rb0[1] * f[2] - rb0[2] * f[1], rb0[2] * f[0] - rb0[0] * f[2], rb0[0] * f[1] - rb0[1] * f[0]};
-    const bool smooth_pair = smooth && !pr.analytic;
-    if (smooth_pair) {
-      const Intrusions &rec = *wk.rec;
-      for (int dir = 0; dir < 2; ++dir)
-        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) Bs += rec.w[r] * rec.d[r];
+    if (smooth_pair) { // the elastic force goes on node by node; f keeps only what friction adds below
       Ss = 0;
-      for (int k = 0; k < 3; ++k) Fe[k] = Te[k] = 0;
+      for (int k = 0; k < 3; ++k) Fe[k] = Te[k] = f[k] = 0;
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
-          const double share = rec.w[r] * (3 * rec.d[r] - pc.d) / Bs, fi = fn * share, *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+          const double share = rec.w[r] * (3 * rec.d[r] - pc.d) / sw, fi = fn * share, *n = &rec.n[3 * r], *p = &rec.p[3 * r];
           const double Fi[3] = {fi * n[0], fi * n[1], fi * n[2]}, rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]};
           Ss += share;
           for (int k = 0; k < 3; ++k) Fe[k] += Fi[k];
           Te[0] += rb[1] * Fi[2] - rb[2] * Fi[1], Te[1] += rb[2] * Fi[0] - rb[0] * Fi[2], Te[2] += rb[0] * Fi[1] - rb[1] * Fi[0];
+          PairAddForce(pr, A, B, p, Fi);
         }
     }
     double fnormal = fn * Ss;
@@ -217,15 +219,6 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
         fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
       }
     }
-    if (smooth_pair) { // the elastic force goes on node by node; f keeps the friction of a sphere-free pair (none here)
-      const Intrusions &rec = *wk.rec;
-      for (int k = 0; k < 3; ++k) f[k] = 0;
-      for (int dir = 0; dir < 2; ++dir)
-        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
-          const double fi = fn * rec.w[r] * (3 * rec.d[r] - pc.d) / Bs, Fi[3] = {fi * rec.n[3 * r], fi * rec.n[3 * r + 1], fi * rec.n[3 * r + 2]};
-          PairAddForce(pr, A, B, &rec.p[3 * r], Fi);
-        }
-    }
     if (tangential && kt > 0 && he && pr.analytic) {
       if (he->springs.empty()) he->springs.push_back({0, {0, 0, 0}});
       double ft[3];
@@ -237,10 +230,6 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
       // spring (stiffness kt and cap mu fn in that share). A face then resists
       // twisting and sliding as a whole; one spring at pc.p resisted no twist and
       // let a cube spin and creep on an incline (docs/contact.md).
-      const Intrusions &rec = *wk.rec;
-      double            sw  = 0;
-      for (int dir = 0; dir < 2; ++dir)
-        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw += rec.w[r] * rec.d[r];
       NodeSprings springs(he->springs, fresh);
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {

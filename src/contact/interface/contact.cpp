@@ -18,27 +18,13 @@ PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create)
 }
 
 PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<ContactLaw> *law)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreate(comm, prefix, "-contact_type", CONTACT_LINEAR, "Contact law", ContactLawList, law));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreate(comm, prefix, "-contact_type", CONTACT_LINEAR, "Contact law", ContactLawList, law); }
 
 PetscErrorCode ContactLawCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<ContactLaw> *law)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreateType(comm, prefix, "-contact_type", deftype, "Contact law", ContactLawList, law));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreateType(comm, prefix, "-contact_type", deftype, "Contact law", ContactLawList, law); }
 
 PetscErrorCode ContactLawSetFromOptions(ContactLaw &law)
-{
-  PetscFunctionBegin;
-  PetscCall(ObjectSetFromOptions(law, "Contact law"));
-  PetscFunctionReturn(0);
-}
+{ return ObjectSetFromOptions(law, "Contact law"); }
 
 PetscErrorCode NarrowPhaseRegisterKind(ShapeKind kind, const ShapeKindOps &ops)
 {
@@ -166,22 +152,19 @@ bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContac
     for (int k = 0; k < 3; ++k) pc->n[k] = rec.n[3 * r + k], pc->p[k] = rec.p[3 * r + k];
     return true;
   }
-  double dmax[2] = {0, 0}, sw = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
+  double dmax[2] = {0, 0}, sw = 0, sw2 = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
   bool   any[2] = {false, false};
   for (int dir = 0; dir < 2; ++dir)
     for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
       const double wd = rec.w[r] * rec.d[r];
       any[dir]        = true;
       dmax[dir]       = std::max(dmax[dir], rec.d[r]);
-      sw += wd;
+      sw += wd, sw2 += wd * rec.d[r];
       for (int k = 0; k < 3; ++k) n[k] += wd * rec.n[3 * r + k], p[k] += wd * rec.p[3 * r + k];
     }
   if (!any[0] && !any[1]) return false;
   const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(nn > 0) || !(sw > 0)) return false;
-  double sw2 = 0;
-  for (int dir = 0; dir < 2; ++dir)
-    for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw2 += rec.w[r] * rec.d[r] * rec.d[r];
   pc->d = smooth ? 1.5 * sw2 / sw : (any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]));
   for (int k = 0; k < 3; ++k) pc->n[k] = n[k] / nn, pc->p[k] = p[k] / sw;
   return true;

@@ -13,11 +13,6 @@ PetscErrorCode DetectorRegister(const char name[], DetectorCreateFn create)
 }
 
 PetscErrorCode DetectorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Detector> *det)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreate(comm, prefix, "-detector_type", DETECTOR_CELLS, "Broad-phase contact detector", DetectorList, det));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreate(comm, prefix, "-detector_type", DETECTOR_CELLS, "Broad-phase contact detector", DetectorList, det); }
 
 } // namespace reef

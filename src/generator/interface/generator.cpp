@@ -13,27 +13,13 @@ PetscErrorCode GeneratorRegister(const char name[], GeneratorCreateFn create)
 }
 
 PetscErrorCode GeneratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Generator> *gen)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreate(comm, prefix, "-generator_type", GENERATOR_LATTICE, "Particle generator", GeneratorList, gen));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreate(comm, prefix, "-generator_type", GENERATOR_LATTICE, "Particle generator", GeneratorList, gen); }
 
 PetscErrorCode GeneratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Generator> *gen)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreateType(comm, prefix, "-generator_type", deftype, "Particle generator", GeneratorList, gen));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreateType(comm, prefix, "-generator_type", deftype, "Particle generator", GeneratorList, gen); }
 
 PetscErrorCode GeneratorSetFromOptions(Generator &gen)
-{
-  PetscFunctionBegin;
-  PetscCall(ObjectSetFromOptions(gen, "Particle generator"));
-  PetscFunctionReturn(0);
-}
+{ return ObjectSetFromOptions(gen, "Particle generator"); }
 
 PetscErrorCode Generator::CommonOptions(PetscOptionItems *PetscOptionsObject)
 {

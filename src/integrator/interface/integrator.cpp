@@ -15,12 +15,7 @@ PetscErrorCode IntegratorRegister(const char name[], IntegratorCreateFn create)
 }
 
 PetscErrorCode IntegratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Integrator> *integ)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreate(comm, prefix, "-integrator_type", INTEGRATOR_VERLET, "Time integrator", IntegratorList, integ));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreate(comm, prefix, "-integrator_type", INTEGRATOR_VERLET, "Time integrator", IntegratorList, integ); }
 
 PetscErrorCode Integrator::LocalDampingOption(PetscOptionItems *PetscOptionsObject)
 {

@@ -22,27 +22,13 @@ PetscErrorCode ShapeCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<S
 }
 
 PetscErrorCode ShapeCreateFromType(MPI_Comm comm, const char prefix[], const char type[], std::unique_ptr<Shape> *shape)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreate(comm, prefix, "-shape_type", type, "Particle shape", ShapeList, shape));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreate(comm, prefix, "-shape_type", type, "Particle shape", ShapeList, shape); }
 
 PetscErrorCode ShapeCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Shape> *shape)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreateType(comm, prefix, "-shape_type", deftype, "Particle shape", ShapeList, shape));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreateType(comm, prefix, "-shape_type", deftype, "Particle shape", ShapeList, shape); }
 
 PetscErrorCode ShapeSetFromOptions(Shape &shape)
-{
-  PetscFunctionBegin;
-  PetscCall(ObjectSetFromOptions(shape, "Particle shape"));
-  PetscFunctionReturn(0);
-}
+{ return ObjectSetFromOptions(shape, "Particle shape"); }
 
 PetscErrorCode Shape::View(PetscViewer viewer) const
 {

@@ -21,7 +21,6 @@ PetscErrorCode WallCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Wa
   PetscBool set;
   char      type[64];
   PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
   wall->reset();
   PetscCall(PetscOptionsGetString(NULL, prefix, "-wall_type", type, sizeof(type), &set));
   if (!set) PetscFunctionReturn(0);
@@ -31,12 +30,7 @@ PetscErrorCode WallCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Wa
 }
 
 PetscErrorCode WallCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Wall> *wall)
-{
-  PetscFunctionBegin;
-  PetscCall(ReefCoreInitialize());
-  PetscCall(ObjectCreateType(comm, prefix, "-wall_type", deftype, "Walls", WallList, wall));
-  PetscFunctionReturn(0);
-}
+{ return ObjectCreateType(comm, prefix, "-wall_type", deftype, "Walls", WallList, wall); }
 
 PetscErrorCode WallSetFromOptions(Wall &wall)
 {

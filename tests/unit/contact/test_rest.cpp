@@ -23,6 +23,13 @@ Opts Law(const char *type, double mu, double zeta = 0.3)
 {
   return {{"-contact_type", type}, {"-contact_kn", "2e5"}, {"-contact_kt", "1e5"}, {"-contact_mu", std::to_string(mu)}, {"-contact_damping_ratio", std::to_string(zeta)}};
 }
+// linear with -contact_point_depth smooth (a conservative pair potential; the deepest-node
+// depth of the default rocks and creeps on a face under shear, docs/contact.md).
+Opts Smooth(Opts shape)
+{
+  shape.push_back({"-contact_point_depth", "smooth"});
+  return shape;
+}
 // Gravity tilted by atan(tan_theta) about y: the floor is an incline rising along -x.
 void Tilt(Single &s, double tan_theta)
 {
@@ -121,13 +128,6 @@ static void Sticks(const Opts &shape, const char *law, double landing_max)
 TEST_F(Rest, FengCubeSticksOnInclineBelowFrictionAngle) { Sticks(Cube("2000"), "feng", 1e-5); }
 TEST_F(Rest, FengCubeSticksOnInclineAt6000Nodes) { Sticks(Cube("6000"), "feng", 1e-5); }
 TEST_F(Rest, FengSHGrainSticksOnIncline) { Sticks(SHCube(), "feng", 1e-2 * h); }
-// linear with -contact_point_depth smooth (a conservative pair potential; the deepest-node
-// depth of the default rocks and creeps on a face under shear, docs/contact.md).
-static Opts Smooth(Opts shape)
-{
-  shape.push_back({"-contact_point_depth", "smooth"});
-  return shape;
-}
 TEST_F(Rest, LinearSmoothCubeSticksOnInclineBelowFrictionAngle) { Sticks(Smooth(Cube("2000")), "linear", 1e-5); }
 TEST_F(Rest, LinearSmoothCubeSticksOnInclineAt6000Nodes) { Sticks(Smooth(Cube("6000")), "linear", 1e-5); }
 
@@ -154,10 +154,10 @@ TEST_F(Rest, FengCubeSlidesWithCoulombAcceleration)
 
 // A cube launched sliding stops after v^2 / (2 mu g) and, with mu < b/h = 1,
 // does not tip; with mu = 1.5 > b/h it tips over its front edge.
-static void SlideAndStop(const char *law, double mu, double v0, double rtol)
+static void SlideAndStop(const char *law, double mu, double v0, double rtol, double turn_max = 0.01, const Opts &shape = Cube("2000"))
 {
   Single s;
-  s.shape = Cube("2000"), s.law = Law(law, mu), s.gap = 0, s.t_final = 1.2 * v0 / (mu * g) + 0.02, s.v[0] = v0;
+  s.shape = shape, s.law = Law(law, mu), s.gap = 0, s.t_final = 1.2 * v0 / (mu * g) + 0.02, s.v[0] = v0;
   std::vector<Sample> o;
   ASSERT_EQ(RunSingle(s, 1000, o), 0);
   const double dist = o.back().x[0] - o[0].x[0], exact = v0 * v0 / (2 * mu * g);
@@ -165,12 +165,15 @@ static void SlideAndStop(const char *law, double mu, double v0, double rtol)
   for (auto &x : o) turn = std::max(turn, TurnAngle(o[0].q, x.q));
   printf("%s, mu %g: stopped after %.5g m, v^2/(2 mu g) = %.5g m; largest turn %.3g rad; final speed %.3g m/s\n", law, mu, dist, exact, turn, Norm3(o.back().v));
   EXPECT_NEAR(dist, exact, rtol * exact);
-  EXPECT_LT(turn, 0.01);
+  EXPECT_LT(turn, turn_max);
   EXPECT_LT(Norm3(o.back().v), 1e-3);
 }
 
 TEST_F(Rest, FengSlidingCubeStopsAfterCoulombDistance) { SlideAndStop("feng", 0.35, 0.5, 0.02); }
 TEST_F(Rest, FengSlidingCubeDoesNotTipBelowAspectRatio) { SlideAndStop("feng", 0.6, 0.4, 0.02); }
+// linear with the smooth depth stops at the Coulomb distance, but it pitches by about
+// 0.1 rad on the way (its rocking mode is under-damped; the no-tip limit 0.01 is not met).
+TEST_F(Rest, LinearSmoothSlidingCubeStopsAfterCoulombDistance) { SlideAndStop("linear", 0.35, 0.5, 0.02, 0.2, Smooth(Cube("2000"))); }
 
 
 TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio)
