@@ -3,7 +3,7 @@ static char help[] = "Gravity deposition of N grains into a box (spheres of 2 mm
   -final_state FILE    CSV of every particle at the end, sorted by global id: gid, x, v, omega, quaternion x,y,z,w, shape\n\
   -summary FILE        JSON: n_particles, steps, wall_seconds, final_kinetic_energy, packing_height, contacts,\n\
                        narrow_evals (node evaluations of this run), narrow_lists_built, narrow_lists_served,\n\
-                       rank_particles (grains owned by each rank at the end)\n\
+                       rank_particles (grains owned by each rank at the end), asleep and sleep_pairs_skipped (-sleep_velocity)\n\
 The box, the release lattice and the contact law come from options (see share/options/ex3.opts).\n";
 
 #include <reef/reef.hpp>
@@ -111,6 +111,8 @@ static PetscErrorCode Run(AppCtx *ctx)
   j["narrow_lists_built"]   = st.narrow_lists_built;
   j["narrow_lists_served"]  = st.narrow_lists_served;
   j["rank_particles"]       = st.rank_particles; // grains owned by each rank at the end (-domain_balance)
+  j["asleep"]               = st.n_asleep;         // frozen at the end (-sleep_velocity)
+  j["sleep_pairs_skipped"]  = st.sleep_pairs_skipped; // pair evaluations the frozen pairs saved
   PetscMPIInt size;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   j["ranks"]                          = size;

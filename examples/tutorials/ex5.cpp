@@ -928,6 +928,12 @@ PetscErrorCode Run(AppCtx *c)
   j["contact_pairs"]    = npairs;
   j["wall_contacts"]    = nwall;
   j["ranks"]            = size;
+  {
+    SimStats st;
+    PetscCall(sim.Stats(&st));
+    j["asleep"]              = st.n_asleep;            // frozen at the end (-sleep_velocity)
+    j["sleep_pairs_skipped"] = st.sleep_pairs_skipped; // pair evaluations the frozen pairs saved
+  }
   j["seconds_per_particle_step"] = wall / std::max(1.0, (double)parts.size() * (double)std::max<PetscInt>(1, sim.StepIndex() - (reuse ? step_gate : 0)));
   if (has_fabric) {
     j["fabric_initial"] = {F0[0], F0[4], F0[8]};

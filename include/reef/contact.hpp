@@ -66,6 +66,9 @@ struct ContactPair {
   double   share = 1.0;           // part of the pair's energy counted on this rank (1/2 when another rank computes it too)
   struct ContactHistoryEntry *history = nullptr; // this pair's springs, when the caller has looked them up
   struct NarrowCache *cache = nullptr;           // the pair's node lists between steps (reef/private/narrowphase.hpp); null: full scan
+  // Both bodies asleep (Sim -sleep_*): f, ta, tb were filled from the step the pair was last
+  // computed at the same frozen state; it has no records and the laws skip it.
+  const struct FrozenPair *frozen = nullptr;
   double   f[3]  = {0, 0, 0};     // out: force on B (A gets -f)
   double   ta[3] = {0, 0, 0};     // out: torque on A about its centroid
   double   tb[3] = {0, 0, 0};     // out: torque on B about its centroid

@@ -19,6 +19,8 @@ struct ParticleArrays {
   // 1 where the body is a sphere: isotropic inertia and an orientation that no
   // force depends on, so only the angular velocity is integrated.
   const unsigned char *round = nullptr;
+  // 1 where the body is asleep (Sim -sleep_*): frozen, every step leaves it exactly as it is.
+  const unsigned char *frozen = nullptr;
 };
 
 class Integrator : public Object {

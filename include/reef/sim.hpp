@@ -32,6 +32,7 @@ inline constexpr const char *XREF   = "x_at_rebuild";
 inline constexpr const char *SHAPE  = "shape";
 inline constexpr const char *FLAGS  = "flags";
 inline constexpr const char *GID    = "gid";
+inline constexpr const char *CALM   = "calm";
 } // namespace field
 
 // Particle flags.
@@ -42,6 +43,7 @@ struct ParticleRecord {
   int64_t  gid = -1;
   PetscInt shape = 0;
   PetscInt flags = 0;
+  PetscInt calm  = 0; // steps in a row at rest (-sleep_*): asleep from -sleep_steps on
   double   x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0};
   double   q[4] = {0, 0, 0, 1};
   double   f[3] = {0, 0, 0}, t[3] = {0, 0, 0}; // contact + wall force and torque of the last step (gravity excluded)
@@ -74,6 +76,8 @@ struct SimStats {
   double   max_speed = 0;
   // Narrow phase since SetUp: node evaluations, and node lists made / pair sides served from one (-narrow_coherence).
   double   narrow_evals = 0, narrow_lists_built = 0, narrow_lists_served = 0;
+  PetscInt n_asleep = 0;        // particles asleep (-sleep_velocity): frozen, their mutual pairs not recomputed
+  double   sleep_pairs_skipped = 0; // pair evaluations saved since SetUp
   std::vector<PetscInt> rank_particles; // particles owned by each rank
 };
 
@@ -152,7 +156,7 @@ public:
   void             SetRecordContacts(bool on) { record_contacts_ = on; }
   // Ends Run() after the current step (from a step hook).
   void             RequestStop() { stop_ = true; }
-  // Sets velocities of one particle (by global id) on its owner; no-op elsewhere.
+  // Sets velocities of one particle (by global id) on its owner; no-op elsewhere. It wakes it.
   PetscErrorCode   SetParticleVelocity(int64_t gid, const double v[3], const double w[3]);
   // Drivers may let dt default to this fraction of the critical time step (else -dt is required).
   void SetDefaultTimeStepFraction(double f) { default_dt_fraction_ = f; }
@@ -243,6 +247,10 @@ private:
   PetscErrorCode UpdateGhosts();
   PetscErrorCode MigrateHistory(const std::vector<PetscMPIInt> &dest);
   PetscErrorCode BuildNeighbours();
+  PetscErrorCode UpdateSleep();
+  bool           UseFrozen(FrozenPair &fp, int64_t key_a, int64_t key_b, const double *plane_point, ContactPair &pr, PetscInt k);
+  bool           Asleep(PetscInt i) const { return sleep_velocity_ > 0 && fl_.calm[i] >= sleep_steps_; }
+  int64_t        SleepKey(PetscInt i) const { return (int64_t)step_ - fl_.calm[i]; } // the same while it sleeps
   PetscErrorCode ComputeForces();
   PetscErrorCode CheckState();
   PetscErrorCode CheckTimeStep();

@@ -69,6 +69,8 @@ std::string Basename(const std::string &p)
 
 namespace {
 ShapeSurfaceFn surface_fn = nullptr;
+constexpr PetscInt FROZEN_ROW = 22; // gid a, gid b, keys a b, plane point, f, ta, tb, touching, nodes, depth, normal
+
 } // namespace
 
 void           SetShapeSurfaceFunction(ShapeSurfaceFn fn) { surface_fn = fn; }
@@ -438,6 +440,21 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
     if (k == 20) return (double)fl_.flags[i];
     return (double)fl_.gid[i];
   }));
+  if (sleep_velocity_ > 0) { // who is asleep, and the forces of the frozen pairs (a restart uses them as the run would)
+    PetscCall(WriteRows(comm_, v, "calm", n, 1, [&](PetscInt i, PetscInt) -> double { return (double)fl_.calm[i]; }));
+    std::vector<std::array<double, FROZEN_ROW>> fz;
+    auto add = [&](uint64_t key, const FrozenPair &p) {
+      if (!p.valid) return;
+      fz.push_back({(double)(int32_t)(key >> 32), (double)(int32_t)(key & 0xffffffffu), (double)p.since_a, (double)p.since_b, p.plane_point[0], p.plane_point[1], p.plane_point[2],
+                    p.f[0], p.f[1], p.f[2], p.ta[0], p.ta[1], p.ta[2], p.tb[0], p.tb[1], p.tb[2], (double)p.touching, (double)p.nodes, p.depth, p.n[0], p.n[1], p.n[2]});
+    };
+    for (size_t c = 0; c < cand_frozen_.size() && c < frozen_key_.size(); ++c) add(frozen_key_[c], cand_frozen_[c]);
+    for (size_t c = 0; c < wall_frozen_.size() && c < wall_frozen_key_.size(); ++c) add(wall_frozen_key_[c], wall_frozen_[c]);
+    PetscInt nf = (PetscInt)fz.size(), gf;
+    PetscCallMPI(MPI_Allreduce(&nf, &gf, 1, MPIU_INT, MPI_SUM, comm_));
+    if (gf) PetscCall(WriteRows(comm_, v, "frozen", nf, FROZEN_ROW, [&](PetscInt i, PetscInt k) { return fz[i][k]; }));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "frozen_rows", PETSC_INT, &gf));
+  }
   std::vector<std::array<double, 7>> springs;
   for (auto &[key, e] : history_.Map())
     e.ForEachRow([&, key = key, stamp = e.stamp](PetscInt node, const double *s) {
@@ -500,6 +517,16 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5Open(comm_, path.c_str(), FILE_MODE_READ, &v));
   PetscCall(PetscViewerHDF5PushGroup(v, "/checkpoint"));
   PetscCall(ReadRows(comm_, v, "state", 22, st));
+  std::vector<double> calm, fz;
+  {
+    PetscBool has;
+    PetscCall(PetscViewerHDF5HasDataset(v, "calm", &has));
+    if (has) PetscCall(ReadRows(comm_, v, "calm", 1, calm));
+    PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", "frozen_rows", &has));
+    PetscInt gf = 0;
+    if (has) PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "frozen_rows", PETSC_INT, NULL, &gf));
+    if (gf) PetscCall(ReadRows(comm_, v, "frozen", FROZEN_ROW, fz));
+  }
   PetscInt gsp = 0;
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "history_rows", PETSC_INT, NULL, &gsp));
   if (gsp) PetscCall(ReadRows(comm_, v, "history", 7, hs));
@@ -536,6 +563,7 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
     for (int k = 0; k < 3; ++k) p.x[k] = st[r + k], p.v[k] = st[r + 3 + k], p.w[k] = st[r + 6 + k], p.f[k] = st[r + 13 + k], p.t[k] = st[r + 16 + k];
     for (int k = 0; k < 4; ++k) p.q[k] = st[r + 9 + k];
     p.shape = (PetscInt)st[r + 19], p.flags = (PetscInt)st[r + 20], p.gid = (int64_t)st[r + 21];
+    if (r / 22 < calm.size()) p.calm = (PetscInt)calm[r / 22];
     PetscCheck(p.shape >= 0 && p.shape < lib_.Size(), comm_, PETSC_ERR_FILE_UNEXPECTED, "Checkpoint %s refers to shape %" PetscInt_FMT ", but this run defines %" PetscInt_FMT " shapes", path.c_str(),
                p.shape, lib_.Size());
     pending_.push_back(p);
@@ -550,6 +578,23 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   PetscCallMPI(MPI_Allgatherv(hs.data(), nl, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, comm_));
   std::map<std::pair<uint64_t, PetscInt>, std::array<double, 4>> springs; // dedupes pairs saved by two ranks
   for (size_t r = 0; r + 7 <= all.size(); r += 7) springs[{ContactHistory::Key((int64_t)all[r], (int64_t)all[r + 1]), (PetscInt)all[r + 3]}] = {all[r + 2], all[r + 4], all[r + 5], all[r + 6]};
+  { // frozen pairs: every rank takes every row; the first rebuild keeps those of its candidates
+    int              nf = (int)fz.size();
+    std::vector<int> cf(size_), df(size_ + 1, 0);
+    PetscCallMPI(MPI_Allgather(&nf, 1, MPI_INT, cf.data(), 1, MPI_INT, comm_));
+    for (int r = 0; r < size_; ++r) df[r + 1] = df[r] + cf[r];
+    std::vector<double> fa(df[size_]);
+    PetscCallMPI(MPI_Allgatherv(fz.data(), nf, MPI_DOUBLE, fa.data(), cf.data(), df.data(), MPI_DOUBLE, comm_));
+    frozen_restart_.clear();
+    for (size_t r = 0; r + FROZEN_ROW <= fa.size(); r += FROZEN_ROW) {
+      const double *a = &fa[r];
+      FrozenPair    p;
+      p.valid = true, p.since_a = (int64_t)a[2], p.since_b = (int64_t)a[3];
+      for (int k = 0; k < 3; ++k) p.plane_point[k] = a[4 + k], p.f[k] = a[7 + k], p.ta[k] = a[10 + k], p.tb[k] = a[13 + k], p.n[k] = a[19 + k];
+      p.touching = a[16] != 0, p.nodes = (PetscInt)a[17], p.depth = a[18];
+      frozen_restart_[ContactHistory::Key((int64_t)a[0], (int64_t)a[1])] = p;
+    }
+  }
   history_.Map().clear();
   for (auto &[k, s] : springs) {
     auto &e = history_.Map()[k.first];

@@ -43,6 +43,14 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCall(PetscOptionsBoundedInt("-steps", "Number of steps to run (after -restart: steps beyond the checkpoint); with -t_final too, the run ends at whichever comes first", "Sim", steps_, &steps_, &set, 0));
   PetscCall(PetscOptionsReal("-t_final", "Absolute end time (s), also after -restart; with -steps too, the run ends at whichever comes first", "Sim", t_final_, &t_final_, &set));
   PetscCheck(!set || (t_final_ >= 0 && std::isfinite(t_final_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be a finite time >= 0 s, got %g", t_final_);
+  PetscCall(PetscOptionsReal("-sleep_velocity", "Grains slower than this (m/s, spin times bounding radius too) and in equilibrium for -sleep_steps steps are frozen until their net force changes; 0: off", "Sim",
+                             sleep_velocity_, &sleep_velocity_, &set));
+  PetscCheck(sleep_velocity_ >= 0 && std::isfinite(sleep_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sleep_velocity must be a speed >= 0 m/s (0: no sleeping), got %g", sleep_velocity_);
+  PetscCall(PetscOptionsReal("-sleep_force", "Equilibrium for sleeping: net force under this fraction of the weight (torque: times the bounding radius); it wakes above twice that", "Sim",
+                             sleep_force_, &sleep_force_, NULL));
+  PetscCheck(sleep_force_ > 0 && std::isfinite(sleep_force_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sleep_force must be a positive fraction of the weight, got %g", sleep_force_);
+  PetscCall(PetscOptionsBoundedInt("-sleep_steps", "Steps in a row at rest before a grain falls asleep", "Sim", sleep_steps_, &sleep_steps_, NULL, 2));
+  PetscCall(PetscOptionsBool("-sleep_cache", "Keep the forces of pairs of two sleeping grains instead of recomputing them (off: a check of the cache)", "Sim", sleep_cache_, &sleep_cache_, NULL));
   PetscCall(PetscOptionsReal("-dt_safety", "Largest allowed dt as a fraction of the critical time step", "Sim", dt_safety_, &dt_safety_, NULL));
   PetscCall(PetscOptionsBool("-dt_force", "Run even with dt above the safe fraction of the critical step", "Sim", dt_force_, &dt_force_, NULL));
   n = 3;
@@ -289,6 +297,11 @@ ParticleArrays Sim::Arrays()
   ParticleArrays a;
   a.n = n_owned_, a.x = fl_.x, a.v = fl_.v, a.w = fl_.w, a.q = fl_.q, a.f = fl_.f, a.t = fl_.t;
   a.mass = imass_.data(), a.inertia = inertia_.data(), a.round = round_.data();
+  if (sleep_velocity_ > 0) {
+    frozen_.resize(n_owned_);
+    for (PetscInt i = 0; i < n_owned_; ++i) frozen_[i] = Asleep(i);
+    a.frozen = frozen_.data();
+  }
   return a;
 }
 
@@ -428,6 +441,7 @@ PetscErrorCode Sim::Step()
   if (std::sqrt(gmax) > 0.5 * skin_ || wmove > 0.5 * skin_ || gpend) PetscCall(Rebuild());
   else PetscCall(UpdateGhosts());
   PetscCall(ComputeForces());
+  if (sleep_velocity_ > 0) PetscCall(UpdateSleep());
   a = Arrays();
   PetscCall(PetscLogEventBegin(REEF_Integrate, 0, 0, 0, 0));
   integ_->DampForces(a);
@@ -515,6 +529,10 @@ PetscErrorCode Sim::ComputeForces()
       if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
       pr.history = cand_hist_[c];
     }
+    if (sleep_velocity_ > 0 && Asleep(i) && Asleep(j)) { // both frozen: the force of the frozen state
+      FrozenPair &fp = cand_frozen_[c];
+      if (UseFrozen(fp, SleepKey(i), SleepKey(j), nullptr, pr, k)) continue;
+    }
     if (coherence_) pr.cache = &cand_cache_[c];
     bodies_.emplace_back();
     bodies_.emplace_back();
@@ -568,6 +586,10 @@ PetscErrorCode Sim::ComputeForces()
         if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
         pr.history = hc;
       }
+      if (sleep_velocity_ > 0 && Asleep(i) && u[0] == 0 && u[1] == 0 && u[2] == 0) { // a frozen grain on a wall at rest
+        FrozenPair &fp = wall_frozen_[(size_t)i * planes_.size() + w];
+        if (UseFrozen(fp, 0, SleepKey(i), p0, pr, k)) continue;
+      }
       if (coherence_) pr.cache = &wall_cache_[(size_t)i * planes_.size() + w];
       pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
       bodies_.emplace_back();
@@ -613,10 +635,21 @@ PetscErrorCode Sim::ComputeForces()
   wk.pairs = &pairs_, wk.rec = &rec_, wk.state = &bodies_, wk.history = use_history_ ? &history_ : nullptr, wk.dt = dt_, wk.step = step_;
   if (!pairs_.empty()) PetscCall(law_->ComputeForces(wk));
   potential_contact_ += wk.potential_energy;
+  for (auto &[k, fp] : freeze_now_) { // pairs of two frozen bodies computed this step: keep their force
+    const ContactPair &p = pairs_[k];
+    fp->valid = true;
+    fp->touching = p.end[0] != p.begin[0] || p.end[1] != p.begin[1];
+    fp->nodes = (p.end[0] - p.begin[0]) + (p.end[1] - p.begin[1]);
+    PointContact pc;
+    if (ReducePairToPoint(p, rec_, &pc)) fp->depth = pc.d, fp->n[0] = pc.n[0], fp->n[1] = pc.n[1], fp->n[2] = pc.n[2];
+    else fp->depth = 0, fp->n[0] = fp->n[1] = fp->n[2] = 0;
+    for (int q = 0; q < 3; ++q) fp->f[q] = p.f[q], fp->ta[q] = p.ta[q], fp->tb[q] = p.tb[q];
+  }
+  freeze_now_.clear();
   // Pairs are in candidate order (by gid A, gid B), then wall pairs by particle.
   for (size_t k = 0; k < pairs_.size(); ++k) {
     const ContactPair &p = pairs_[k];
-    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1]) continue;
+    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1] && !(p.frozen && p.frozen->touching)) continue;
     if (k < npp) {
       const bool ghost = (p.a >= n_owned_) || (p.b >= n_owned_); // computed on two ranks: half a contact each
       n_contacts_local_ += ghost ? 1 : 2;
@@ -681,9 +714,10 @@ PetscErrorCode Sim::Monitor()
   PetscFunctionBegin;
   PetscCall(Stats(&s));
   const double el = MPI_Wtime() - monitor_t0_, rate = el > 0 ? (step_ - monitor_step0_) / el : 0;
-  PetscCall(PetscPrintf(comm_, "step %8" PetscInt_FMT " / %" PetscInt_FMT "  t %.6e s  KE %.6e J  contacts %" PetscInt_FMT "  particles %" PetscInt_FMT "  %.1f steps/s\n", step_,
-                        monitor_step0_ + run_total_, time_, s.kinetic, s.n_contacts, s.n_particles,
-                        rate));
+  char asleep[64] = "";
+  if (sleep_velocity_ > 0) PetscCall(PetscSNPrintf(asleep, sizeof(asleep), "  asleep %" PetscInt_FMT, s.n_asleep));
+  PetscCall(PetscPrintf(comm_, "step %8" PetscInt_FMT " / %" PetscInt_FMT "  t %.6e s  KE %.6e J  contacts %" PetscInt_FMT "  particles %" PetscInt_FMT "%s  %.1f steps/s\n", step_,
+                        monitor_step0_ + run_total_, time_, s.kinetic, s.n_contacts, s.n_particles, asleep, rate));
   PetscFunctionReturn(0);
 }
 
@@ -714,6 +748,12 @@ PetscErrorCode Sim::Stats(SimStats *s)
   PetscCallMPI(MPI_Allreduce(nl, ng, 2, MPIU_INT, MPI_SUM, comm_));
   s->kinetic = glob[0], s->potential_gravity = glob[1], s->potential_contact = glob[2], s->max_speed = glob[3];
   s->n_particles = ng[0], s->n_contacts = ng[1] / 2;
+  {
+    double sl[2] = {0, sleep_skipped_}, sg[2];
+    for (PetscInt i = 0; i < n_owned_; ++i) sl[0] += Asleep(i) ? 1 : 0;
+    PetscCallMPI(MPI_Allreduce(sl, sg, 2, MPI_DOUBLE, MPI_SUM, comm_));
+    s->n_asleep = (PetscInt)sg[0], s->sleep_pairs_skipped = sg[1];
+  }
   PetscFunctionReturn(0);
 }
 
@@ -724,7 +764,7 @@ PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
   std::vector<ParticleRecord> mine(n_owned_);
   for (PetscInt i = 0; i < n_owned_; ++i) {
     ParticleRecord &p = mine[i];
-    p.gid = fl_.gid[i], p.shape = fl_.shape[i], p.flags = fl_.flags[i];
+    p.gid = fl_.gid[i], p.shape = fl_.shape[i], p.flags = fl_.flags[i], p.calm = fl_.calm[i];
     for (int k = 0; k < 3; ++k) {
       p.x[k] = fl_.x[3 * i + k], p.v[k] = fl_.v[3 * i + k], p.w[k] = fl_.w[3 * i + k], p.t[k] = fl_.t[3 * i + k];
       p.f[k] = fl_.f[3 * i + k] - mass_[i] * gravity_[k];
@@ -746,13 +786,14 @@ PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
   std::vector<PairReport> mine;
   PetscFunctionBegin;
   for (const ContactPair &p : pairs_) {
-    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1]) continue;
+    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1] && !(p.frozen && p.frozen->touching)) continue;
     const bool mineA = p.a >= 0 ? p.a < n_owned_ : p.b < n_owned_; // a pair with a ghost is reported by A's owner
     if (!mineA) continue;
     PairReport   r;
     PointContact pc;
     r.gid_a = p.gid_a, r.gid_b = p.gid_b, r.nodes = (p.end[0] - p.begin[0]) + (p.end[1] - p.begin[1]);
-    if (ReducePairToPoint(p, rec_, &pc)) r.depth = pc.d, r.n[0] = pc.n[0], r.n[1] = pc.n[1], r.n[2] = pc.n[2];
+    if (p.frozen) r.nodes = p.frozen->nodes, r.depth = p.frozen->depth, r.n[0] = p.frozen->n[0], r.n[1] = p.frozen->n[1], r.n[2] = p.frozen->n[2];
+    else if (ReducePairToPoint(p, rec_, &pc)) r.depth = pc.d, r.n[0] = pc.n[0], r.n[1] = pc.n[1], r.n[2] = pc.n[2];
     else r.depth = 0, r.n[0] = r.n[1] = r.n[2] = 0;
     for (int k = 0; k < 3; ++k) r.f[k] = p.f[k];
     mine.push_back(r);
@@ -787,8 +828,10 @@ PetscErrorCode Sim::SetParticleVelocity(int64_t gid, const double v[3], const do
   PetscFunctionBegin;
   if (!held_) PetscCall(GetFields());
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
-    if (fl_.gid[i] == gid)
+    if (fl_.gid[i] == gid) {
       for (int k = 0; k < 3; ++k) fl_.v[3 * i + k] = v[k], fl_.w[3 * i + k] = w[k];
+      fl_.calm[i] = 0; // a grain set moving is awake
+    }
   PetscFunctionReturn(0);
 }
 

@@ -76,6 +76,7 @@ PetscErrorCode Sim::CreateSwarm()
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw_, field::SHAPE, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw_, field::FLAGS, 1, PETSC_INT));
   PetscCall(DMSwarmRegisterPetscDatatypeField(sw_, field::GID, 1, PETSC_INT64));
+  PetscCall(DMSwarmRegisterPetscDatatypeField(sw_, field::CALM, 1, PETSC_INT));
   PetscCall(DMSwarmFinalizeFieldRegister(sw_));
   PetscCall(DMSwarmSetLocalSizes(sw_, 0, 64));
   PetscCallMPI(MPI_Type_contiguous(3, MPIU_REAL, &real3_));
@@ -100,6 +101,7 @@ PetscErrorCode Sim::GetFields()
   PetscCall(DMSwarmGetField(sw_, field::SHAPE, NULL, NULL, (void **)&fl_.shape));
   PetscCall(DMSwarmGetField(sw_, field::FLAGS, NULL, NULL, (void **)&fl_.flags));
   PetscCall(DMSwarmGetField(sw_, field::GID, NULL, NULL, (void **)&fl_.gid));
+  PetscCall(DMSwarmGetField(sw_, field::CALM, NULL, NULL, (void **)&fl_.calm));
   held_ = true;
   PetscFunctionReturn(0);
 }
@@ -118,6 +120,7 @@ PetscErrorCode Sim::RestoreFields()
   PetscCall(DMSwarmRestoreField(sw_, field::SHAPE, NULL, NULL, (void **)&fl_.shape));
   PetscCall(DMSwarmRestoreField(sw_, field::FLAGS, NULL, NULL, (void **)&fl_.flags));
   PetscCall(DMSwarmRestoreField(sw_, field::GID, NULL, NULL, (void **)&fl_.gid));
+  PetscCall(DMSwarmRestoreField(sw_, field::CALM, NULL, NULL, (void **)&fl_.calm));
   fl_   = Fields();
   held_ = false;
   PetscFunctionReturn(0);
@@ -162,7 +165,7 @@ PetscErrorCode Sim::Migrate()
       const PetscInt        i = n0 + (PetscInt)k;
       for (int c = 0; c < 3; ++c) fl_.x[3 * i + c] = p.x[c], fl_.v[3 * i + c] = p.v[c], fl_.w[3 * i + c] = p.w[c], fl_.f[3 * i + c] = p.f[c], fl_.t[3 * i + c] = p.t[c]; // forces: zero, or a checkpoint's
       for (int c = 0; c < 4; ++c) fl_.q[4 * i + c] = p.q[c];
-      fl_.shape[i] = p.shape, fl_.flags[i] = p.flags, fl_.gid[i] = p.gid;
+      fl_.shape[i] = p.shape, fl_.flags[i] = p.flags, fl_.gid[i] = p.gid, fl_.calm[i] = p.calm;
     }
     pending_.clear();
     PetscCall(RestoreFields());
@@ -308,6 +311,8 @@ PetscErrorCode Sim::BuildGhosts()
     PetscCall(PetscSFBcastEnd(ghost_sf_, MPIU_INT, fl_.flags, fl_.flags, MPI_REPLACE));
     PetscCall(PetscSFBcastBegin(ghost_sf_, MPI_INT64_T, fl_.gid, fl_.gid, MPI_REPLACE));
     PetscCall(PetscSFBcastEnd(ghost_sf_, MPI_INT64_T, fl_.gid, fl_.gid, MPI_REPLACE));
+    PetscCall(PetscSFBcastBegin(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE));
+    PetscCall(PetscSFBcastEnd(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE));
     PetscCall(RestoreFields());
   }
   PetscCall(GetFields());
@@ -328,10 +333,12 @@ PetscErrorCode Sim::UpdateGhosts()
   PetscCall(PetscSFBcastBegin(ghost_sf_, real3_, fl_.v, fl_.v, MPI_REPLACE));
   PetscCall(PetscSFBcastBegin(ghost_sf_, real3_, fl_.w, fl_.w, MPI_REPLACE));
   PetscCall(PetscSFBcastBegin(ghost_sf_, real4_, fl_.q, fl_.q, MPI_REPLACE));
+  if (sleep_velocity_ > 0) PetscCall(PetscSFBcastBegin(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE)); // who is asleep
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.x, fl_.x, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.v, fl_.v, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.w, fl_.w, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real4_, fl_.q, fl_.q, MPI_REPLACE));
+  if (sleep_velocity_ > 0) PetscCall(PetscSFBcastEnd(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE));
   PetscCall(PetscLogEventEnd(REEF_Ghosts, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
@@ -410,6 +417,29 @@ PetscErrorCode Sim::BuildNeighbours()
       wall_key_[c] = ContactHistory::Key(-1 - (int64_t)w, fl_.gid[i]);
       auto it = wkeep.find(wall_key_[c]);
       if (it != wkeep.end()) wall_cache_[c] = std::move(it->second);
+    }
+  }
+  // Frozen pairs likewise (by gid; a checkpoint's on the first rebuild after a restart).
+  if (sleep_velocity_ > 0) {
+    std::unordered_map<uint64_t, FrozenPair> keep = std::move(frozen_restart_);
+    frozen_restart_.clear();
+    for (size_t c = 0; c < cand_frozen_.size() && c < frozen_key_.size(); ++c)
+      if (cand_frozen_[c].valid) keep[frozen_key_[c]] = cand_frozen_[c];
+    for (size_t c = 0; c < wall_frozen_.size() && c < wall_frozen_key_.size(); ++c)
+      if (wall_frozen_[c].valid) keep[wall_frozen_key_[c]] = wall_frozen_[c];
+    cand_frozen_.assign(cand_.size(), FrozenPair());
+    wall_frozen_.assign((size_t)n_owned_ * planes_.size(), FrozenPair());
+    frozen_key_.resize(cand_.size()), wall_frozen_key_.resize(wall_frozen_.size());
+    for (size_t c = 0; c < cand_.size(); ++c) {
+      frozen_key_[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
+      auto it = keep.find(frozen_key_[c]);
+      if (it != keep.end()) cand_frozen_[c] = it->second;
+    }
+    for (size_t c = 0; c < wall_frozen_.size(); ++c) {
+      const PetscInt i = (PetscInt)(c / planes_.size()), w = (PetscInt)(c % planes_.size());
+      wall_frozen_key_[c] = ContactHistory::Key(-1 - (int64_t)w, fl_.gid[i]);
+      auto it = keep.find(wall_frozen_key_[c]);
+      if (it != keep.end()) wall_frozen_[c] = it->second;
     }
   }
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);

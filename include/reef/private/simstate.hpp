@@ -15,15 +15,29 @@
 #include <array>
 #include <functional>
 #include <set>
+#include <unordered_map>
 
 namespace reef {
 
 class Sim;
 
+// A pair whose two bodies are asleep: its force at their frozen state, kept
+// while both stay asleep (the keys are the steps they fell asleep at), so the
+// pair is not recomputed (docs/contact-cost.md, Sleeping grains).
+struct FrozenPair {
+  bool    valid = false;
+  int64_t since_a = 0, since_b = 0;    // walls: since_b only
+  double  plane_point[3] = {0, 0, 0};  // walls: where the plane was
+  double  f[3] = {0, 0, 0}, ta[3] = {0, 0, 0}, tb[3] = {0, 0, 0};
+  bool    touching = false;            // it had records: a contact
+  PetscInt nodes = 0;                  // for Contacts()
+  double  depth = 0, n[3] = {0, 0, 0};
+};
+
 struct SimState {
   struct Fields {
     PetscReal *x = nullptr, *v = nullptr, *w = nullptr, *q = nullptr, *f = nullptr, *t = nullptr, *xref = nullptr;
-    PetscInt  *shape = nullptr, *flags = nullptr;
+    PetscInt  *shape = nullptr, *flags = nullptr, *calm = nullptr;
     int64_t   *gid = nullptr;
   };
 
@@ -60,6 +74,19 @@ struct SimState {
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
   std::vector<NarrowCache> cand_cache_, wall_cache_; // node lists of each candidate / (particle, plane) between steps (-narrow_coherence), reset at each rebuild
   std::vector<uint64_t>    cache_key_, wall_key_;    // (gid A, gid B) / (wall, gid) of each list, to carry it across rebuilds
+  // Sleeping grains (-sleep_velocity V > 0): a particle calm for sleep_steps_ steps in a row
+  // (speed and spin under V, net force and torque under sleep_force_ of its weight) is frozen;
+  // pairs of two frozen bodies keep their force (cand_frozen_, wall_frozen_, carried by key
+  // across rebuilds like the node lists); it wakes when its net force passes twice that.
+  double   sleep_velocity_ = 0, sleep_force_ = 0.01;
+  PetscInt sleep_steps_ = 2000;
+  PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
+  std::vector<FrozenPair> cand_frozen_, wall_frozen_;
+  std::vector<uint64_t>   frozen_key_, wall_frozen_key_;
+  std::unordered_map<uint64_t, FrozenPair> frozen_restart_; // read from a checkpoint, taken at the first rebuild
+  std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
+  double   sleep_skipped_ = 0;                      // pair evaluations saved
+  std::vector<std::pair<PetscInt, FrozenPair *>> freeze_now_; // pairs of two frozen bodies computed this step, to keep
   std::vector<ShapeTemplate> plane_tpl_;            // per plane: its SDF for the narrow phase (ShapeKind::Plane)
   PetscBool coherence_ = PETSC_TRUE;
   NarrowStats narrow_stats_;

@@ -30,6 +30,7 @@ void Integrator::DampForces(ParticleArrays &p) const
   const double a = local_damping_;
   if (a <= 0) return;
   for (PetscInt i = 0; i < 3 * p.n; ++i) {
+    if (p.frozen && p.frozen[i / 3]) continue;
     p.f[i] -= a * std::fabs(p.f[i]) * (p.v[i] > 0 ? 1.0 : (p.v[i] < 0 ? -1.0 : 0.0));
     p.t[i] -= a * std::fabs(p.t[i]) * (p.w[i] > 0 ? 1.0 : (p.w[i] < 0 ? -1.0 : 0.0));
   }

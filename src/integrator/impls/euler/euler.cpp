@@ -26,6 +26,7 @@ public:
   {
     PetscFunctionBegin;
     for (PetscInt i = 0; i < p.n; ++i) {
+      if (p.frozen && p.frozen[i]) continue;
       double *x = p.x + 3 * i, *v = p.v + 3 * i, *w = p.w + 3 * i, *q = p.q + 4 * i;
       const double m = p.mass[i];
       for (int k = 0; k < 3; ++k) x[k] += dt * v[k];

@@ -28,6 +28,7 @@ public:
   {
     PetscFunctionBegin;
     for (PetscInt i = 0; i < p.n; ++i) {
+      if (p.frozen && p.frozen[i]) continue;
       double *x = p.x + 3 * i, *v = p.v + 3 * i, *w = p.w + 3 * i, *q = p.q + 4 * i;
       const double m = p.mass[i];
       if (m > 0) // mass 0 marks a particle whose velocities are prescribed
@@ -61,7 +62,7 @@ public:
     PetscFunctionBegin;
     for (PetscInt i = 0; i < p.n; ++i) {
       const double m = p.mass[i];
-      if (!(m > 0)) continue;
+      if (!(m > 0) || (p.frozen && p.frozen[i])) continue;
       double *v = p.v + 3 * i, *w = p.w + 3 * i;
       for (int k = 0; k < 3; ++k) v[k] += 0.5 * dt * p.f[3 * i + k] / m;
       if (!rotate) continue;
