@@ -133,24 +133,33 @@ TEST_F(Rest, LinearSmoothCubeSticksOnInclineAt6000Nodes) { Sticks(Smooth(Cube("6
 
 // Above the friction angle (tan theta 0.4, mu 0.3) it slides with
 // a = g (sin theta - mu cos theta) = 0.911 m/s^2; two node counts agree.
-TEST_F(Rest, FengCubeSlidesWithCoulombAcceleration)
+static void SlidesDownIncline(const char *law, Opts (*shape)(const char *), double turn_max = 1e-2)
 {
   const double tt = 0.4, mu = 0.3, st = tt / std::sqrt(1 + tt * tt), ct = 1 / std::sqrt(1 + tt * tt), a_exact = g * (st - mu * ct);
   double       a[2];
   const char  *nodes[2] = {"2000", "6000"};
   for (int k = 0; k < 2; ++k) {
     Single s;
-    s.shape = Cube(nodes[k]), s.law = Law("feng", mu), s.gap = 0, s.t_final = 0.2;
+    s.shape = shape(nodes[k]), s.law = Law(law, mu), s.gap = 0, s.t_final = 0.2;
     Tilt(s, tt);
     std::vector<Sample> o;
     ASSERT_EQ(RunSingle(s, 1000, o), 0);
     a[k] = Acceleration(o, 0.05, 0.2);
-    printf("%s nodes: a = %.5g m/s^2, g (sin - mu cos) = %.5g\n", nodes[k], a[k], a_exact);
+    printf("%s, %s nodes: a = %.5g m/s^2, g (sin - mu cos) = %.5g; turned %.3g rad\n", law, nodes[k], a[k], a_exact, TurnAngle(o[0].q, o.back().q));
     EXPECT_NEAR(a[k], a_exact, 0.02 * a_exact);
-    EXPECT_LT(TurnAngle(o[0].q, o.back().q), 1e-2);
+    EXPECT_LT(TurnAngle(o[0].q, o.back().q), turn_max);
   }
   EXPECT_NEAR(a[0], a[1], 0.01 * a_exact);
 }
+static Opts SmoothCube(const char *nodes) { return Smooth(Cube(nodes)); }
+
+TEST_F(Rest, FengCubeSlidesWithCoulombAcceleration) { SlidesDownIncline("feng", Cube); }
+// linear (smooth depth) slides at the Coulomb acceleration too, but pitches by 0.08-0.1 rad on
+// the way: the smooth potential's node shares w_i (3 d_i - delta) pull (are negative) at nodes
+// shallower than delta / 3, so a tilting face is held down at its rising edge. For the same
+// reason a cube sliding at mu 1.5 > b/h turns by 0.24 rad and falls back instead of tipping
+// (docs/contact.md); feng meets both.
+TEST_F(Rest, LinearSmoothCubeSlidesWithCoulombAcceleration) { SlidesDownIncline("linear", SmoothCube, 0.15); }
 
 // A cube launched sliding stops after v^2 / (2 mu g) and, with mu < b/h = 1,
 // does not tip; with mu = 1.5 > b/h it tips over its front edge.
@@ -174,19 +183,21 @@ TEST_F(Rest, FengSlidingCubeDoesNotTipBelowAspectRatio) { SlideAndStop("feng", 0
 // linear with the smooth depth stops at the Coulomb distance, but it pitches by about
 // 0.1 rad on the way (its rocking mode is under-damped; the no-tip limit 0.01 is not met).
 TEST_F(Rest, LinearSmoothSlidingCubeStopsAfterCoulombDistance) { SlideAndStop("linear", 0.35, 0.5, 0.02, 0.2, Smooth(Cube("2000"))); }
+TEST_F(Rest, LinearSmoothSlidingCubeDoesNotTipBelowAspectRatio) { SlideAndStop("linear", 0.6, 0.4, 0.02, 0.2, Smooth(Cube("2000"))); }
 
 
-TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio)
+static void TipsOver(const char *law, const Opts &shape)
 {
   Single s;
-  s.shape = Cube("2000"), s.law = Law("feng", 1.5), s.gap = 0, s.t_final = 0.1, s.v[0] = 0.5;
+  s.shape = shape, s.law = Law(law, 1.5), s.gap = 0, s.t_final = 0.1, s.v[0] = 0.5;
   std::vector<Sample> o;
   ASSERT_EQ(RunSingle(s, 1000, o), 0);
   double turn = 0;
   for (auto &x : o) turn = std::max(turn, TurnAngle(o[0].q, x.q));
-  printf("mu 1.5 > b/h: largest turn %.3g rad\n", turn);
+  printf("%s, mu 1.5 > b/h: largest turn %.3g rad\n", law, turn);
   EXPECT_GT(turn, 0.5 * M_PI / 2); // over the edge: a quarter turn, give or take the landing
 }
+TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio) { TipsOver("feng", Cube("2000")); }
 
 // A sphere launched sliding at v0 = 0.5 m/s without spin (mu 0.3) rolls on at
 // 5/7 v0 once friction has brought it to rolling. The exact sphere kernels do
