@@ -6,6 +6,8 @@
 // nodes: two ellipsoidal grains (semi-axes 1 : 0.8 : 0.7, equivalent size -diam)
 // in contact at -overlap of the size, a fixed random orientation; the contact is
 // evaluated -reps times per configuration (both directions, clusters culled).
+// A negative -overlap is a gap of that fraction of the size: bounding spheres that
+// overlap while the grains do not touch (the cost of a candidate pair that misses).
 // voids: a voxel grain (a sphere with a closed internal void and six open pits
 // on its surface) against a copy of itself, averaged over -orientations
 // orientation pairs, for each void-node mode at the same node count.
@@ -18,7 +20,7 @@
 
 using namespace reef;
 
-static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, double overlap, PetscInt reps, double *us, double *F, PetscInt *nrec,
+static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, double overlap, PetscInt reps, double *us, double *F, PetscInt *nrec, double *us_list,
                               const Eigen::Matrix3d &RA = Eigen::Matrix3d::Identity(),
                               const Eigen::Matrix3d &R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix())
 {
@@ -65,6 +67,19 @@ static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, dou
   }
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
   *us = ((t1.tv_sec - t0.tv_sec) * 1e6 + (t1.tv_nsec - t0.tv_nsec) * 1e-3) / reps;
+  if (us_list) { // the same pair kept between steps (-narrow_coherence): the first call makes the node lists, the others are served
+    NarrowCache cache;
+    timespec    l0, l1;
+    for (PetscInt r = 0; r <= reps; ++r) {
+      if (r == 1) clock_gettime(CLOCK_THREAD_CPUTIME_ID, &l0);
+      rec.clear();
+      pairs[0] = ContactPair(), pairs[0].cache = &cache;
+      LSIntrudeKernel(in, jobs, 2, rec);
+      PetscCall(law.ComputeForces(wk));
+    }
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &l1);
+    *us_list = ((l1.tv_sec - l0.tv_sec) * 1e6 + (l1.tv_nsec - l0.tv_nsec) * 1e-3) / reps;
+  }
   *F      = std::sqrt(pairs[0].f[0] * pairs[0].f[0] + pairs[0].f[1] * pairs[0].f[1] + pairs[0].f[2] * pairs[0].f[2]);
   *nrec   = rec.size();
   PetscFunctionReturn(0);
@@ -111,8 +126,9 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsGetString(NULL, NULL, "-mode", mode, sizeof(mode), NULL));
   const std::string md = mode;
   PetscCheck(md == "all" || md == "nodes" || md == "voids", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "-mode must be all, nodes or voids, got \"%s\"", mode);
-  PetscCheck(diam > 0 && overlap > 0 && overlap < 0.4 && reps > 0 && norient > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-             "-diam (m) and -reps, -orientations must be positive and -overlap in (0, 0.4); got %g, %d, %d, %g", diam, (int)reps, (int)norient, overlap);
+  PetscCheck(diam > 0 && overlap > -0.4 && overlap < 0.4 && overlap != 0 && reps > 0 && norient > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "-diam (m) and -reps, -orientations must be positive and -overlap in (-0.4, 0.4), not 0 (< 0: a gap, a candidate pair that does not touch); got %g, %d, %d, %g", diam,
+             (int)reps, (int)norient, overlap);
   PetscCall(PetscOptionsSetValue(NULL, "-contact_type", "feng"));
   PetscCall(PetscOptionsSetValue(NULL, "-contact_mu", "0"));
   std::unique_ptr<ContactLaw> law;
@@ -134,18 +150,21 @@ static PetscErrorCode Run()
     std::shared_ptr<ShapeTemplate> ref;
     double Fref;
     PetscCall(make(48, 40000, &ref));
-    PetscCall(Measure(*law, *ref, overlap, 5, &us, &Fref, &nrec));
+    PetscCall(Measure(*law, *ref, overlap, 5, &us, &Fref, &nrec, nullptr));
     js << "\"reference\":{\"cells\":48,\"nodes\":40000,\"force\":" << Fref << "},\"runs\":[";
-    PetscCall(PetscPrintf(PETSC_COMM_SELF, "Ellipsoid pair:\n| cells across | nodes | grid KB | records | time per contact (us) | force error vs 48 cells / 40,000 nodes |\n|---|---|---|---|---|---|\n"));
+    PetscCall(PetscPrintf(PETSC_COMM_SELF, "Ellipsoid pair:\n| cells across | nodes | grid KB | records | time per contact (us), full scan | served from the node lists (us) | force error vs 48 cells / 40,000 nodes |\n|---|---|---|---|---|---|---|\n"));
     bool first = true;
     const PetscInt cfg[][2] = {{24, 500}, {24, 1000}, {24, 2000}, {24, 6000}, {24, 20000}, {12, 6000}, {36, 6000}, {48, 6000}};
     for (auto &c : cfg) {
       std::shared_ptr<ShapeTemplate> t;
       double F;
       PetscCall(make(c[0], c[1], &t));
-      PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec));
-      PetscCall(PetscPrintf(PETSC_COMM_SELF, "| %d | %d | %.1f | %d | %.2f | %.2f %% |\n", (int)c[0], (int)c[1], t->geometry_bytes / 1024.0, (int)nrec, us, 100 * std::fabs(F - Fref) / Fref));
+      double us_list;
+      PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec, &us_list));
+      PetscCall(PetscPrintf(PETSC_COMM_SELF, "| %d | %d | %.1f | %d | %.2f | %.3f | %.2f %% |\n", (int)c[0], (int)c[1], t->geometry_bytes / 1024.0, (int)nrec, us, us_list,
+                            100 * std::fabs(F - Fref) / Fref));
       js << (first ? "" : ",") << "{\"cells\":" << c[0] << ",\"nodes\":" << c[1] << ",\"bytes\":" << t->geometry_bytes << ",\"records\":" << nrec << ",\"us_per_contact\":" << us
+         << ",\"us_served_from_lists\":" << us_list
          << ",\"force_error\":" << std::fabs(F - Fref) / Fref << "}";
       cs << "ellipsoid,open," << c[0] << "," << c[1] << "," << nrec << "," << us << "," << F << "," << std::fabs(F - Fref) / Fref << "\n";
       first = false;
@@ -176,7 +195,7 @@ static PetscErrorCode Run()
     LSMassProperties               mpr;
     PetscCall(make(LSVoidNodes::Open, 40000, 2 * voxel, &ref, &mpr));
     std::vector<double> Fref(norient);
-    for (PetscInt o = 0; o < norient; ++o) PetscCall(Measure(*law, *ref, overlap, 2, &us, &Fref[o], &nrec, rot[o].first, rot[o].second));
+    for (PetscInt o = 0; o < norient; ++o) PetscCall(Measure(*law, *ref, overlap, 2, &us, &Fref[o], &nrec, nullptr, rot[o].first, rot[o].second));
     PetscCall(PetscPrintf(PETSC_COMM_SELF, "Porous grain (d = %.4g m, porosity %.3f, %d closed void(s), void area %.3g of the surface), %d orientation pairs at %.3g overlap:\n", ref->equivalent_diameter,
                           1 - ref->volume / ref->apparent_volume, mpr.voids, mpr.void_area / mpr.area, (int)norient, overlap));
     PetscCall(PetscPrintf(PETSC_COMM_SELF, "| -shape_ls_void_nodes | nodes | area carried / total | nodes per mm^2 | records | time per contact (us) | mean force (N) | force vs open reference |\n|---|---|---|---|---|---|---|---|\n"));
@@ -192,7 +211,7 @@ static PetscErrorCode Run()
         PetscInt rec = 0;
         for (PetscInt o = 0; o < norient; ++o) {
           double F;
-          PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec, rot[o].first, rot[o].second));
+          PetscCall(Measure(*law, *t, overlap, reps, &us, &F, &nrec, nullptr, rot[o].first, rot[o].second));
           tus += us / norient, Fm += F / norient, rec += nrec, dev += std::fabs(F - Fref[o]) / Fref[o] / norient;
         }
         const double dens = N / (t->contact_area * 1e6);

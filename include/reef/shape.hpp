@@ -37,6 +37,7 @@ struct NodeCluster {
 struct SurfaceNodes {
   std::vector<double>      x, y, z, w;
   std::vector<NodeCluster> clusters;
+  double rho = 0; // max over clusters of |c| + r: no node lies farther from the centroid (SurfaceNodesCluster)
   PetscInt size() const { return (PetscInt)x.size(); }
 };
 

@@ -145,9 +145,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       co->reach = reach, co->uses = 0, ++built;
       for (int a = 0; a < 9; ++a) co->M0[a] = M[a];
       for (int a = 0; a < 3; ++a) co->t0[a] = t[a];
-      double rho = 0;
-      for (const NodeCluster &cl : nd.clusters) rho = std::max(rho, std::sqrt(cl.c[0] * cl.c[0] + cl.c[1] * cl.c[1] + cl.c[2] * cl.c[2]) + cl.r);
-      co->rho = rho;
+      co->rho = nd.rho; // computed once per template, not per list
     }
     for (const NodeCluster &cl : nd.clusters) {
       const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],

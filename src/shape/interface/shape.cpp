@@ -92,6 +92,7 @@ PetscErrorCode SurfaceNodesCluster(SurfaceNodes &nd, PetscInt per)
     c.r *= 1 + 1e-12; // round-off must not cull a node on the bound
     out.clusters.push_back(c);
   }
+  for (const NodeCluster &cl : out.clusters) out.rho = std::max(out.rho, std::sqrt(cl.c[0] * cl.c[0] + cl.c[1] * cl.c[1] + cl.c[2] * cl.c[2]) + cl.r);
   nd = std::move(out);
   PetscFunctionReturn(0);
 }
