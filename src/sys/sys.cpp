@@ -9,6 +9,16 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+// Open MPI's shared-memory shared-file-pointer component (OMPIO sharedfp/sm) keeps
+// a named POSIX semaphore per file name in /dev/shm while a file is open. A run
+// killed while it holds one (kill -9 in the middle of an HDF5 write) leaves it
+// locked, and every later open of a file of that name -- by any run on the
+// machine -- then waits for ever. ReefDEM never uses shared file pointers, so
+// before MPI starts (this runs when the program loads) it asks Open MPI to leave
+// that component out; the others lock with fcntl, which dies with the process.
+// A user's own OMPI_MCA_sharedfp is kept.
+__attribute__((constructor)) static void ReefAvoidSharedFilePointerSemaphores() { setenv("OMPI_MCA_sharedfp", "^sm", 0); }
+
 namespace reef {
 
 PetscClassId  REEF_CLASSID = 0;

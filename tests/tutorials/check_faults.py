@@ -4,6 +4,7 @@ ends bit for bit where the straight run ends; kill -9 during the writes leaves
 the previous checkpoint and the listed snapshots valid; a restart appends to
 the snapshot series and its XDMF sidecar."""
 import csv
+import ctypes
 import json
 import os
 import signal
@@ -112,4 +113,21 @@ with tempfile.TemporaryDirectory() as d:
     with h5py.File(h5, "r") as f:
         steps = sorted(int(np.ravel(f[g].attrs["step"])[0]) for g in f.keys() if g.startswith("snapshot_"))
     check("restart drops the snapshots after its checkpoint", steps == [0, 100, 200, 300, 400, 500], str(steps))
+
+    # A run killed inside an MPI-IO file open can leave Open MPI's shared-file-pointer
+    # semaphore for that file name locked in /dev/shm (sharedfp/sm); a later run writing a
+    # file of the same name must not wait on it for ever (ReefDEM leaves that component out).
+    name = f"stale{os.getpid()}.h5"
+    libc = ctypes.CDLL("libc.so.6")
+    libc.sem_open.restype = ctypes.c_void_p
+    sem = libc.sem_open(f"/OMPIO_{name}".encode(), os.O_CREAT, 0o600, 0)  # created locked
+    try:
+        p = subprocess.run([exe] + [str(a) for a in base + ["-steps", 2, "-output_interval", 1, "-output_file", os.path.join(d, name), "-monitor_interval", 0]],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=ENV, timeout=120)
+        ok = p.returncode == 0
+    except subprocess.TimeoutExpired:
+        ok = False
+    finally:
+        libc.sem_unlink(f"/OMPIO_{name}".encode())
+    check("a stale shared-file-pointer semaphore of the same file name does not hang the run", sem is not None and ok)
 finish()
