@@ -855,6 +855,9 @@ PetscErrorCode Sim::View(PetscViewer v) const
   if (det_) PetscCall(det_->View(v));
   for (auto &w : walls_) PetscCall(w->View(v));
   PetscCall(PetscViewerASCIIPrintf(v, "neighbour-list rebuilds so far %" PetscInt_FMT "\n", rebuilds_));
+  if (sleep_velocity_ > 0)
+    PetscCall(PetscViewerASCIIPrintf(v, "sleeping grains: calm for %" PetscInt_FMT " steps under %g m/s and %g of the weight; %.0f pair evaluations saved so far%s\n", sleep_steps_, sleep_velocity_,
+                                     sleep_force_, sleep_skipped_, sleep_cache_ ? "" : " (-sleep_cache 0: frozen pairs recomputed)"));
   PetscCall(PetscViewerASCIIPrintf(v, "tangential history %s, rotations %s\n", use_history_ ? "kept" : "not allocated (frictionless)", rotate_ ? "integrated" : "skipped (no torque can arise)"));
   PetscCall(PetscViewerASCIIPopTab(v));
   PetscFunctionReturn(0);
