@@ -127,6 +127,22 @@ struct LSGrid {
     return val + (m1 < m2 ? m1 : m2) < 0;
   }
   double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
+  // The radius below which BallOutside(c, r) holds (0: none), from the same bound:
+  // a node at c that moves by less than this is still outside.
+  double OutsideRadius(const double c[3]) const
+  {
+    double q[3], d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin[a], hi = Max(a);
+      q[a] = c[a] < lo ? lo : (c[a] > hi ? hi : c[a]);
+      d2 += (c[a] - q[a]) * (c[a] - q[a]);
+    }
+    const double s = std::sqrt(d2);
+    double       g[3];
+    const double val = Eval(q, g);
+    const double r2 = std::max(-val / 1.7320508075688772, -val - MarginH()) - s;
+    return std::max(0.0, std::max(s, r2) * (1 - 1e-9));
+  }
 };
 
 // The geometry stored in ShapeTemplate::geometry for ShapeKind::LevelSet.
@@ -161,6 +177,7 @@ struct LSEval {
   explicit LSEval(const ShapeTemplate &t) : g(&LSGeometryGrid<T>(*static_cast<const LSGeometry *>(t.geometry.get()))) {}
   double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
   bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
+  double OutsideRadius(const double c[3]) const { return g->OutsideRadius(c); }
 };
 
 // The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage

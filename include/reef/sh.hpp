@@ -243,6 +243,18 @@ struct SHEval {
   // fit space, the ball (centre y_c, radius |A| r) lies beyond the surface over the
   // whole cone of directions it subtends: |y_c| - |A| r > r(y_c/|y_c|) + lip * asin(|A| r / |y_c|),
   // since r varies by at most lip per radian on the sphere. None of them drops a node inside.
+  // A radius below which BallOutside holds, from its first two tests only (the
+  // bounding sphere and the box); 0 near the surface, where those do not decide.
+  double OutsideRadius(const double c[3]) const
+  {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
+      d2 += e * e;
+    }
+    const double r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
+    return std::max(0.0, r * (1 - 1e-9));
+  }
   bool BallOutside(const double c[3], double r) const
   {
     if (std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > G->rbound) return true;

@@ -7,6 +7,7 @@
 //   explicit Eval(const ShapeTemplate &t);
 //   double Sdf(const double p[3], double g[3]) const;   // Phi (> 0 inside) and grad Phi, body frame
 //   bool   BallOutside(const double c[3], double r) const; // ball (c, r) certainly outside
+//   double OutsideRadius(const double c[3]) const;          // a radius r with BallOutside(c, r') for every r' < r (0: no bound)
 #pragma once
 
 #include <reef/contact.hpp>
@@ -62,6 +63,7 @@ IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 // the full scan, in the same (ascending node) order and bit for bit.
 struct NarrowSide {
   std::vector<PetscInt> nodes;           // ascending
+  std::vector<float>    clear;           // per listed node: it cannot reach O before it moves this far (OutsideRadius at the list's frame, rounded down)
   double   M0[9] = {0}, t0[3] = {0};
   double   reach = 0;                    // allowed motion (m); 0: no list yet
   double   rho   = 0;                    // max |x| over the nodes of I (body frame)
@@ -130,8 +132,13 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         const double move = std::sqrt(dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q
         if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
           ++co->uses, ++served;
-          for (const PetscInt i : co->nodes) {
-            double q[3];
+          // A listed node that has moved less than its clearance is still outside: skipped
+          // (the records, in node order, are those of evaluating every listed node).
+          const size_t nl = co->nodes.size();
+          for (size_t k = 0; k < nl; ++k) {
+            if (co->clear[k] > move) continue;
+            const PetscInt i = co->nodes[k];
+            double         q[3];
             place(i, q);
             emit(i, q);
           }
@@ -141,7 +148,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? 2 * co->reach : co->reach);
         reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
       } else reach = NARROW_REACH0 * R;
-      co->nodes.clear();
+      co->nodes.clear(), co->clear.clear();
       co->reach = reach, co->uses = 0, ++built;
       for (int a = 0; a < 9; ++a) co->M0[a] = M[a];
       for (int a = 0; a < 3; ++a) co->t0[a] = t[a];
@@ -158,6 +165,10 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           ++evals;
           if (e.BallOutside(q, reach)) continue; // cannot reach O within the list's life
           co->nodes.push_back(i);
+          const double r = e.OutsideRadius(q);
+          float        f = (float)r;
+          if ((double)f > r) f = std::nextafter(f, 0.0f); // rounded down: still a bound
+          co->clear.push_back(f);
         }
         emit(i, q);
       }
@@ -178,7 +189,8 @@ struct SphereEval {
     else { g[0] = g[1] = g[2] = 0; }
     return R - r;
   }
-  bool BallOutside(const double c[3], double r) const { return std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > R; }
+  bool   BallOutside(const double c[3], double r) const { return std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > R; }
+  double OutsideRadius(const double c[3]) const { return std::max(0.0, (std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - R) * (1 - 1e-9)); }
 };
 // The sphere kind's operations: its node kernel, exact pair and plane contacts, the fused kernel.
 ShapeKindOps SphereKindOps();
@@ -200,7 +212,8 @@ struct PlaneEval {
     g[0] = -n[0], g[1] = -n[1], g[2] = -n[2];
     return -(n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
   }
-  bool BallOutside(const double c[3], double r) const { return n[0] * c[0] + n[1] * c[1] + n[2] * c[2] > r; }
+  bool   BallOutside(const double c[3], double r) const { return n[0] * c[0] + n[1] * c[1] + n[2] * c[2] > r; }
+  double OutsideRadius(const double c[3]) const { return std::max(0.0, (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) * (1 - 1e-9)); }
 };
 // A ShapeKind::Plane template for a wall of unit normal n.
 ShapeTemplate PlaneTemplate(const std::string &name, const double n[3]);
