@@ -238,13 +238,9 @@ struct SHEval {
   const SHGeometry *G;
   explicit SHEval(const ShapeTemplate &t) : G(static_cast<const SHGeometry *>(t.geometry.get())) {}
   double Sdf(const double p[3], double g[3]) const { return SHSdf(*G, p, g); }
-  // Certainly outside when the ball misses the bounding sphere or the bounding box
-  // (both hold for every direction, SHGeometryCreate), or when, seen from o in the
-  // fit space, the ball (centre y_c, radius |A| r) lies beyond the surface over the
-  // whole cone of directions it subtends: |y_c| - |A| r > r(y_c/|y_c|) + lip * asin(|A| r / |y_c|),
-  // since r varies by at most lip per radian on the sphere. None of them drops a node inside.
-  // A radius below which BallOutside holds, from its first two tests only (the
-  // bounding sphere and the box); 0 near the surface, where those do not decide.
+  // A radius below which BallOutside holds: the larger of what its bounding sphere,
+  // box and cone tests allow; for the cone, asin x <= (pi/2) x on [0, 1] gives
+  // |A| r < (|y_c| - r(u)) / (1 + lip pi / (2 |y_c|)).
   double OutsideRadius(const double c[3]) const
   {
     double d2 = 0;
@@ -252,9 +248,23 @@ struct SHEval {
       const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
       d2 += e * e;
     }
-    const double r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
+    double       r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
+    const double q[3] = {c[0] - G->o[0], c[1] - G->o[1], c[2] - G->o[2]};
+    double       y[3];
+    for (int a = 0; a < 3; ++a) y[a] = G->affine ? G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2] : q[a];
+    const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+    if (ry > 0 && G->anorm > 0) {
+      const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+      double       gs[3];
+      r = std::max(r, (ry - SHRadial(*G, u, gs)) / (1 + G->lip * 1.5707963267948966 / ry) / G->anorm);
+    }
     return std::max(0.0, r * (1 - 1e-9));
   }
+  // Certainly outside when the ball misses the bounding sphere or the bounding box
+  // (both hold for every direction, SHGeometryCreate), or when, seen from o in the
+  // fit space, the ball (centre y_c, radius |A| r) lies beyond the surface over the
+  // whole cone of directions it subtends: |y_c| - |A| r > r(y_c/|y_c|) + lip * asin(|A| r / |y_c|),
+  // since r varies by at most lip per radian on the sphere. None of them drops a node inside.
   bool BallOutside(const double c[3], double r) const
   {
     if (std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - r > G->rbound) return true;
