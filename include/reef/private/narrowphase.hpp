@@ -163,10 +163,10 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         place(i, q);
         if (co) {
           ++evals;
-          if (e.BallOutside(q, reach)) continue; // cannot reach O within the list's life
+          const double r = e.OutsideRadius(q); // the bound of BallOutside: below r the node's ball is outside
+          if (reach < r) continue;              // cannot reach O within the list's life
           co->nodes.push_back(i);
-          const double r = e.OutsideRadius(q);
-          float        f = (float)r;
+          float f = (float)r;
           if ((double)f > r) f = std::nextafter(f, 0.0f); // rounded down: still a bound
           co->clear.push_back(f);
         }
