@@ -59,6 +59,21 @@ PetscErrorCode ReadRows(MPI_Comm comm, PetscViewer v, const char name[], PetscIn
   PetscFunctionReturn(0);
 }
 
+// The rows every rank read, on every rank (in rank order).
+PetscErrorCode AllGatherRows(MPI_Comm comm, const std::vector<double> &mine, std::vector<double> &all)
+{
+  PetscMPIInt size;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  int              n = (int)mine.size();
+  std::vector<int> cnt(size), dsp(size + 1, 0);
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, cnt.data(), 1, MPI_INT, comm));
+  for (int r = 0; r < size; ++r) dsp[r + 1] = dsp[r] + cnt[r];
+  all.resize(dsp[size]);
+  PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, comm));
+  PetscFunctionReturn(0);
+}
+
 std::string Basename(const std::string &p)
 {
   const size_t s = p.find_last_of('/');
@@ -570,21 +585,13 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   }
   next_gid_ = (int64_t)next;
   // Every rank takes every spring; neighbour-list building keeps the ones it needs.
-  int              nl = (int)hs.size();
-  std::vector<int> cnt(size_), dsp(size_ + 1, 0);
-  PetscCallMPI(MPI_Allgather(&nl, 1, MPI_INT, cnt.data(), 1, MPI_INT, comm_));
-  for (int r = 0; r < size_; ++r) dsp[r + 1] = dsp[r] + cnt[r];
-  std::vector<double> all(dsp[size_]);
-  PetscCallMPI(MPI_Allgatherv(hs.data(), nl, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, comm_));
+  std::vector<double> all;
+  PetscCall(AllGatherRows(comm_, hs, all));
   std::map<std::pair<uint64_t, PetscInt>, std::array<double, 4>> springs; // dedupes pairs saved by two ranks
   for (size_t r = 0; r + 7 <= all.size(); r += 7) springs[{ContactHistory::Key((int64_t)all[r], (int64_t)all[r + 1]), (PetscInt)all[r + 3]}] = {all[r + 2], all[r + 4], all[r + 5], all[r + 6]};
   { // frozen pairs: every rank takes every row; the first rebuild keeps those of its candidates
-    int              nf = (int)fz.size();
-    std::vector<int> cf(size_), df(size_ + 1, 0);
-    PetscCallMPI(MPI_Allgather(&nf, 1, MPI_INT, cf.data(), 1, MPI_INT, comm_));
-    for (int r = 0; r < size_; ++r) df[r + 1] = df[r] + cf[r];
-    std::vector<double> fa(df[size_]);
-    PetscCallMPI(MPI_Allgatherv(fz.data(), nf, MPI_DOUBLE, fa.data(), cf.data(), df.data(), MPI_DOUBLE, comm_));
+    std::vector<double> fa;
+    PetscCall(AllGatherRows(comm_, fz, fa));
     frozen_restart_.clear();
     for (size_t r = 0; r + FROZEN_ROW <= fa.size(); r += FROZEN_ROW) {
       const double *a = &fa[r];
