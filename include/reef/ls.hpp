@@ -113,12 +113,8 @@ struct LSGrid {
   // A centre outside the box is moved onto it and r grown by the move.
   bool BallOutside(const double c[3], double r) const
   {
-    double q[3], d2 = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = origin[a], hi = Max(a);
-      q[a] = c[a] < lo ? lo : (c[a] > hi ? hi : c[a]);
-      d2 += (c[a] - q[a]) * (c[a] - q[a]);
-    }
+    double       q[3];
+    const double d2 = ClampToBox(c, q);
     if (d2 > r * r) return true; // the shape lies inside the box
     const double rr = r + std::sqrt(d2);
     double       g[3];
@@ -127,17 +123,23 @@ struct LSGrid {
     return val + (m1 < m2 ? m1 : m2) < 0;
   }
   double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
-  // The radius below which BallOutside(c, r) holds (0: none), from the same bound:
-  // a node at c that moves by less than this is still outside.
-  double OutsideRadius(const double c[3]) const
+  // q: c moved onto the grid box; returns |c - q|^2.
+  double ClampToBox(const double c[3], double q[3]) const
   {
-    double q[3], d2 = 0;
+    double d2 = 0;
     for (int a = 0; a < 3; ++a) {
       const double lo = origin[a], hi = Max(a);
       q[a] = c[a] < lo ? lo : (c[a] > hi ? hi : c[a]);
       d2 += (c[a] - q[a]) * (c[a] - q[a]);
     }
-    const double s = std::sqrt(d2);
+    return d2;
+  }
+  // The radius below which BallOutside(c, r) holds (0: none), from the same bound:
+  // a node at c that moves by less than this is still outside.
+  double OutsideRadius(const double c[3]) const
+  {
+    double       q[3];
+    const double s = std::sqrt(ClampToBox(c, q));
     double       g[3];
     const double val = Eval(q, g);
     const double r2 = std::max(-val / 1.7320508075688772, -val - MarginH()) - s;

@@ -463,8 +463,8 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
       fz.push_back({(double)(int32_t)(key >> 32), (double)(int32_t)(key & 0xffffffffu), (double)p.since_a, (double)p.since_b, p.plane_point[0], p.plane_point[1], p.plane_point[2],
                     p.f[0], p.f[1], p.f[2], p.ta[0], p.ta[1], p.ta[2], p.tb[0], p.tb[1], p.tb[2], (double)p.touching, (double)p.nodes, p.depth, p.n[0], p.n[1], p.n[2]});
     };
-    for (size_t c = 0; c < cand_frozen_.size() && c < frozen_key_.size(); ++c) add(frozen_key_[c], cand_frozen_[c]);
-    for (size_t c = 0; c < wall_frozen_.size() && c < wall_frozen_key_.size(); ++c) add(wall_frozen_key_[c], wall_frozen_[c]);
+    for (size_t c = 0; c < cand_frozen_.size() && c < cache_key_.size(); ++c) add(cache_key_[c], cand_frozen_[c]);
+    for (size_t c = 0; c < wall_frozen_.size() && c < wall_key_.size(); ++c) add(wall_key_[c], wall_frozen_[c]);
     PetscInt nf = (PetscInt)fz.size(), gf;
     PetscCallMPI(MPI_Allreduce(&nf, &gf, 1, MPIU_INT, MPI_SUM, comm_));
     if (gf) PetscCall(WriteRows(comm_, v, "frozen", nf, FROZEN_ROW, [&](PetscInt i, PetscInt k) { return fz[i][k]; }));

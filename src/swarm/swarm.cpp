@@ -397,51 +397,28 @@ PetscErrorCode Sim::BuildNeighbours()
   t_rebuild_ = time_;
   // Map entries may have been erased: the cached spring pointers start afresh.
   cand_hist_.assign(cand_.size(), nullptr);
-  // Node lists describe the relative frame of two bodies only, so they stay exact
-  // across rebuilds and migration: carry each to its pair's new slot (by gid).
-  {
-    std::unordered_map<uint64_t, NarrowCache> keep;
-    for (size_t c = 0; c < cand_cache_.size() && c < cache_key_.size(); ++c) keep.emplace(cache_key_[c], std::move(cand_cache_[c]));
-    std::unordered_map<uint64_t, NarrowCache> wkeep;
-    for (size_t c = 0; c < wall_cache_.size() && c < wall_key_.size(); ++c) wkeep.emplace(wall_key_[c], std::move(wall_cache_[c]));
-    cand_cache_.assign(coherence_ ? cand_.size() : 0, NarrowCache());
-    wall_cache_.assign(coherence_ ? (size_t)n_owned_ * planes_.size() : 0, NarrowCache());
-    cache_key_.resize(cand_cache_.size()), wall_key_.resize(wall_cache_.size());
-    for (size_t c = 0; c < cand_cache_.size(); ++c) {
-      cache_key_[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
-      auto it = keep.find(cache_key_[c]);
-      if (it != keep.end()) cand_cache_[c] = std::move(it->second);
+  // What a pair keeps between steps -- its node lists, its frozen force -- describes
+  // its two bodies only, so it stays exact across rebuilds and migration: each is
+  // carried to its pair's new slot by the pair's key (frozen forces from a checkpoint
+  // join at the first rebuild after a restart).
+  std::vector<uint64_t> keys(cand_.size()), wkeys((size_t)n_owned_ * planes_.size());
+  for (size_t c = 0; c < keys.size(); ++c) keys[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
+  for (size_t c = 0; c < wkeys.size(); ++c) wkeys[c] = ContactHistory::Key(-1 - (int64_t)(c % planes_.size()), fl_.gid[c / planes_.size()]);
+  auto carry = [](auto &slots, const std::vector<uint64_t> &old_keys, const std::vector<uint64_t> &new_keys, bool on, auto &&seed) {
+    auto &kept = seed;
+    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c) kept[old_keys[c]] = std::move(slots[c]);
+    slots.assign(on ? new_keys.size() : 0, {});
+    for (size_t c = 0; c < slots.size(); ++c) {
+      auto it = kept.find(new_keys[c]);
+      if (it != kept.end()) slots[c] = std::move(it->second);
     }
-    for (size_t c = 0; c < wall_cache_.size(); ++c) {
-      const PetscInt i = (PetscInt)(c / planes_.size()), w = (PetscInt)(c % planes_.size());
-      wall_key_[c] = ContactHistory::Key(-1 - (int64_t)w, fl_.gid[i]);
-      auto it = wkeep.find(wall_key_[c]);
-      if (it != wkeep.end()) wall_cache_[c] = std::move(it->second);
-    }
-  }
-  // Frozen pairs likewise (by gid; a checkpoint's on the first rebuild after a restart).
-  if (sleep_velocity_ > 0) {
-    std::unordered_map<uint64_t, FrozenPair> keep = std::move(frozen_restart_);
-    frozen_restart_.clear();
-    for (size_t c = 0; c < cand_frozen_.size() && c < frozen_key_.size(); ++c)
-      if (cand_frozen_[c].valid) keep[frozen_key_[c]] = cand_frozen_[c];
-    for (size_t c = 0; c < wall_frozen_.size() && c < wall_frozen_key_.size(); ++c)
-      if (wall_frozen_[c].valid) keep[wall_frozen_key_[c]] = wall_frozen_[c];
-    cand_frozen_.assign(cand_.size(), FrozenPair());
-    wall_frozen_.assign((size_t)n_owned_ * planes_.size(), FrozenPair());
-    frozen_key_.resize(cand_.size()), wall_frozen_key_.resize(wall_frozen_.size());
-    for (size_t c = 0; c < cand_.size(); ++c) {
-      frozen_key_[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
-      auto it = keep.find(frozen_key_[c]);
-      if (it != keep.end()) cand_frozen_[c] = it->second;
-    }
-    for (size_t c = 0; c < wall_frozen_.size(); ++c) {
-      const PetscInt i = (PetscInt)(c / planes_.size()), w = (PetscInt)(c % planes_.size());
-      wall_frozen_key_[c] = ContactHistory::Key(-1 - (int64_t)w, fl_.gid[i]);
-      auto it = keep.find(wall_frozen_key_[c]);
-      if (it != keep.end()) wall_frozen_[c] = it->second;
-    }
-  }
+  };
+  carry(cand_cache_, cache_key_, keys, coherence_, std::unordered_map<uint64_t, NarrowCache>());
+  carry(wall_cache_, wall_key_, wkeys, coherence_, std::unordered_map<uint64_t, NarrowCache>());
+  carry(cand_frozen_, cache_key_, keys, sleep_velocity_ > 0, std::move(frozen_restart_));
+  carry(wall_frozen_, wall_key_, wkeys, sleep_velocity_ > 0, std::unordered_map<uint64_t, FrozenPair>());
+  frozen_restart_.clear();
+  cache_key_ = std::move(keys), wall_key_ = std::move(wkeys);
   wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);
   PetscCall(PetscLogEventEnd(REEF_BroadPhase, 0, 0, 0, 0));
   PetscFunctionReturn(0);

@@ -48,7 +48,8 @@ with tempfile.TemporaryDirectory() as d:
     st, s, text = out["asleep"]
     n = s["n_particles"]
     check("the settled pile falls asleep", s["asleep"] >= 0.9 * n, f"({s['asleep']} of {n} asleep at 0.9 s)")
-    check("asleep grains are still: kinetic energy 0", s["final_kinetic_energy"] == 0 or s["asleep"] < n, f"(KE {s['final_kinetic_energy']:.3g} J)")
+    # A grain still rocking on its curved side keeps ~1e-8 J (docs/contact.md); asleep it has none.
+    check("the pile is still: kinetic energy under 1e-12 J", s["final_kinetic_energy"] < 1e-12, f"(KE {s['final_kinetic_energy']:.3g} J)")
     check("frozen pairs were not recomputed", s["sleep_pairs_skipped"] > 1e4, f"({s['sleep_pairs_skipped']:.0f} pair evaluations saved)")
     check("grains in contact (the comparison means something)", s["contacts"] >= 30, f"({s['contacts']} contacts)")
     aw = out["awake"]

@@ -73,16 +73,15 @@ struct SimState {
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
   std::vector<NarrowCache> cand_cache_, wall_cache_; // node lists of each candidate / (particle, plane) between steps (-narrow_coherence), reset at each rebuild
-  std::vector<uint64_t>    cache_key_, wall_key_;    // (gid A, gid B) / (wall, gid) of each list, to carry it across rebuilds
+  std::vector<uint64_t>    cache_key_, wall_key_;    // (gid A, gid B) / (wall, gid) of each candidate / (particle, plane) slot, to carry its state across rebuilds
   // Sleeping grains (-sleep_velocity V > 0): a particle calm for sleep_steps_ steps in a row
   // (speed and spin under V, net force and torque under sleep_force_ of its weight) is frozen;
   // pairs of two frozen bodies keep their force (cand_frozen_, wall_frozen_, carried by key
-  // across rebuilds like the node lists); it wakes when its net force passes twice that.
+  // across rebuilds like the node lists, slots keyed by cache_key_ / wall_key_); it wakes when its net force passes twice that.
   double   sleep_velocity_ = 0, sleep_force_ = 0.01;
   PetscInt sleep_steps_ = 2000;
   PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
   std::vector<FrozenPair> cand_frozen_, wall_frozen_;
-  std::vector<uint64_t>   frozen_key_, wall_frozen_key_;
   std::unordered_map<uint64_t, FrozenPair> frozen_restart_; // read from a checkpoint, taken at the first rebuild
   std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
   double   sleep_skipped_ = 0;                      // pair evaluations saved
