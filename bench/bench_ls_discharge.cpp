@@ -117,14 +117,19 @@ static PetscErrorCode Run()
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH setup: 5 templates in %.2f s; %d particles, %d nodes each, dt %g s (%.3f of the critical step)\n", tbuild, (int)n, (int)nodes, sim.Dt(),
                         sim.Dt() / sim.CriticalTimeStep()));
   PetscCall(sim.Step());
+  SimStats st0;
+  PetscCall(sim.Stats(&st0));
   for (PetscInt done = 0; done < nsteps; done += chunk) {
     const double a = MPI_Wtime();
     for (PetscInt k = 0; k < chunk; ++k) PetscCall(sim.Step());
     const double b = MPI_Wtime();
     SimStats     st;
     PetscCall(sim.Stats(&st));
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH particles=%d nodes=%d step=%d contacts=%d ms_per_step=%.3f KE=%.4g\n", (int)st.n_particles, (int)nodes, (int)sim.StepIndex(),
-                          (int)st.n_contacts, 1e3 * (b - a) / chunk, st.kinetic));
+    // Per step over the chunk: node evaluations, node lists made and pair sides served from one.
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH particles=%d nodes=%d step=%d contacts=%d ms_per_step=%.3f KE=%.4g evals=%.4g lists_built=%.4g lists_served=%.4g\n", (int)st.n_particles,
+                          (int)nodes, (int)sim.StepIndex(), (int)st.n_contacts, 1e3 * (b - a) / chunk, st.kinetic, (st.narrow_evals - st0.narrow_evals) / chunk,
+                          (st.narrow_lists_built - st0.narrow_lists_built) / chunk, (st.narrow_lists_served - st0.narrow_lists_served) / chunk));
+    st0 = st;
   }
   PetscFunctionReturn(0);
 }
