@@ -142,6 +142,35 @@ struct LSGrid {
     const double s = std::sqrt(ClampToBox(c, q));
     double       g[3];
     const double val = Eval(q, g);
+    return ClearanceOf(val, s);
+  }
+  // Eval(p, g) and OutsideRadius(p) from one interpolation, each bit for bit
+  // what the two calls give (the narrow phase's lists need both per node).
+  double EvalClear(const double p[3], double g[3], double *clear) const
+  {
+    double q[3], e[3], d2 = 0;
+    bool   out = false;
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin[a], hi = Max(a);
+      q[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
+      e[a] = p[a] - q[a];
+      if (e[a] != 0) out = true;
+      d2 += e[a] * e[a];
+    }
+    double val;
+    if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
+    const double s = std::sqrt(d2);
+    *clear         = ClearanceOf(val, s);
+    if (out) {
+      for (int a = 0; a < 3; ++a)
+        if (e[a] != 0) g[a] = -e[a] / s;
+      val -= s;
+    }
+    return val;
+  }
+  // val: the interpolant where c is moved onto the box, s: that move.
+  double ClearanceOf(double val, double s) const
+  {
     const double r2 = std::max(-val / 1.7320508075688772, -val - MarginH()) - s;
     return std::max(0.0, std::max(s, r2) * (1 - 1e-9));
   }
@@ -180,6 +209,7 @@ struct LSEval {
   double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
   bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
   double OutsideRadius(const double c[3]) const { return g->OutsideRadius(c); }
+  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->EvalClear(p, gr, clear); }
 };
 
 // The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage

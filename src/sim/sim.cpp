@@ -550,7 +550,7 @@ PetscErrorCode Sim::ComputeForces()
     jobs_[(int)ta.kind].push_back(2 * k);
     jobs_[(int)tb.kind].push_back(2 * k + 1);
   }
-  NarrowInput in{&pairs_, &bodies_, &narrow_stats_};
+  NarrowInput in{&pairs_, &bodies_, &narrow_stats_, dt_};
   for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
     if (kind != (int)ShapeKind::Plane && !jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
   const size_t npp = pairs_.size();

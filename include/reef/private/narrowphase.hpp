@@ -14,6 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace reef {
@@ -29,6 +32,7 @@ struct NarrowInput {
   std::vector<ContactPair>     *pairs;
   const std::vector<BodyState> *state; // 2 per pair: A, B
   NarrowStats                  *stats = nullptr;
+  double                        dt    = 0; // the step (s): a new list's reach from the bodies' velocities (0: the default reach)
 };
 
 using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
@@ -63,8 +67,11 @@ IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 // the full scan, in the same (ascending node) order and bit for bit.
 struct NarrowSide {
   std::vector<PetscInt> nodes;           // ascending
-  std::vector<float>    clear;           // per listed node: it cannot reach O before it moves this far (OutsideRadius at the list's frame, rounded down)
+  std::vector<float>    clear;           // per listed node: it cannot reach O while `moved` stays under this (rounded down)
   double   M0[9] = {0}, t0[3] = {0};
+  double   Mp[9] = {0}, tp[3] = {0};     // the frame of the last step served
+  double   moved = 0;                    // sum over the steps served of each step's motion bound: bounds any node's path since the list was made
+  double   clear_min = 0;                // min of clear: while moved stays under it, the side has no record and its nodes are not visited
   double   reach = 0;                    // allowed motion (m); 0: no list yet
   double   rho   = 0;                    // max |x| over the nodes of I (body frame)
   PetscInt uses  = 0;                    // steps served since the list was made
@@ -77,7 +84,30 @@ struct NarrowCache {
 // list served fewer than 8 steps (up to 10%), halve when one served 256 steps
 // with the motion under a quarter of it (down to 0.1%) -- a short list in a
 // settled bed, few rebuilds in a flowing one.
-inline constexpr double NARROW_REACH0 = 1e-2, NARROW_REACH_MAX = 1e-1, NARROW_REACH_MIN = 1e-3;
+inline constexpr double NARROW_REACH0 = 1e-2, NARROW_REACH_MAX = 3e-1, NARROW_REACH_MIN = 1e-3;
+
+// Phi, grad Phi and OutsideRadius at one point: from one evaluation where the
+// evaluator offers it (SdfClear), else from its two calls.
+template <class Eval, class = void>
+struct HasSdfClear : std::false_type {};
+template <class Eval>
+struct HasSdfClear<Eval, std::void_t<decltype(std::declval<const Eval &>().SdfClear(nullptr, nullptr, nullptr))>> : std::true_type {};
+template <class Eval>
+inline double SdfClear(const Eval &e, const double q[3], double g[3], double *clear)
+{
+  if constexpr (HasSdfClear<Eval>::value) return e.SdfClear(q, g, clear);
+  else {
+    *clear = e.OutsideRadius(q);
+    return e.Sdf(q, g);
+  }
+}
+// A clearance as stored in a list: rounded down to float, so still a bound.
+inline float ClearanceFloat(double r)
+{
+  float f = (float)r;
+  if ((double)f > r) f = std::nextafter(f, 0.0f);
+  return f;
+}
 
 template <class Eval>
 void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
@@ -101,11 +131,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     const double sgn = dir == 0 ? -1.0 : 1.0; // normal from A to B: outward of A, or inward of B
     pairs[k].begin[dir] = out.size();
     const SurfaceNodes &nd = ti.nodes;
-    // Node i at q (frame of O): a record when it is inside.
-    auto emit = [&](PetscInt i, const double q[3]) {
-      ++evals;
-      double       g[3];
-      const double phi = e.Sdf(q, g);
+    // Node i with Phi and grad Phi of O at its place: a record when it is inside.
+    auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
       if (!(phi > 0)) return;
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
       if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
@@ -116,6 +143,12 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
                             I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
       out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
+    };
+    auto emit = [&](PetscInt i, const double q[3]) {
+      ++evals;
+      double       g[3];
+      const double phi = e.Sdf(q, g);
+      emit_at(i, phi, g);
     };
     auto place = [&](PetscInt i, double q[3]) {
       const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
@@ -132,26 +165,65 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         const double move = std::sqrt(dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q
         if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
           ++co->uses, ++served;
-          // A listed node that has moved less than its clearance is still outside: skipped
-          // (the records, in node order, are those of evaluating every listed node).
-          const size_t nl = co->nodes.size();
-          for (size_t k = 0; k < nl; ++k) {
-            if (co->clear[k] > move) continue;
-            const PetscInt i = co->nodes[k];
-            double         q[3];
-            place(i, q);
-            emit(i, q);
+          // The path of a node since the list was made is at most `moved`, the sum of
+          // each step's bound (as `move`, from the last step's frame). A listed node
+          // whose clearance is above it is still outside: skipped (the records, in node
+          // order, are those of evaluating every listed node). An evaluated node r away
+          // from O stays outside while the path from here is under r: its clearance
+          // becomes moved + r, so a node that does not approach is evaluated again only
+          // after it has travelled its distance, not at every step from then on.
+          double dp = 0, tq = 0;
+          for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
+          for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
+          co->moved += std::sqrt(dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
+          for (int a = 0; a < 9; ++a) co->Mp[a] = M[a];
+          for (int a = 0; a < 3; ++a) co->tp[a] = t[a];
+          const double moved = co->moved;
+          if (moved < co->clear_min) { // every listed node is still outside
+            pairs[k].end[dir] = out.size();
+            continue;
           }
+          const size_t nl    = co->nodes.size();
+          float        cmin  = std::numeric_limits<float>::infinity();
+          for (size_t k = 0; k < nl; ++k) {
+            if (co->clear[k] > moved) {
+              cmin = std::min(cmin, co->clear[k]);
+              continue;
+            }
+            const PetscInt i = co->nodes[k];
+            double         q[3], g[3], r;
+            place(i, q);
+            ++evals;
+            const double phi = SdfClear(e, q, g, &r);
+            if (r > 0) co->clear[k] = ClearanceFloat(moved + r);
+            cmin = std::min(cmin, co->clear[k]);
+            emit_at(i, phi, g);
+          }
+          co->clear_min = cmin;
           pairs[k].end[dir] = out.size();
           continue;
         }
-        reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? 2 * co->reach : co->reach);
-        reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
-      } else reach = NARROW_REACH0 * R;
+        // A list used up in fewer than 8 steps: at least twice the reach, and enough
+        // for 32 steps at the rate the pair moved.
+        reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, 32 * move / (co->uses + 1)) : co->reach);
+      } else {
+        // A new pair: enough for 32 steps at the bodies' relative speed (I's centre in
+        // O's frame and I's spin relative to O), at least the default reach.
+        reach = NARROW_REACH0 * R;
+        if (in.dt > 0) {
+          double dv[3], dw[3], r[3];
+          for (int a = 0; a < 3; ++a) dv[a] = I.v[a] - O.v[a], dw[a] = I.w[a] - O.w[a], r[a] = I.x[a] - O.x[a];
+          const double wr[3] = {O.w[1] * r[2] - O.w[2] * r[1], O.w[2] * r[0] - O.w[0] * r[2], O.w[0] * r[1] - O.w[1] * r[0]};
+          const double sv    = std::sqrt((dv[0] - wr[0]) * (dv[0] - wr[0]) + (dv[1] - wr[1]) * (dv[1] - wr[1]) + (dv[2] - wr[2]) * (dv[2] - wr[2]));
+          reach              = std::max(reach, 32 * in.dt * (sv + std::sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) * nd.rho));
+        }
+      }
+      reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
       co->nodes.clear(), co->clear.clear();
       co->reach = reach, co->uses = 0, ++built;
-      for (int a = 0; a < 9; ++a) co->M0[a] = M[a];
-      for (int a = 0; a < 3; ++a) co->t0[a] = t[a];
+      for (int a = 0; a < 9; ++a) co->M0[a] = co->Mp[a] = M[a];
+      for (int a = 0; a < 3; ++a) co->t0[a] = co->tp[a] = t[a];
+      co->moved = 0, co->clear_min = std::numeric_limits<double>::infinity();
       co->rho = nd.rho; // computed once per template, not per list
     }
     for (const NodeCluster &cl : nd.clusters) {
@@ -163,12 +235,14 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         place(i, q);
         if (co) {
           ++evals;
-          const double r = e.OutsideRadius(q); // the bound of BallOutside: below r the node's ball is outside
-          if (reach < r) continue;              // cannot reach O within the list's life
+          double       g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
+          const double phi = SdfClear(e, q, g, &r);
+          if (reach < r) continue; // cannot reach O within the list's life
           co->nodes.push_back(i);
-          float f = (float)r;
-          if ((double)f > r) f = std::nextafter(f, 0.0f); // rounded down: still a bound
-          co->clear.push_back(f);
+          co->clear.push_back(ClearanceFloat(r));
+          co->clear_min = std::min(co->clear_min, (double)co->clear.back());
+          emit_at(i, phi, g);
+          continue;
         }
         emit(i, q);
       }
