@@ -1,6 +1,6 @@
 // Sim: owns the particle swarm, the shape library, the walls and the objects
-// that act on them (Detector -> narrow phase -> ContactLaw -> Integrator), and
-// steps and writes output.
+// that act on them (Detector -> Interactions: narrow phase and ContactLaw ->
+// Integrator), and steps and writes output.
 #pragma once
 
 #include <reef/contact.hpp>
@@ -248,14 +248,12 @@ private:
   PetscErrorCode MigrateHistory(const std::vector<PetscMPIInt> &dest);
   PetscErrorCode BuildNeighbours();
   PetscErrorCode UpdateSleep();
-  bool           UseFrozen(FrozenPair &fp, int64_t key_a, int64_t key_b, const double *plane_point, ContactPair &pr, PetscInt k);
   bool           Asleep(PetscInt i) const { return sleep_velocity_ > 0 && fl_.calm[i] >= sleep_steps_; }
-  int64_t        SleepKey(PetscInt i) const { return (int64_t)step_ - fl_.calm[i]; } // the same while it sleeps
   PetscErrorCode ComputeForces();
   PetscErrorCode CheckState();
   PetscErrorCode CheckTimeStep();
   PetscInt       OwnerRank(const double x[3]) const;
-  void           FillBody(PetscInt i, BodyState &b) const;
+  InteractionInput PairInput(); // the particles as the pair pipeline reads them, this step
   void           UpdateDerived();
   ParticleArrays Arrays();
   PetscErrorCode Monitor();

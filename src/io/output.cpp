@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 
 namespace reef {
 
@@ -463,8 +464,7 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
       fz.push_back({(double)(int32_t)(key >> 32), (double)(int32_t)(key & 0xffffffffu), (double)p.since_a, (double)p.since_b, p.plane_point[0], p.plane_point[1], p.plane_point[2],
                     p.f[0], p.f[1], p.f[2], p.ta[0], p.ta[1], p.ta[2], p.tb[0], p.tb[1], p.tb[2], (double)p.touching, (double)p.nodes, p.depth, p.n[0], p.n[1], p.n[2]});
     };
-    for (size_t c = 0; c < cand_frozen_.size() && c < cache_key_.size(); ++c) add(cache_key_[c], cand_frozen_[c]);
-    for (size_t c = 0; c < wall_frozen_.size() && c < wall_key_.size(); ++c) add(wall_key_[c], wall_frozen_[c]);
+    inter_.ForEachFrozen(add);
     PetscInt nf = (PetscInt)fz.size(), gf;
     PetscCallMPI(MPI_Allreduce(&nf, &gf, 1, MPIU_INT, MPI_SUM, comm_));
     if (gf) PetscCall(WriteRows(comm_, v, "frozen", nf, FROZEN_ROW, [&](PetscInt i, PetscInt k) { return fz[i][k]; }));
@@ -592,15 +592,16 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   { // frozen pairs: every rank takes every row; the first rebuild keeps those of its candidates
     std::vector<double> fa;
     PetscCall(AllGatherRows(comm_, fz, fa));
-    frozen_restart_.clear();
+    std::unordered_map<uint64_t, FrozenPair> kept;
     for (size_t r = 0; r + FROZEN_ROW <= fa.size(); r += FROZEN_ROW) {
       const double *a = &fa[r];
       FrozenPair    p;
       p.valid = true, p.since_a = (int64_t)a[2], p.since_b = (int64_t)a[3];
       for (int k = 0; k < 3; ++k) p.plane_point[k] = a[4 + k], p.f[k] = a[7 + k], p.ta[k] = a[10 + k], p.tb[k] = a[13 + k], p.n[k] = a[19 + k];
       p.touching = a[16] != 0, p.nodes = (PetscInt)a[17], p.depth = a[18];
-      frozen_restart_[ContactHistory::Key((int64_t)a[0], (int64_t)a[1])] = p;
+      kept[ContactHistory::Key((int64_t)a[0], (int64_t)a[1])] = p;
     }
+    inter_.SetRestartFrozen(std::move(kept));
   }
   history_.Map().clear();
   for (auto &[k, s] : springs) {

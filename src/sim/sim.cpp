@@ -1,7 +1,6 @@
-// Sim: options, set-up, the time step and the force pipeline.
+// Sim: options, set-up and the time step; pairs are evaluated by Interactions (src/interaction).
 #include <reef/private/narrowphase.hpp>
 #include <reef/private/rigid.hpp>
-#include <reef/private/spherebatch.hpp>
 #include <reef/sim.hpp>
 #include <reef/shapelib.hpp>
 
@@ -280,7 +279,7 @@ PetscInt Sim::StepsToRun() const
 void Sim::UpdateDerived()
 {
   const PetscInt n = n_owned_ + n_ghost_;
-  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n), fused_.resize(n);
+  mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n);
   for (PetscInt i = 0; i < n; ++i) {
     const PetscInt s = fl_.shape[i];
     mass_[i]         = tmass_[s];
@@ -288,7 +287,6 @@ void Sim::UpdateDerived()
     for (int k = 0; k < 3; ++k) inertia_[3 * i + k] = tinertia_[3 * s + k];
     bradius_[i] = lib_[s].bounding_radius;
     round_[i]   = NarrowPhaseKindOps(lib_[s].kind).isotropic;
-    fused_[i]   = batch_ && NarrowPhaseKindOps(lib_[s].kind).fused;
   }
 }
 
@@ -395,6 +393,14 @@ PetscErrorCode Sim::SetUp()
   batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
+  {
+    InteractionSetup is;
+    is.law = law_.get(), is.history = use_history_ ? &history_ : nullptr, is.lib = &lib_, is.mats = &mats_, is.tmat = &tmat_, is.texact = &texact_;
+    is.planes = &planes_, is.plane_E = &plane_E_, is.plane_nu = &plane_nu_, is.E = mat_.E, is.nu = mat_.nu;
+    is.batch = batch_, is.coherence = coherence_, is.record = record_contacts_;
+    is.sleep = sleep_velocity_ > 0, is.sleep_cache = sleep_cache_, is.sleep_steps = sleep_steps_;
+    inter_.SetUp(is);
+  }
   if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
   if (!restart_file_.empty() && output_interval_ > 0) PetscCall(ReadSnapshotList()); // the restart appends to the series
   PetscCall(CheckRunLength());
@@ -478,186 +484,30 @@ PetscErrorCode Sim::CheckState()
   PetscFunctionReturn(0);
 }
 
-void Sim::FillBody(PetscInt i, BodyState &b) const
+InteractionInput Sim::PairInput()
 {
-  const ShapeTemplate &t = lib_[fl_.shape[i]];
-  for (int k = 0; k < 3; ++k) b.x[k] = fl_.x[3 * i + k], b.v[k] = fl_.v[3 * i + k], b.w[k] = fl_.w[3 * i + k];
-  if (round_[i] && texact_[fl_.shape[i]]) // no kernel reads an exact isotropic body's orientation
-    for (int k = 0; k < 9; ++k) b.R[k] = (k % 4 == 0) ? 1 : 0;
-  else
-    for (int k = 0; k < 9; ++k) b.R[k] = rot_[9 * i + k]; // filled once per step (ComputeForces)
-  b.mass   = mass_[i];
-  b.radius = 0.5 * t.equivalent_diameter; // a sphere's radius
-  b.size   = t.equivalent_diameter;
-  const Material &m = mats_[tmat_[fl_.shape[i]]];
-  b.E = m.E, b.nu = m.nu;
-  b.shape = &t;
+  InteractionInput in;
+  in.n_owned = n_owned_, in.n_ghost = n_ghost_;
+  in.x = fl_.x, in.v = fl_.v, in.w = fl_.w, in.shape = fl_.shape, in.calm = fl_.calm, in.gid = fl_.gid;
+  in.mass = mass_.data(), in.radius = bradius_.data(), in.round = round_.data(), in.rot = rot_.data();
+  in.time = time_, in.dt = dt_, in.step = step_;
+  in.f = fl_.f, in.t = fl_.t;
+  return in;
 }
 
 PetscErrorCode Sim::ComputeForces()
 {
+  InteractionResult res;
   PetscFunctionBegin;
-  // Gravity first; then, for every particle in an order that does not depend
-  // on the rank count: sphere pairs (fused kernel, by gid), sphere walls,
-  // other pairs (by gid), other walls.
+  // Gravity first; then every pair's force and torque (Interactions::Compute).
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
     for (int k = 0; k < 3; ++k) fl_.f[3 * i + k] = mass_[i] * gravity_[k], fl_.t[3 * i + k] = 0;
-  n_contacts_local_ = 0;
   // Rotation matrices once per particle, not once per pair side.
   rot_.resize(9 * (size_t)(n_owned_ + n_ghost_));
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
     if (!(round_[i] && texact_[fl_.shape[i]])) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
-
-  PetscCall(PetscLogEventBegin(REEF_NarrowPhase, 0, 0, 0, 0));
-  const size_t nc = cand_.size();
-  pairs_.clear();
-  bodies_.clear();
-  rec_.clear();
-  for (auto &j : jobs_) j.clear();
-  for (size_t c = 0; c < nc; ++c) {
-    if (cand_slot_[c] >= 0) continue; // sphere pair: the fused kernel below
-    const PetscInt i = cand_[c].first, j = cand_[c].second;
-    const double   d0 = fl_.x[3 * j] - fl_.x[3 * i], d1 = fl_.x[3 * j + 1] - fl_.x[3 * i + 1], d2 = fl_.x[3 * j + 2] - fl_.x[3 * i + 2];
-    const double   rr = bradius_[i] + bradius_[j], dd = d0 * d0 + d1 * d1 + d2 * d2;
-    if (dd >= rr * rr) continue; // bounding spheres apart
-    const PetscInt k = (PetscInt)pairs_.size();
-    pairs_.emplace_back();
-    ContactPair &pr = pairs_.back();
-    pr.a = i, pr.b = j, pr.gid_a = fl_.gid[i], pr.gid_b = fl_.gid[j];
-    pr.share = (i < n_owned_ && j < n_owned_) ? 1.0 : 0.5;
-    if (use_history_) {
-      if (!cand_hist_[c]) cand_hist_[c] = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
-      pr.history = cand_hist_[c];
-    }
-    if (sleep_velocity_ > 0 && Asleep(i) && Asleep(j)) { // both frozen: the force of the frozen state
-      FrozenPair &fp = cand_frozen_[c];
-      if (UseFrozen(fp, SleepKey(i), SleepKey(j), nullptr, pr, k)) continue;
-    }
-    if (coherence_) pr.cache = &cand_cache_[c];
-    bodies_.emplace_back();
-    bodies_.emplace_back();
-    FillBody(i, bodies_[2 * k]);
-    FillBody(j, bodies_[2 * k + 1]);
-    const ShapeTemplate &ta = lib_[fl_.shape[i]], &tb = lib_[fl_.shape[j]];
-    if (ta.kind == tb.kind && texact_[fl_.shape[i]] && texact_[fl_.shape[j]]) {
-      // Exact pairs under a law without the fused kernel: one exact record, the kind's.
-      pr.analytic = true;
-      pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-      NarrowPhaseKindOps(ta.kind).exact_pair(ta, fl_.x + 3 * i, tb, fl_.x + 3 * j, rec_);
-      pr.end[0] = rec_.size();
-      continue;
-    }
-    jobs_[(int)ta.kind].push_back(2 * k);
-    jobs_[(int)tb.kind].push_back(2 * k + 1);
-  }
-  NarrowInput in{&pairs_, &bodies_, &narrow_stats_, dt_};
-  for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
-    if (kind != (int)ShapeKind::Plane && !jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(in, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
-  const size_t npp = pairs_.size();
-  PetscCall(PetscLogEventEnd(REEF_NarrowPhase, 0, 0, 0, 0));
-
-  // Particle-wall contacts from the wall candidates of the last rebuild.
-  bw_particle_.clear(), bw_slot_.clear(), bw_gid_.clear(), bw_point_.clear(), bw_normal_.clear(), bw_vel_.clear(), bw_E_.clear(), bw_nu_.clear();
-  if (!wcand_.empty()) {
-    PetscCall(PetscLogEventBegin(REEF_Walls, 0, 0, 0, 0));
-    for (size_t w = 0; w < planes_.size(); ++w) planes_[w].Point(time_, &plane_pts_[3 * w]), planes_[w].Velocity(time_, &plane_vel_[3 * w]);
-    if (plane_tpl_.size() != planes_.size()) {
-      plane_tpl_.clear();
-      for (const WallPlane &pl : planes_) plane_tpl_.push_back(PlaneTemplate(pl.name, pl.n));
-    }
-    for (const auto &[i, w] : wcand_) {
-      const WallPlane &pl = planes_[w];
-      if (!pl.Active(time_)) continue;
-      const double *p0 = &plane_pts_[3 * w], *u = &plane_vel_[3 * w], *x = fl_.x + 3 * i;
-      const double  h = pl.n[0] * (x[0] - p0[0]) + pl.n[1] * (x[1] - p0[1]) + pl.n[2] * (x[2] - p0[2]);
-      if (h >= bradius_[i]) continue;
-      if (fused_[i]) {
-        bw_particle_.push_back(i), bw_slot_.push_back((PetscInt)(i * planes_.size() + w)), bw_gid_.push_back(-1 - (int64_t)w);
-        for (int c = 0; c < 3; ++c) bw_point_.push_back(p0[c]), bw_normal_.push_back(pl.n[c]), bw_vel_.push_back(u[c]);
-        bw_E_.push_back(plane_E_[w]), bw_nu_.push_back(plane_nu_[w]);
-        continue;
-      }
-      const PetscInt k = (PetscInt)pairs_.size();
-      pairs_.emplace_back();
-      ContactPair &pr = pairs_.back();
-      pr.a = -1 - (PetscInt)w, pr.b = i, pr.gid_a = -1 - (int64_t)w, pr.gid_b = fl_.gid[i];
-      if (use_history_) {
-        ContactHistoryEntry *&hc = wall_hist_[(size_t)i * planes_.size() + w];
-        if (!hc) hc = &history_.Map()[ContactHistory::Key(pr.gid_a, pr.gid_b)];
-        pr.history = hc;
-      }
-      if (sleep_velocity_ > 0 && Asleep(i) && u[0] == 0 && u[1] == 0 && u[2] == 0) { // a frozen grain on a wall at rest
-        FrozenPair &fp = wall_frozen_[(size_t)i * planes_.size() + w];
-        if (UseFrozen(fp, 0, SleepKey(i), p0, pr, k)) continue;
-      }
-      if (coherence_) pr.cache = &wall_cache_[(size_t)i * planes_.size() + w];
-      pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-      bodies_.emplace_back();
-      bodies_.emplace_back();
-      BodyState &A = bodies_[2 * k];
-      for (int c = 0; c < 3; ++c) A.x[c] = x[c] - h * pl.n[c], A.v[c] = u[c], A.w[c] = 0;
-      for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
-      A.mass = 0, A.radius = 0, A.size = 0, A.shape = &plane_tpl_[w];
-      FillBody(i, bodies_[2 * k + 1]);
-      A.E = plane_E_[w] > 0 ? plane_E_[w] : bodies_[2 * k + 1].E, A.nu = plane_E_[w] > 0 ? plane_nu_[w] : bodies_[2 * k + 1].nu; // unset: the particle's
-      const ShapeTemplate &t = lib_[fl_.shape[i]];
-      if (texact_[fl_.shape[i]]) {
-        pr.analytic = true;
-        NarrowPhaseKindOps(t.kind).exact_plane(t, x, pl.n, h, rec_);
-      } else jobs_[(int)ShapeKind::Plane].push_back(2 * k); // nodes of the grain behind the plane, by the kernel below
-      pr.end[0] = rec_.size();
-    }
-    auto &wj = jobs_[(int)ShapeKind::Plane];
-    if (!wj.empty()) NarrowPhaseGetKernel(ShapeKind::Plane)(in, wj.data(), (PetscInt)wj.size(), rec_);
-    PetscCall(PetscLogEventEnd(REEF_Walls, 0, 0, 0, 0));
-  }
-
-  PetscCall(PetscLogEventBegin(REEF_ContactLaw, 0, 0, 0, 0));
-  potential_contact_ = 0;
-  if (batch_) {
-    const size_t ns = scand_.size(), nw = bw_particle_.size();
-    SphereBatch  b;
-    b.n = (PetscInt)ns, b.cand = scand_.data(), b.nw = (PetscInt)nw, b.wall_particle = bw_particle_.data();
-    b.wall_point = bw_point_.data(), b.wall_normal = bw_normal_.data(), b.wall_velocity = bw_vel_.data(), b.wall_E = bw_E_.data(), b.wall_nu = bw_nu_.data();
-    b.x = fl_.x, b.v = fl_.v, b.w = fl_.w, b.radius = bradius_.data(), b.mass = mass_.data(), b.gid = fl_.gid, b.E = mat_.E, b.nu = mat_.nu;
-    b.table = use_history_ ? &history_ : nullptr, b.hist = cand_hist_.data(), b.hist_slot = scand_of_.data();
-    b.wall_hist = wall_hist_.data(), b.wall_slot = bw_slot_.data(), b.wall_gid = bw_gid_.data();
-    b.dt = dt_, b.step = step_, b.pf = fl_.f, b.pt = fl_.t, b.n_owned = n_owned_;
-    if (record_contacts_) {
-      bdepth_.resize(ns), bnormal_.resize(3 * ns), bf_.resize(3 * ns), bw_depth_.resize(nw), bw_f_.resize(3 * nw);
-      b.depth = bdepth_.data(), b.normal = bnormal_.data(), b.f = bf_.data(), b.wdepth = bw_depth_.data(), b.wf = bw_f_.data();
-    }
-    PetscCall(law_->ComputeSphereBatch(b));
-    potential_contact_ += b.potential;
-    n_contacts_local_ += b.contacts;
-  }
-  ContactWork wk;
-  wk.pairs = &pairs_, wk.rec = &rec_, wk.state = &bodies_, wk.history = use_history_ ? &history_ : nullptr, wk.dt = dt_, wk.step = step_;
-  if (!pairs_.empty()) PetscCall(law_->ComputeForces(wk));
-  potential_contact_ += wk.potential_energy;
-  for (auto &[k, fp] : freeze_now_) { // pairs of two frozen bodies computed this step: keep their force
-    const ContactPair &p = pairs_[k];
-    fp->valid = true;
-    fp->touching = p.end[0] != p.begin[0] || p.end[1] != p.begin[1];
-    fp->nodes = (p.end[0] - p.begin[0]) + (p.end[1] - p.begin[1]);
-    PointContact pc;
-    if (ReducePairToPoint(p, rec_, &pc)) fp->depth = pc.d, fp->n[0] = pc.n[0], fp->n[1] = pc.n[1], fp->n[2] = pc.n[2];
-    else fp->depth = 0, fp->n[0] = fp->n[1] = fp->n[2] = 0;
-    for (int q = 0; q < 3; ++q) fp->f[q] = p.f[q], fp->ta[q] = p.ta[q], fp->tb[q] = p.tb[q];
-  }
-  freeze_now_.clear();
-  // Pairs are in candidate order (by gid A, gid B), then wall pairs by particle.
-  for (size_t k = 0; k < pairs_.size(); ++k) {
-    const ContactPair &p = pairs_[k];
-    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1] && !(p.frozen && p.frozen->touching)) continue;
-    if (k < npp) {
-      const bool ghost = (p.a >= n_owned_) || (p.b >= n_owned_); // computed on two ranks: half a contact each
-      n_contacts_local_ += ghost ? 1 : 2;
-      for (int q = 0; q < 3; ++q) fl_.f[3 * p.a + q] -= p.f[q], fl_.t[3 * p.a + q] += p.ta[q];
-    } else n_contacts_local_ += 2;
-    for (int q = 0; q < 3; ++q) fl_.f[3 * p.b + q] += p.f[q], fl_.t[3 * p.b + q] += p.tb[q];
-  }
-  PetscCall(PetscLogEventEnd(REEF_ContactLaw, 0, 0, 0, 0));
+  PetscCall(inter_.Compute(PairInput(), &res));
+  potential_contact_ = res.potential, n_contacts_local_ = res.contacts;
   PetscFunctionReturn(0);
 }
 
@@ -738,7 +588,8 @@ PetscErrorCode Sim::Stats(SimStats *s)
   }
   loc[2] = potential_contact_;
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm_));
-  const double nloc[3] = {narrow_stats_.evals, (double)narrow_stats_.built, (double)narrow_stats_.served};
+  const NarrowStats &ns = inter_.Narrow();
+  const double       nloc[3] = {ns.evals, (double)ns.built, (double)ns.served};
   double       nglob[3];
   PetscCallMPI(MPI_Allreduce(nloc, nglob, 3, MPI_DOUBLE, MPI_SUM, comm_));
   s->narrow_evals = nglob[0], s->narrow_lists_built = nglob[1], s->narrow_lists_served = nglob[2];
@@ -749,7 +600,7 @@ PetscErrorCode Sim::Stats(SimStats *s)
   s->kinetic = glob[0], s->potential_gravity = glob[1], s->potential_contact = glob[2], s->max_speed = glob[3];
   s->n_particles = ng[0], s->n_contacts = ng[1] / 2;
   {
-    double sl[2] = {0, sleep_skipped_}, sg[2];
+    double sl[2] = {0, inter_.SleepSkipped()}, sg[2];
     for (PetscInt i = 0; i < n_owned_; ++i) sl[0] += Asleep(i) ? 1 : 0;
     PetscCallMPI(MPI_Allreduce(sl, sg, 2, MPI_DOUBLE, MPI_SUM, comm_));
     s->n_asleep = (PetscInt)sg[0], s->sleep_pairs_skipped = sg[1];
@@ -785,34 +636,8 @@ PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
 {
   std::vector<PairReport> mine;
   PetscFunctionBegin;
-  for (const ContactPair &p : pairs_) {
-    if (p.end[0] == p.begin[0] && p.end[1] == p.begin[1] && !(p.frozen && p.frozen->touching)) continue;
-    const bool mineA = p.a >= 0 ? p.a < n_owned_ : p.b < n_owned_; // a pair with a ghost is reported by A's owner
-    if (!mineA) continue;
-    PairReport   r;
-    PointContact pc;
-    r.gid_a = p.gid_a, r.gid_b = p.gid_b, r.nodes = (p.end[0] - p.begin[0]) + (p.end[1] - p.begin[1]);
-    if (p.frozen) r.nodes = p.frozen->nodes, r.depth = p.frozen->depth, r.n[0] = p.frozen->n[0], r.n[1] = p.frozen->n[1], r.n[2] = p.frozen->n[2];
-    else if (ReducePairToPoint(p, rec_, &pc)) r.depth = pc.d, r.n[0] = pc.n[0], r.n[1] = pc.n[1], r.n[2] = pc.n[2];
-    else r.depth = 0, r.n[0] = r.n[1] = r.n[2] = 0;
-    for (int k = 0; k < 3; ++k) r.f[k] = p.f[k];
-    mine.push_back(r);
-  }
   PetscCheck(!batch_ || record_contacts_, comm_, PETSC_ERR_ORDER, "Call Sim::SetRecordContacts(true) before SetUp() to report sphere contacts");
-  for (size_t s = 0; s < scand_.size() && batch_; ++s) {
-    if (!(bdepth_[s] > 0) || scand_[s].first >= n_owned_) continue;
-    PairReport r;
-    r.gid_a = fl_.gid[scand_[s].first], r.gid_b = fl_.gid[scand_[s].second], r.depth = bdepth_[s], r.nodes = 1;
-    for (int k = 0; k < 3; ++k) r.n[k] = bnormal_[3 * s + k], r.f[k] = bf_[3 * s + k];
-    mine.push_back(r);
-  }
-  for (size_t s = 0; s < bw_particle_.size() && batch_; ++s) {
-    if (!(bw_depth_[s] > 0)) continue;
-    PairReport r;
-    r.gid_a = bw_gid_[s], r.gid_b = fl_.gid[bw_particle_[s]], r.depth = bw_depth_[s], r.nodes = 1;
-    for (int k = 0; k < 3; ++k) r.n[k] = bw_normal_[3 * s + k], r.f[k] = bw_f_[3 * s + k];
-    mine.push_back(r);
-  }
+  PetscCall(inter_.Reports(PairInput(), &mine));
   int              nb = (int)(mine.size() * sizeof(PairReport));
   std::vector<int> counts(size_), displs(size_ + 1, 0);
   PetscCallMPI(MPI_Allgather(&nb, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_));
@@ -857,7 +682,7 @@ PetscErrorCode Sim::View(PetscViewer v) const
   PetscCall(PetscViewerASCIIPrintf(v, "neighbour-list rebuilds so far %" PetscInt_FMT "\n", rebuilds_));
   if (sleep_velocity_ > 0)
     PetscCall(PetscViewerASCIIPrintf(v, "sleeping grains: calm for %" PetscInt_FMT " steps under %g m/s and %g of the weight; %.0f pair evaluations saved so far%s\n", sleep_steps_, sleep_velocity_,
-                                     sleep_force_, sleep_skipped_, sleep_cache_ ? "" : " (-sleep_cache 0: frozen pairs recomputed)"));
+                                     sleep_force_, inter_.SleepSkipped(), sleep_cache_ ? "" : " (-sleep_cache 0: frozen pairs recomputed)"));
   PetscCall(PetscViewerASCIIPrintf(v, "tangential history %s, rotations %s\n", use_history_ ? "kept" : "not allocated (frictionless)", rotate_ ? "integrated" : "skipped (no torque can arise)"));
   PetscCall(PetscViewerASCIIPopTab(v));
   PetscFunctionReturn(0);

@@ -5,35 +5,13 @@
 // it exactly as it is, and a pair of two frozen bodies keeps the force it had
 // at their frozen state instead of being recomputed. It wakes as soon as its
 // net force or torque passes twice the threshold (a grain lands on it, a
-// neighbour leaves, a wall goes), or when a driver sets its velocity.
+// neighbour leaves, a wall goes), or when a driver sets its velocity. The kept
+// forces of frozen pairs are the pair pipeline's (Interactions::UseFrozen).
 #include <reef/sim.hpp>
 
 #include <cmath>
 
 namespace reef {
-
-// A frozen pair's force from the cache when both bodies are still in the sleep
-// the cache was made in (and a wall where it was); otherwise the pair is
-// computed this step and kept. Returns whether the cache served it.
-bool Sim::UseFrozen(FrozenPair &fp, int64_t key_a, int64_t key_b, const double *plane_point, ContactPair &pr, PetscInt k)
-{
-  const bool same_wall = !plane_point || (fp.plane_point[0] == plane_point[0] && fp.plane_point[1] == plane_point[1] && fp.plane_point[2] == plane_point[2]);
-  if (sleep_cache_ && fp.valid && fp.since_a == key_a && fp.since_b == key_b && same_wall) {
-    pr.frozen = &fp;
-    for (int q = 0; q < 3; ++q) pr.f[q] = fp.f[q], pr.ta[q] = fp.ta[q], pr.tb[q] = fp.tb[q];
-    pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-    if (pr.history && fp.touching) pr.history->stamp = step_; // its springs stay, as they were
-    bodies_.emplace_back();
-    bodies_.emplace_back();
-    sleep_skipped_ += 1;
-    return true;
-  }
-  fp.valid = false, fp.since_a = key_a, fp.since_b = key_b;
-  if (plane_point)
-    for (int q = 0; q < 3; ++q) fp.plane_point[q] = plane_point[q];
-  freeze_now_.push_back({k, &fp});
-  return false;
-}
 
 // After the forces of a step, before its velocities: counts the calm steps of
 // each owned grain, freezes those that reach -sleep_steps (velocities to zero:

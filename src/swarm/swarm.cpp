@@ -345,19 +345,18 @@ PetscErrorCode Sim::UpdateGhosts()
 
 PetscErrorCode Sim::BuildNeighbours()
 {
-  std::vector<std::pair<PetscInt, PetscInt>> all;
+  std::vector<std::pair<PetscInt, PetscInt>> all, cand;
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(REEF_BroadPhase, 0, 0, 0, 0));
   const PetscInt n = n_owned_ + n_ghost_;
   PetscCall(det_->FindPairs(n, fl_.x, bradius_.data(), skin_, all));
-  cand_.clear();
   for (auto [i, j] : all) {
     if (i >= n_owned_ && j >= n_owned_) continue; // both ghosts: another rank's pair
-    if (fl_.gid[i] < fl_.gid[j]) cand_.emplace_back(i, j);
-    else cand_.emplace_back(j, i);
+    if (fl_.gid[i] < fl_.gid[j]) cand.emplace_back(i, j);
+    else cand.emplace_back(j, i);
   }
   // A canonical order, the same on every rank: by (gid A, gid B).
-  std::sort(cand_.begin(), cand_.end(), [&](const std::pair<PetscInt, PetscInt> &p, const std::pair<PetscInt, PetscInt> &q) {
+  std::sort(cand.begin(), cand.end(), [&](const std::pair<PetscInt, PetscInt> &p, const std::pair<PetscInt, PetscInt> &q) {
     return fl_.gid[p.first] != fl_.gid[q.first] ? fl_.gid[p.first] < fl_.gid[q.first] : fl_.gid[p.second] < fl_.gid[q.second];
   });
   // Keep only the history of contacts this rank still computes.
@@ -374,52 +373,10 @@ PetscErrorCode Sim::BuildNeighbours()
       }
     }
   }
-  // Exact pairs of a fused kind (spheres) go to the law's fused kernel.
-  scand_.clear(), scand_of_.clear();
-  cand_slot_.assign(cand_.size(), -1);
-  if (batch_)
-    for (size_t c = 0; c < cand_.size(); ++c)
-      if (fused_[cand_[c].first] && fused_[cand_[c].second] && lib_[fl_.shape[cand_[c].first]].kind == lib_[fl_.shape[cand_[c].second]].kind) {
-        cand_slot_[c] = (PetscInt)scand_.size();
-        scand_.push_back(cand_[c]);
-        scand_of_.push_back((PetscInt)c);
-      }
-  // Walls each particle may touch before the next rebuild: within its radius plus the skin.
-  wcand_.clear();
-  plane_pts_.resize(3 * planes_.size()), plane_vel_.resize(3 * planes_.size());
-  for (PetscInt i = 0; i < n_owned_; ++i)
-    for (size_t w = 0; w < planes_.size(); ++w) {
-      double p0[3];
-      planes_[w].Point(time_, p0);
-      const double *x = fl_.x + 3 * i, *n = planes_[w].n;
-      if (n[0] * (x[0] - p0[0]) + n[1] * (x[1] - p0[1]) + n[2] * (x[2] - p0[2]) < bradius_[i] + skin_) wcand_.emplace_back(i, (PetscInt)w);
-    }
+  // The pair pipeline takes the candidates, finds the walls near each particle and
+  // carries each pair's state to its new slot.
+  PetscCall(inter_.Rebuild(PairInput(), std::move(cand), skin_));
   t_rebuild_ = time_;
-  // Map entries may have been erased: the cached spring pointers start afresh.
-  cand_hist_.assign(cand_.size(), nullptr);
-  // What a pair keeps between steps -- its node lists, its frozen force -- describes
-  // its two bodies only, so it stays exact across rebuilds and migration: each is
-  // carried to its pair's new slot by the pair's key (frozen forces from a checkpoint
-  // join at the first rebuild after a restart).
-  std::vector<uint64_t> keys(cand_.size()), wkeys((size_t)n_owned_ * planes_.size());
-  for (size_t c = 0; c < keys.size(); ++c) keys[c] = ContactHistory::Key(fl_.gid[cand_[c].first], fl_.gid[cand_[c].second]);
-  for (size_t c = 0; c < wkeys.size(); ++c) wkeys[c] = ContactHistory::Key(-1 - (int64_t)(c % planes_.size()), fl_.gid[c / planes_.size()]);
-  auto carry = [](auto &slots, const std::vector<uint64_t> &old_keys, const std::vector<uint64_t> &new_keys, bool on, auto &&seed) {
-    auto &kept = seed;
-    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c) kept[old_keys[c]] = std::move(slots[c]);
-    slots.assign(on ? new_keys.size() : 0, {});
-    for (size_t c = 0; c < slots.size(); ++c) {
-      auto it = kept.find(new_keys[c]);
-      if (it != kept.end()) slots[c] = std::move(it->second);
-    }
-  };
-  carry(cand_cache_, cache_key_, keys, coherence_, std::unordered_map<uint64_t, NarrowCache>());
-  carry(wall_cache_, wall_key_, wkeys, coherence_, std::unordered_map<uint64_t, NarrowCache>());
-  carry(cand_frozen_, cache_key_, keys, sleep_velocity_ > 0, std::move(frozen_restart_));
-  carry(wall_frozen_, wall_key_, wkeys, sleep_velocity_ > 0, std::unordered_map<uint64_t, FrozenPair>());
-  frozen_restart_.clear();
-  cache_key_ = std::move(keys), wall_key_ = std::move(wkeys);
-  wall_hist_.assign((size_t)n_owned_ * planes_.size(), nullptr);
   PetscCall(PetscLogEventEnd(REEF_BroadPhase, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

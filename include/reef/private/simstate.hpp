@@ -1,11 +1,11 @@
-// The data of a Sim: swarm fields, shapes and objects, pair lists between steps,
-// and the run state. Sim derives from it privately; only Sim's own sources use it.
+// The data of a Sim: swarm fields, shapes and objects, the pair pipeline
+// (Interactions), and the run state. Sim derives from it privately; only Sim's own sources use it.
 #pragma once
 
 #include <reef/contact.hpp>
 #include <reef/detector.hpp>
 #include <reef/integrator.hpp>
-#include <reef/private/narrowphase.hpp>
+#include <reef/private/interaction.hpp>
 #include <reef/shape.hpp>
 #include <reef/wall.hpp>
 
@@ -20,19 +20,6 @@
 namespace reef {
 
 class Sim;
-
-// A pair whose two bodies are asleep: its force at their frozen state, kept
-// while both stay asleep (the keys are the steps they fell asleep at), so the
-// pair is not recomputed (docs/contact-cost.md, Sleeping grains).
-struct FrozenPair {
-  bool    valid = false;
-  int64_t since_a = 0, since_b = 0;    // walls: since_b only
-  double  plane_point[3] = {0, 0, 0};  // walls: where the plane was
-  double  f[3] = {0, 0, 0}, ta[3] = {0, 0, 0}, tb[3] = {0, 0, 0};
-  bool    touching = false;            // it had records: a contact
-  PetscInt nodes = 0;                  // for Contacts()
-  double  depth = 0, n[3] = {0, 0, 0};
-};
 
 struct SimState {
   struct Fields {
@@ -69,43 +56,23 @@ struct SimState {
   // Per-particle derived values (owned + ghost), rebuilt when fields move.
   std::vector<double> mass_, inertia_, bradius_;
   std::vector<double> tmass_, tinertia_; // per template: mass and principal moments
-  // Neighbour list between rebuilds: candidate pairs (A = smaller gid), sorted by (gid A, gid B).
-  std::vector<std::pair<PetscInt, PetscInt>> cand_;
-  std::vector<ContactHistoryEntry *> cand_hist_, wall_hist_; // springs of each candidate / (particle, plane), looked up once per rebuild
-  std::vector<NarrowCache> cand_cache_, wall_cache_; // node lists of each candidate / (particle, plane) between steps (-narrow_coherence), reset at each rebuild
-  std::vector<uint64_t>    cache_key_, wall_key_;    // (gid A, gid B) / (wall, gid) of each candidate / (particle, plane) slot, to carry its state across rebuilds
+  // Pair evaluation: the candidates between rebuilds, what each pair carries between
+  // steps (springs pointer, node lists, frozen force) and the scratch of a step.
+  Interactions inter_;
   // Sleeping grains (-sleep_velocity V > 0): a particle calm for sleep_steps_ steps in a row
   // (speed and spin under V, net force and torque under sleep_force_ of its weight) is frozen;
-  // pairs of two frozen bodies keep their force (cand_frozen_, wall_frozen_, carried by key
-  // across rebuilds like the node lists, slots keyed by cache_key_ / wall_key_); it wakes when its net force passes twice that.
+  // pairs of two frozen bodies keep their force (in inter_); it wakes when its net force passes twice that.
   double   sleep_velocity_ = 0, sleep_force_ = 0.01;
   PetscInt sleep_steps_ = 2000;
   PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
-  std::vector<FrozenPair> cand_frozen_, wall_frozen_;
-  std::unordered_map<uint64_t, FrozenPair> frozen_restart_; // read from a checkpoint, taken at the first rebuild
   std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
-  double   sleep_skipped_ = 0;                      // pair evaluations saved
-  std::vector<std::pair<PetscInt, FrozenPair *>> freeze_now_; // pairs of two frozen bodies computed this step, to keep
-  std::vector<ShapeTemplate> plane_tpl_;            // per plane: its SDF for the narrow phase (ShapeKind::Plane)
   PetscBool coherence_ = PETSC_TRUE;
-  NarrowStats narrow_stats_;
-  // The fused sphere path: sphere-sphere candidates (slot s of candidate c: cand_slot_[c]) and sphere-wall pairs.
-  bool batch_ = false;
-  std::vector<std::pair<PetscInt, PetscInt>> scand_;
-  std::vector<PetscInt> cand_slot_, scand_of_;
-  std::vector<double>   bf_, bdepth_, bnormal_; // per sphere pair, kept only with SetRecordContacts
-  std::vector<PetscInt> bw_particle_, bw_slot_;
-  std::vector<std::pair<PetscInt, PetscInt>> wcand_; // (owned particle, plane) near each other at the last rebuild
-  std::vector<double>   plane_pts_, plane_vel_;
+  bool     batch_ = false;                          // the fused sphere path (the law's fused kernel)
   double   t_rebuild_ = 0;
   bool     record_contacts_ = false;
-  std::vector<PetscInt> jobs_[(int)ShapeKind::Count];
-  std::vector<int64_t>  bw_gid_;
-  std::vector<double>   bw_point_, bw_normal_, bw_vel_, bw_E_, bw_nu_, bw_f_, bw_depth_;
   std::vector<double>   plane_E_, plane_nu_;
   std::vector<double>   imass_;  // mass seen by the integrator (0: velocity prescribed)
   std::vector<unsigned char> texact_; // per template: exact point contacts of its kind are used (-contact_sphere_analytic)
-  std::vector<unsigned char> fused_;  // per particle: its exact pairs run in the law's fused kernel
   std::vector<unsigned char> round_;  // per particle: isotropic kind (orientation not integrated without torque)
   int64_t  next_gid_ = 0;
   bool     domain_set_ = false;
@@ -125,9 +92,6 @@ struct SimState {
   int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction
   std::vector<SnapshotInfo> snapshot_list_;
   std::vector<double>      rot_; // 9 per particle (owned + ghost): body -> world, this step
-  std::vector<ContactPair> pairs_;
-  std::vector<BodyState>   bodies_;
-  Intrusions               rec_;
 
   std::vector<ParticleRecord> pending_;
   double   dt_ = 0, dt_crit_ = 0, dt_safety_ = 0.3, time_ = 0, t_final_ = -1;
