@@ -183,20 +183,26 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
             pairs[k].end[dir] = out.size();
             continue;
           }
-          const size_t nl    = co->nodes.size();
-          float        cmin  = std::numeric_limits<float>::infinity();
-          for (size_t k = 0; k < nl; ++k) {
-            if (co->clear[k] > moved) {
-              cmin = std::min(cmin, co->clear[k]);
-              continue;
-            }
+          // Compared in float against moved rounded up: a node skipped is still one
+          // whose clearance is above moved (one at the rounding is evaluated, which
+          // is always exact). The scan to the next node to evaluate is a tight loop.
+          float mf = (float)moved;
+          if ((double)mf < moved) mf = std::nextafter(mf, std::numeric_limits<float>::infinity());
+          const size_t nl   = co->nodes.size();
+          float       *cl   = co->clear.data();
+          float        cmin = std::numeric_limits<float>::infinity();
+          for (size_t k = 0;; ++k) {
+            float m = cmin;
+            while (k < nl && cl[k] > mf) m = std::min(m, cl[k]), ++k;
+            cmin = m;
+            if (k == nl) break;
             const PetscInt i = co->nodes[k];
             double         q[3], g[3], r;
             place(i, q);
             ++evals;
             const double phi = SdfClear(e, q, g, &r);
-            if (r > 0) co->clear[k] = ClearanceFloat(moved + r);
-            cmin = std::min(cmin, co->clear[k]);
+            if (r > 0) cl[k] = ClearanceFloat(moved + r);
+            cmin = std::min(cmin, cl[k]);
             emit_at(i, phi, g);
           }
           co->clear_min = cmin;
@@ -229,8 +235,15 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     for (const NodeCluster &cl : nd.clusters) {
       const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
                            M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
-      if (e.BallOutside(c, cl.r + reach)) continue;
+      // rc: a ball about the cluster's centre smaller than this is outside O. The
+      // cluster is culled when its ball grown by the reach is; a node within
+      // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
+      const double rc = e.OutsideRadius(c);
+      if (cl.r + reach < rc) continue;
+      const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
+        const double dx = nd.x[i] - cl.c[0], dy = nd.y[i] - cl.c[1], dz = nd.z[i] - cl.c[2];
+        if (dx * dx + dy * dy + dz * dz < rin2) continue;
         double q[3];
         place(i, q);
         if (co) {
