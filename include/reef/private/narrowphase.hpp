@@ -80,10 +80,11 @@ struct NarrowCache {
   NarrowSide side[2]; // [dir], as the jobs
 };
 
-// Reach policy, relative to the bounding radius of I: start at 1%, double when a
-// list served fewer than 8 steps (up to 10%), halve when one served 256 steps
-// with the motion under a quarter of it (down to 0.1%) -- a short list in a
-// settled bed, few rebuilds in a flowing one.
+// Reach policy, relative to the bounding radius of I: a new pair starts with 32
+// steps at its relative speed (at least 1%); a list used up in fewer than 8 steps
+// gets at least twice its reach and 32 steps at the rate it moved (up to 30%);
+// one that served 256 steps with the motion under a quarter of it halves (down
+// to 0.1%) -- a short list in a settled bed, few rebuilds in a flowing one.
 inline constexpr double NARROW_REACH0 = 1e-2, NARROW_REACH_MAX = 3e-1, NARROW_REACH_MIN = 1e-3;
 
 // Phi, grad Phi and OutsideRadius at one point: from one evaluation where the
