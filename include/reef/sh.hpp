@@ -238,6 +238,51 @@ struct SHEval {
   const SHGeometry *G;
   explicit SHEval(const ShapeTemplate &t) : G(static_cast<const SHGeometry *>(t.geometry.get())) {}
   double Sdf(const double p[3], double g[3]) const { return SHSdf(*G, p, g); }
+  // Sdf(p, g) and OutsideRadius(p) from one radial evaluation (the series or the
+  // table, the costly part), each bit for bit what the two calls give.
+  double SdfClear(const double p[3], double g[3], double *clear) const
+  {
+    const double q[3] = {p[0] - G->o[0], p[1] - G->o[1], p[2] - G->o[2]};
+    double       y[3];
+    if (G->affine) {
+      for (int a = 0; a < 3; ++a) y[a] = G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2];
+    } else y[0] = q[0], y[1] = q[1], y[2] = q[2];
+    const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+    if (!(ry > 1e-300)) { // the centre: the two calls
+      *clear = OutsideRadius(p);
+      return SHSdf(*G, p, g);
+    }
+    const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+    double       gs[3];
+    const double rad = SHRadial(*G, u, gs);
+    *clear           = ClearanceOf(p, ry, rad);
+    const double py  = rad - ry;
+    const double gy[3] = {gs[0] / ry - u[0], gs[1] / ry - u[1], gs[2] / ry - u[2]};
+    if (!G->affine) {
+      g[0] = gy[0], g[1] = gy[1], g[2] = gy[2];
+      return py;
+    }
+    const double rq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), f = rq / ry;
+    const double *A = G->A;
+    for (int a = 0; a < 3; ++a) {
+      const double Atg = A[a] * gy[0] + A[3 + a] * gy[1] + A[6 + a] * gy[2];
+      const double Atu = A[a] * u[0] + A[3 + a] * u[1] + A[6 + a] * u[2];
+      g[a] = f * Atg + py * (q[a] / (rq * ry) - f * Atu / ry);
+    }
+    return py * f;
+  }
+  // OutsideRadius at c from |y_c| and the radius r(y_c/|y_c|) there (ry > 0).
+  double ClearanceOf(const double c[3], double ry, double rad) const
+  {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
+      d2 += e * e;
+    }
+    double r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
+    if (G->anorm > 0) r = std::max(r, (ry - rad) / (1 + G->lip * 1.5707963267948966 / ry) / G->anorm);
+    return std::max(0.0, r * (1 - 1e-9));
+  }
   // A radius below which BallOutside holds: the larger of what its bounding sphere,
   // box and cone tests allow; for the cone, asin x <= (pi/2) x on [0, 1] gives
   // |A| r < (|y_c| - r(u)) / (1 + lip pi / (2 |y_c|)).
