@@ -236,11 +236,12 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     for (const NodeCluster &cl : nd.clusters) {
       const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
                            M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
-      // rc: a ball about the cluster's centre smaller than this is outside O. The
-      // cluster is culled when its ball grown by the reach is; a node within
+      // The cluster is culled when its ball grown by the reach is outside O (BallOutside
+      // first: its early tests spare an SH evaluator the series). Of one that is not,
+      // rc: a ball about its centre smaller than this is outside O, so a node within
       // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
+      if (e.BallOutside(c, cl.r + reach)) continue;
       const double rc = e.OutsideRadius(c);
-      if (cl.r + reach < rc) continue;
       const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
         const double dx = nd.x[i] - cl.c[0], dy = nd.y[i] - cl.c[1], dz = nd.z[i] - cl.c[2];
