@@ -1,0 +1,90 @@
+// The narrow phase's node lists (-narrow_coherence, docs/contact-cost.md) are
+// exact: along any motion, a pair side served from its list gives the records
+// of the full scan, bit for bit. Two elongated level-set grains are moved
+// through and out of contact with steps from a few microns to half a
+// millimetre and turns of up to 0.1 rad, so that lists are served, used up,
+// remade and their clearances renewed; once sliding, once turning.
+#include <gtest/gtest.h>
+#include <reef/ls.hpp>
+
+#include <cmath>
+#include <cstdint>
+
+using namespace reef;
+
+namespace {
+
+std::shared_ptr<ShapeTemplate> Ellipsoid(double a, double b, double c, PetscInt nodes)
+{
+  LSBuildSpec sp;
+  sp.from = "ellipsoid", sp.axes = Vec3(a, b, c), sp.cells = 24, sp.nodes.n = nodes;
+  std::shared_ptr<ShapeTemplate> t;
+  EXPECT_EQ(LSTemplateCreate(PETSC_COMM_SELF, sp, &t), 0);
+  return t;
+}
+
+BodyState State(const ShapeTemplate &t, const Vec3 &x, const Mat3 &R, const Vec3 &v, const Vec3 &w)
+{
+  BodyState s;
+  for (int a = 0; a < 3; ++a) s.x[a] = x[a], s.v[a] = v[a], s.w[a] = w[a];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) s.R[3 * a + b] = R(a, b);
+  s.mass = 1, s.shape = &t, s.size = t.equivalent_diameter, s.radius = 0.5 * s.size, s.E = s.nu = 0;
+  return s;
+}
+
+bool SameRecords(const Intrusions &a, const Intrusions &b)
+{
+  return a.node == b.node && a.d == b.d && a.n == b.n && a.p == b.p && a.w == b.w && a.g == b.g; // exact comparison
+}
+
+} // namespace
+
+// hop, hop_turn: the largest jump of B (m) and turn (rad); 5 % of steps jump.
+static void Wander(double hop, double hop_turn, double step, double turn)
+{
+  auto ta = Ellipsoid(0.006, 0.003, 0.002, 2000), tb = Ellipsoid(0.005, 0.0035, 0.0025, 1500);
+  const double dt = 1e-5;
+  uint64_t     z  = 0x9E3779B97F4A7C15ull;
+  auto         U  = [&]() { z ^= z << 13, z ^= z >> 7, z ^= z << 17; return (double)(z >> 11) * (1.0 / 9007199254740992.0); };
+  NarrowCache  cache;
+  NarrowStats  st_list, st_full;
+  Vec3         x = Vec3(0.0105, 0.001, 0.0005), w = Vec3::Zero();
+  Vec3         rv = Vec3(0, 0, 0.3);
+  Mat3         R  = Eigen::AngleAxisd(0.3, Vec3(0, 0, 1)).toRotationMatrix();
+  PetscInt     touching = 0, nsteps = 3000, records = 0;
+  for (PetscInt s = 0; s < nsteps; ++s) {
+    // B wanders about A's tip: mostly small steps, now and then a jump; pulled back
+    // towards a distance where the two surfaces overlap by up to ~0.3 mm.
+    const bool   jump = U() < 0.05;
+    const double h    = (jump ? hop : step) * U();
+    Vec3         d(U() - 0.5, U() - 0.5, U() - 0.5);
+    d = h * d.normalized() + 0.02 * (Vec3(0.0105, 0.001, 0.0005) - x);
+    // The orientation (a rotation vector) wanders too, pulled back the same way.
+    const Vec3 th = (jump ? hop_turn : turn) * Vec3(U() - 0.5, U() - 0.5, U() - 0.5) + 0.02 * (Vec3(0, 0, 0.3) - rv);
+    rv += th, x += d, w = th / dt;
+    R = Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix();
+    const Vec3             v = d / dt;
+    std::vector<BodyState> bodies{State(*ta, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), Vec3::Zero()), State(*tb, x, R, v, w)};
+    const PetscInt         jobs[2] = {0, 1};
+    std::vector<ContactPair> p_list(1), p_full(1);
+    p_list[0].cache = &cache;
+    Intrusions  r_list, r_full;
+    NarrowInput in_list{&p_list, &bodies, &st_list, dt}, in_full{&p_full, &bodies, &st_full, dt};
+    LSIntrudeKernel(in_list, jobs, 2, r_list);
+    LSIntrudeKernel(in_full, jobs, 2, r_full);
+    ASSERT_TRUE(SameRecords(r_list, r_full)) << "step " << s << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
+    for (int k = 0; k < 2; ++k) ASSERT_EQ(p_list[0].end[k] - p_list[0].begin[k], p_full[0].end[k] - p_full[0].begin[k]);
+    touching += r_full.size() > 0, records += r_full.size();
+  }
+  // The motion is a real test: contact most of the time, lists served and remade, far fewer evaluations.
+  EXPECT_GT(touching, nsteps / 3) << records << " records";
+  EXPECT_GT(st_list.served, nsteps) << "of " << 2 * nsteps << " pair sides";
+  EXPECT_GT(st_list.built, 20);
+  EXPECT_LT(st_list.evals, 0.5 * st_full.evals) << st_list.evals << " against " << st_full.evals;
+  printf("[ lists ] %" PetscInt_FMT " of %" PetscInt_FMT " steps touching, %" PetscInt_FMT " records; sides served %" PetscInt_FMT ", lists made %" PetscInt_FMT "; node evaluations %.3g (full scan %.3g)\n",
+         touching, nsteps, records, st_list.served, st_list.built, st_list.evals, st_full.evals);
+}
+
+TEST(NarrowLists, RecordsEqualTheFullScanWhenGrainsSlide) { Wander(5e-4, 0.05, 2e-5, 2e-3); }
+TEST(NarrowLists, RecordsEqualTheFullScanWhenGrainsTurn) { Wander(1e-4, 0.2, 1e-5, 5e-3); }
