@@ -83,7 +83,8 @@ struct LSGrid {
 
   // Phi and grad Phi anywhere. Outside the grid box: Phi(proj p) - |p - proj p|,
   // negative because every boundary node is outside the shape (builders pad the box).
-  double Eval(const double p[3], double g[3]) const
+  // clear (if not null): OutsideRadius(p) from the same interpolation.
+  double Eval(const double p[3], double g[3], double *clear = nullptr) const
   {
     double q[3], e[3], d2 = 0;
     bool   out = false;
@@ -96,6 +97,7 @@ struct LSGrid {
     }
     double val;
     if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
+    if (clear) *clear = ClearanceOf(val, std::sqrt(d2)); // the interpolant at p moved onto the box, and that move
     if (out) {
       const double d = std::sqrt(d2);
       for (int a = 0; a < 3; ++a)
@@ -144,30 +146,6 @@ struct LSGrid {
     const double val = Eval(q, g);
     return ClearanceOf(val, s);
   }
-  // Eval(p, g) and OutsideRadius(p) from one interpolation, each bit for bit
-  // what the two calls give (the narrow phase's lists need both per node).
-  double EvalClear(const double p[3], double g[3], double *clear) const
-  {
-    double q[3], e[3], d2 = 0;
-    bool   out = false;
-    for (int a = 0; a < 3; ++a) {
-      const double lo = origin[a], hi = Max(a);
-      q[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
-      e[a] = p[a] - q[a];
-      if (e[a] != 0) out = true;
-      d2 += e[a] * e[a];
-    }
-    double val;
-    if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
-    const double s = std::sqrt(d2);
-    *clear         = ClearanceOf(val, s);
-    if (out) {
-      for (int a = 0; a < 3; ++a)
-        if (e[a] != 0) g[a] = -e[a] / s;
-      val -= s;
-    }
-    return val;
-  }
   // val: the interpolant where c is moved onto the box, s: that move.
   double ClearanceOf(double val, double s) const
   {
@@ -209,7 +187,7 @@ struct LSEval {
   double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
   bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
   double OutsideRadius(const double c[3]) const { return g->OutsideRadius(c); }
-  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->EvalClear(p, gr, clear); }
+  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(p, gr, clear); } // bit for bit Sdf and OutsideRadius
 };
 
 // The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage

@@ -186,7 +186,9 @@ inline double SHRadial(const SHGeometry &G, const double u[3], double gs[3])
 }
 
 // Broad-sense SDF of the mapped SH shape (> 0 inside) and its gradient, body frame.
-inline double SHSdf(const SHGeometry &G, const double p[3], double g[3])
+// ry, rad (if not null): |y| and the radius r(y/|y|) in the fit space (ry = 0 at o),
+// from which SHEval::ClearanceOf gives the clearance without a second evaluation.
+inline double SHSdf(const SHGeometry &G, const double p[3], double g[3], double *ry_out = nullptr, double *rad_out = nullptr)
 {
   double q[3] = {p[0] - G.o[0], p[1] - G.o[1], p[2] - G.o[2]}, y[3];
   if (G.affine) {
@@ -197,12 +199,14 @@ inline double SHSdf(const SHGeometry &G, const double p[3], double g[3])
     const double u[3] = {0, 0, 1};
     double       gs[3];
     g[0] = g[1] = g[2] = 0;
+    if (ry_out) *ry_out = 0;
     return SHRadial(G, u, gs);
   }
   const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
   double       gs[3];
   const double r  = SHRadial(G, u, gs);
   const double py = r - ry;
+  if (ry_out) *ry_out = ry, *rad_out = r;
   // grad_y Phi_y = grad_s r / |y| - u
   const double gy[3] = {gs[0] / ry - u[0], gs[1] / ry - u[1], gs[2] / ry - u[2]};
   if (!G.affine) {
@@ -242,36 +246,13 @@ struct SHEval {
   // table, the costly part), each bit for bit what the two calls give.
   double SdfClear(const double p[3], double g[3], double *clear) const
   {
-    const double q[3] = {p[0] - G->o[0], p[1] - G->o[1], p[2] - G->o[2]};
-    double       y[3];
-    if (G->affine) {
-      for (int a = 0; a < 3; ++a) y[a] = G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2];
-    } else y[0] = q[0], y[1] = q[1], y[2] = q[2];
-    const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
-    if (!(ry > 1e-300)) { // the centre: the two calls
-      *clear = OutsideRadius(p);
-      return SHSdf(*G, p, g);
-    }
-    const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
-    double       gs[3];
-    const double rad = SHRadial(*G, u, gs);
-    *clear           = ClearanceOf(p, ry, rad);
-    const double py  = rad - ry;
-    const double gy[3] = {gs[0] / ry - u[0], gs[1] / ry - u[1], gs[2] / ry - u[2]};
-    if (!G->affine) {
-      g[0] = gy[0], g[1] = gy[1], g[2] = gy[2];
-      return py;
-    }
-    const double rq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]), f = rq / ry;
-    const double *A = G->A;
-    for (int a = 0; a < 3; ++a) {
-      const double Atg = A[a] * gy[0] + A[3 + a] * gy[1] + A[6 + a] * gy[2];
-      const double Atu = A[a] * u[0] + A[3 + a] * u[1] + A[6 + a] * u[2];
-      g[a] = f * Atg + py * (q[a] / (rq * ry) - f * Atu / ry);
-    }
-    return py * f;
+    double       ry, rad;
+    const double phi = SHSdf(*G, p, g, &ry, &rad);
+    *clear           = ry > 0 ? ClearanceOf(p, ry, rad) : OutsideRadius(p); // at o: its own call
+    return phi;
   }
-  // OutsideRadius at c from |y_c| and the radius r(y_c/|y_c|) there (ry > 0).
+  // OutsideRadius at c from |y_c| and the radius r(y_c/|y_c|) there (the cone bound
+  // only where ry > 0).
   double ClearanceOf(const double c[3], double ry, double rad) const
   {
     double d2 = 0;
@@ -280,7 +261,7 @@ struct SHEval {
       d2 += e * e;
     }
     double r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
-    if (G->anorm > 0) r = std::max(r, (ry - rad) / (1 + G->lip * 1.5707963267948966 / ry) / G->anorm);
+    if (ry > 0 && G->anorm > 0) r = std::max(r, (ry - rad) / (1 + G->lip * 1.5707963267948966 / ry) / G->anorm);
     return std::max(0.0, r * (1 - 1e-9));
   }
   // A radius below which BallOutside holds: the larger of what its bounding sphere,
@@ -288,22 +269,15 @@ struct SHEval {
   // |A| r < (|y_c| - r(u)) / (1 + lip pi / (2 |y_c|)).
   double OutsideRadius(const double c[3]) const
   {
-    double d2 = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double e = c[a] < G->lo[a] ? G->lo[a] - c[a] : c[a] > G->hi[a] ? c[a] - G->hi[a] : 0.0;
-      d2 += e * e;
-    }
-    double       r = std::max(std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) - G->rbound, std::sqrt(d2));
     const double q[3] = {c[0] - G->o[0], c[1] - G->o[1], c[2] - G->o[2]};
-    double       y[3];
+    double       y[3], rad = 0, gs[3];
     for (int a = 0; a < 3; ++a) y[a] = G->affine ? G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2] : q[a];
     const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
     if (ry > 0 && G->anorm > 0) {
       const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
-      double       gs[3];
-      r = std::max(r, (ry - SHRadial(*G, u, gs)) / (1 + G->lip * 1.5707963267948966 / ry) / G->anorm);
+      rad               = SHRadial(*G, u, gs);
     }
-    return std::max(0.0, r * (1 - 1e-9));
+    return ClearanceOf(c, ry, rad);
   }
   // Certainly outside when the ball misses the bounding sphere or the bounding box
   // (both hold for every direction, SHGeometryCreate), or when, seen from o in the

@@ -15,7 +15,6 @@
 #include <array>
 #include <functional>
 #include <set>
-#include <unordered_map>
 
 namespace reef {
 
