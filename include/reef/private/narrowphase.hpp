@@ -62,9 +62,13 @@ IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 // keeps the nodes whose ball of radius `reach` is not certainly outside O
 // (Eval::BallOutside, the bound of the full scan), made in the frame (M0, t0).
 // While every node of I stays within reach of where it was then -- for node x,
-// |(M - M0) x + (t - t0)| <= |M - M0|_F rho + |t - t0| with rho = max |x| --
+// |(M - M0) x + (t - t0)| <= |M - M0|_2 rho + |t - t0| with rho = max |x| --
 // a node off the list is certainly outside, so the list gives the records of
-// the full scan, in the same (ascending node) order and bit for bit.
+// the full scan, in the same (ascending node) order and bit for bit. M and M0
+// are rotations, so M - M0 = M0 (M0^T M - I) has the singular values of R - I
+// for the rotation R = M0^T M by angle a: 2 sin(a/2) twice and 0, hence
+// |M - M0|_2 = |M - M0|_F / sqrt(2) (the rounding of M's orthogonality, ~1e-16,
+// is inside the 1e-12 rho added to every bound).
 struct NarrowSide {
   std::vector<PetscInt> nodes;           // ascending
   std::vector<float>    clear;           // per listed node: it cannot reach O while `moved` stays under this (rounded down)
@@ -163,7 +167,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         double dm = 0, dt = 0, tn = 0;
         for (int a = 0; a < 9; ++a) dm += (M[a] - co->M0[a]) * (M[a] - co->M0[a]);
         for (int a = 0; a < 3; ++a) dt += (t[a] - co->t0[a]) * (t[a] - co->t0[a]), tn += t[a] * t[a];
-        const double move = std::sqrt(dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q
+        const double move = std::sqrt(0.5 * dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q and of M's orthogonality
         if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
           ++co->uses, ++served;
           // The path of a node since the list was made is at most `moved`, the sum of
@@ -176,7 +180,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           double dp = 0, tq = 0;
           for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
           for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
-          co->moved += std::sqrt(dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
+          co->moved += std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
           for (int a = 0; a < 9; ++a) co->Mp[a] = M[a];
           for (int a = 0; a < 3; ++a) co->tp[a] = t[a];
           const double moved = co->moved;
