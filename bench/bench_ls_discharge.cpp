@@ -10,7 +10,7 @@
 // x y z r per line) and the orientations from its spaceRot(i, n) (z axis onto
 // the i-th direction of a spiral), so both codes start from the same column
 // (up to each template's own frame: ReefDEM sorts the axes by extent).
-//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-positions FILE]
+//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-precision double|float|int8] [-positions FILE]
 // Prints one line per chunk: ms per step (wall clock) and the contacts.
 #include <reef/ls.hpp>
 #include <reef/reef.hpp>
@@ -32,6 +32,9 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-cells", &cells, NULL));
   char pos[PETSC_MAX_PATH_LEN] = "";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-positions", pos, sizeof(pos), NULL));
+  const char *precs[] = {"double", "float", "int8"}; // storage of the grid values, as -shape_ls_precision
+  PetscInt    iprec   = 0;
+  PetscCall(PetscOptionsGetEList(NULL, NULL, "-precision", precs, 3, &iprec, NULL));
   PetscCheck(nsteps > 0 && chunk > 0 && n > 0 && nodes > 0 && cells >= 4, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-nsteps, -chunk, -n, -nodes must be positive and -cells >= 4; got %d %d %d %d %d", (int)nsteps, (int)chunk, (int)n, (int)nodes, (int)cells);
   const double base = 0.25, rcar = 0.01, kn = 1e5, kt = 7e4, mu = std::tan(25 * M_PI / 180), dt = 25e-6;
@@ -70,7 +73,7 @@ static PetscErrorCode Run()
   for (int s = 0; s < 5; ++s) {
     LSBuildSpec sp;
     sp.from = "superellipsoid", sp.axes = Vec3(rv[s][0], rv[s][1], rv[s][2]) * rcar, sp.epsE = eps[s][0], sp.epsN = eps[s][1];
-    sp.cells = cells, sp.nodes.n = nodes;
+    sp.cells = cells, sp.nodes.n = nodes, sp.precision = (LSPrecision)iprec;
     std::shared_ptr<ShapeTemplate> t;
     PetscCall(LSTemplateCreate(PETSC_COMM_WORLD, sp, &t));
     PetscInt idx;
