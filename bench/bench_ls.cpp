@@ -26,19 +26,25 @@
 
 using namespace reef;
 
+// Two bodies of template t at the origin, unrotated and at rest (1 g each).
+static std::vector<BodyState> PairAtRest(const ShapeTemplate &t)
+{
+  std::vector<BodyState> st(2);
+  for (BodyState &b : st) {
+    for (int a = 0; a < 9; ++a) b.R[a] = a % 4 == 0;
+    for (int a = 0; a < 3; ++a) b.x[a] = b.v[a] = b.w[a] = 0;
+    b.mass = 1e-3, b.shape = &t, b.size = t.equivalent_diameter, b.radius = 0.5 * b.size, b.E = b.nu = 0;
+  }
+  return st;
+}
+
 static PetscErrorCode Measure(const ContactLaw &law, const ShapeTemplate &t, double overlap, PetscInt reps, double *us, double *F, PetscInt *nrec, double *us_list,
                               const Eigen::Matrix3d &RA = Eigen::Matrix3d::Identity(),
                               const Eigen::Matrix3d &R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix())
 {
   PetscFunctionBeginUser;
   std::vector<ContactPair> pairs(1);
-  std::vector<BodyState>   st(2);
-  for (int s = 0; s < 2; ++s) {
-    BodyState &b = st[s];
-    for (int a = 0; a < 9; ++a) b.R[a] = a % 4 == 0;
-    for (int a = 0; a < 3; ++a) b.x[a] = b.v[a] = b.w[a] = 0;
-    b.mass = 1e-3, b.shape = &t, b.size = t.equivalent_diameter, b.radius = 0.5 * b.size, b.E = b.nu = 0;
-  }
+  std::vector<BodyState>   st = PairAtRest(t);
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) st[0].R[3 * a + b] = RA(a, b), st[1].R[3 * a + b] = R(a, b);
   // place B along x so that the overlap of the SDFs is `overlap` of the size (bisection on the gap)
@@ -159,13 +165,7 @@ static PetscErrorCode Pass(const ContactLaw &law, const ShapeTemplate &t, double
   }
   const double x = hi;
   std::vector<ContactPair> pairs(1);
-  std::vector<BodyState>   st(2);
-  for (int s = 0; s < 2; ++s) {
-    BodyState &b = st[s];
-    for (int a = 0; a < 9; ++a) b.R[a] = a % 4 == 0;
-    for (int a = 0; a < 3; ++a) b.x[a] = b.v[a] = b.w[a] = 0;
-    b.mass = 1e-3, b.shape = &t, b.size = t.equivalent_diameter, b.radius = 0.5 * b.size, b.E = b.nu = 0;
-  }
+  std::vector<BodyState>   st = PairAtRest(t);
   st[1].v[1] = v;
   for (int a = 0; a < 3; ++a) st[1].w[a] = w * axis[a];
   Intrusions     rec;

@@ -68,7 +68,7 @@ IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 // are rotations, so M - M0 = M0 (M0^T M - I) has the singular values of R - I
 // for the rotation R = M0^T M by angle a: 2 sin(a/2) twice and 0, hence
 // |M - M0|_2 = |M - M0|_F / sqrt(2) (the rounding of M's orthogonality, ~1e-16,
-// is inside the 1e-12 rho added to every bound).
+// is inside the 1e-12 (rho + |t|) added to every bound).
 struct NarrowSide {
   std::vector<PetscInt> nodes;           // ascending
   std::vector<float>    clear;           // per listed node: it cannot reach O while `moved` stays under this (rounded down)

@@ -3,7 +3,9 @@
 // of the full scan, bit for bit. Two elongated level-set grains are moved
 // through and out of contact with steps from a few microns to half a
 // millimetre and turns of up to 0.1 rad, so that lists are served, used up,
-// remade and their clearances renewed; once sliding, once turning.
+// remade and their clearances renewed; once sliding, once turning. A third
+// grain spins in place so that its tips sweep into the other's tip: only the
+// rotational part of the lists' motion bound covers that.
 #include <gtest/gtest.h>
 #include <reef/ls.hpp>
 
@@ -88,3 +90,37 @@ static void Wander(double hop, double hop_turn, double step, double turn)
 
 TEST(NarrowLists, RecordsEqualTheFullScanWhenGrainsSlide) { Wander(5e-4, 0.05, 2e-5, 2e-3); }
 TEST(NarrowLists, RecordsEqualTheFullScanWhenGrainsTurn) { Wander(1e-4, 0.2, 1e-5, 5e-3); }
+
+// B spins about the world z axis through its centre, 10.7 mm from A's, so that
+// each of its tips (5 mm out) sweeps 0.3 mm into A's tip (6 mm out) once a
+// turn; no translation. A rotational bound smaller than the true motion of a
+// node (half the spectral norm of M - M0, or none) lets a tip node enter A
+// unevaluated, and the records differ.
+TEST(NarrowLists, RecordsEqualTheFullScanWhenAGrainSpinsInPlace)
+{
+  auto ta = Ellipsoid(0.006, 0.003, 0.002, 2000), tb = Ellipsoid(0.005, 0.0035, 0.0025, 1500);
+  const double dt = 1e-5, dth = 0.01; // rad per step: the tip moves 50 um per step
+  NarrowCache  cache;
+  NarrowStats  st_list, st_full;
+  PetscInt     touching = 0, nsteps = 2500;
+  for (PetscInt s = 0; s < nsteps; ++s) {
+    const Mat3             R = Eigen::AngleAxisd(0.2 + dth * s, Vec3(0, 0, 1)).toRotationMatrix();
+    std::vector<BodyState> bodies{State(*ta, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), Vec3::Zero()),
+                                  State(*tb, Vec3(0.0107, 0, 0), R, Vec3::Zero(), Vec3(0, 0, dth / dt))};
+    const PetscInt         jobs[2] = {0, 1};
+    std::vector<ContactPair> p_list(1), p_full(1);
+    p_list[0].cache = &cache;
+    Intrusions  r_list, r_full;
+    NarrowInput in_list{&p_list, &bodies, &st_list, dt}, in_full{&p_full, &bodies, &st_full, dt};
+    LSIntrudeKernel(in_list, jobs, 2, r_list);
+    LSIntrudeKernel(in_full, jobs, 2, r_full);
+    ASSERT_TRUE(SameRecords(r_list, r_full)) << "step " << s << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
+    touching += r_full.size() > 0;
+  }
+  // Each tip pokes in once a turn (about 4 turns): in contact part of the time, lists served.
+  EXPECT_GT(touching, 100);
+  EXPECT_LT(touching, nsteps / 2);
+  EXPECT_GT(st_list.served, nsteps);
+  printf("[ lists ] spinning: %" PetscInt_FMT " of %" PetscInt_FMT " steps touching; sides served %" PetscInt_FMT ", lists made %" PetscInt_FMT "; node evaluations %.3g (full scan %.3g)\n", touching, nsteps,
+         st_list.served, st_list.built, st_list.evals, st_full.evals);
+}
