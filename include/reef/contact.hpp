@@ -32,6 +32,7 @@ struct BodyState {
   double size;     // equivalent size d (m): (6V/pi)^(1/3)
   double E, nu;    // Young's modulus and Poisson's ratio of the material (0 when unset)
   const ShapeTemplate *shape; // walls: null, or a ShapeKind::Plane template (its SDF in the narrow phase)
+  const struct NodePatches *patches = nullptr; // -contact_node_patches: the template's node patches (reef/private/patches.hpp)
 };
 inline bool BodyIsWall(const BodyState &b) { return !b.shape || b.shape->kind == ShapeKind::Plane; }
 
@@ -44,11 +45,15 @@ struct Intrusions {
   std::vector<double>   p;   // 3 per record: contact point (world)
   std::vector<double>   w;   // area weight of the node (m^2); 1 for analytic point contacts
   std::vector<double>   g;   // |grad Phi| at the node (1 for exact distances): d(depth)/d(position) = g n
+  // Node patches (reef/private/patches.hpp): > 0, the relative curvature of a patch
+  // record, whose w is its share of the cap's area and d the depth of its sphere;
+  // 0, a node point.
+  std::vector<double>   k;
   PetscInt size() const { return (PetscInt)d.size(); }
-  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); }
-  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0)
+  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); k.clear(); }
+  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0, double kk = 0.0)
   {
-    node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg);
+    node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg); k.push_back(kk);
     n.push_back(nn[0]); n.push_back(nn[1]); n.push_back(nn[2]);
     p.push_back(pp[0]); p.push_back(pp[1]); p.push_back(pp[2]);
   }
@@ -177,6 +182,8 @@ public:
   // grain of equivalent size `size` (m), for laws whose force follows the
   // intruding area (feng); 0 for laws whose stiffness does not depend on it.
   virtual double FaceStiffness(double area, double size) const { (void)area, (void)size; return 0; }
+  // -contact_point_depth smooth (point laws).
+  bool SmoothDepth() const { return smooth_depth_; }
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
   virtual double Friction() const = 0;
   // The fused sphere path (include/reef/private/spherebatch.hpp): laws that

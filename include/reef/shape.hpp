@@ -59,6 +59,11 @@ struct ShapeTemplate {
   std::shared_ptr<const void> geometry;
   // Cold-path SDF (tests, generators, output): value > 0 inside; gradient in g if non-null.
   double (*sdf)(const ShapeTemplate &, const double p[3], double g[3]) = nullptr;
+  // A lattice on whose points the cold-path SDF is exact (LS: its grid nodes, where
+  // the stored values are; spacing 0: none), for fits that must not see an interpolant's error.
+  double      sdf_lattice_h = 0;
+  double      sdf_lattice_origin[3] = {0, 0, 0};
+  int         sdf_lattice_n[3] = {0, 0, 0}; // points per axis
   // Memory held by the geometry (bytes), reported by view.
   size_t geometry_bytes = 0;
 };

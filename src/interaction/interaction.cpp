@@ -77,6 +77,7 @@ void Interactions::FillBody(const InteractionInput &in, PetscInt i, BodyState &b
   const Material &m = (*set_.mats)[(*set_.tmat)[s]];
   b.E = m.E, b.nu = m.nu;
   b.shape = &t;
+  b.patches = set_.patches && (*set_.patches)[s].npatch > 0 ? &(*set_.patches)[s] : nullptr;
 }
 
 // A frozen pair's force from the cache when both bodies are still in the sleep

@@ -103,6 +103,8 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
   PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
   analytic_spheres_ = analytic;
+  PetscCall(PetscOptionsBool("-contact_node_patches", "Nodes of curved grains stand for patches of their osculating sphere against walls (a sphere rolls as a sphere, docs/contact.md)", "Sim",
+                             node_patches_, &node_patches_, NULL));
   PetscCall(PetscOptionsBool("-narrow_coherence", "Keep each pair's possibly intruding nodes between steps (exact: the same records as a full scan)", "Sim", coherence_, &coherence_, NULL));
   PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
   PetscCall(PetscOptionsBoundedInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL, 0));
@@ -391,6 +393,19 @@ PetscErrorCode Sim::SetUp()
   // History: tangential springs, and the damping state of pairs that go through the node path.
   use_history_ = law_->NeedsHistory() || (law_->Damped() && !all_exact);
   batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
+  patches_.clear();
+  if (node_patches_) {
+    PetscCheck(!law_->SmoothDepth(), comm_, PETSC_ERR_ARG_INCOMP,
+               "-contact_node_patches needs -contact_point_depth deepest: the smooth depth weighs node depths by their area, a patch's depth is that of its sphere");
+    patches_.resize(lib_.Size());
+    for (PetscInt s = 0; s < lib_.Size(); ++s)
+      if (!texact_[s] && lib_[s].nodes.size() > 0) {
+        const NodePatches &P = patches_[s];
+        PetscCall(NodePatchesBuild(lib_[s], &patches_[s]));
+        PetscCall(PetscInfo(NULL, "Node patches of shape %s: %" PetscInt_FMT " of %" PetscInt_FMT " nodes (the others points), margin %g m, fit rms %g m\n", lib_[s].name.c_str(), P.npatch,
+                            lib_[s].nodes.size(), P.margin, P.rms_fit));
+      }
+  }
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
   {
@@ -398,6 +413,7 @@ PetscErrorCode Sim::SetUp()
     is.law = law_.get(), is.history = use_history_ ? &history_ : nullptr, is.lib = &lib_, is.mats = &mats_, is.tmat = &tmat_, is.texact = &texact_;
     is.planes = &planes_, is.plane_E = &plane_E_, is.plane_nu = &plane_nu_, is.E = mat_.E, is.nu = mat_.nu;
     is.batch = batch_, is.coherence = coherence_, is.record = record_contacts_;
+    is.patches = patches_.empty() ? nullptr : &patches_;
     is.sleep = sleep_velocity_ > 0, is.sleep_cache = sleep_cache_, is.sleep_steps = sleep_steps_;
     inter_.SetUp(is);
   }

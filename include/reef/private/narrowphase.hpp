@@ -11,6 +11,7 @@
 #pragma once
 
 #include <reef/contact.hpp>
+#include <reef/private/patches.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -114,6 +115,38 @@ inline float ClearanceFloat(double r)
   return f;
 }
 
+struct PlaneEval;
+// Node i of I (depth d behind the plane of inward normal n, O's frame) as a node
+// patch (reef/private/patches.hpp): a point record when it is a point node, else
+// the record of its osculating sphere -- depth delta_i, at the sphere's deepest
+// point, the plane's curvature 0 -- weighted by omega_i there, or none.
+// q_O = M q_I + t as in IntrudeKernel.
+inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, double d, const double n[3], const double M[9], const double t[3], const BodyState &O,
+                      const BodyState &I, Intrusions &out)
+{
+  const double nw[3] = {O.R[0] * n[0] + O.R[1] * n[1] + O.R[2] * n[2], O.R[3] * n[0] + O.R[4] * n[1] + O.R[5] * n[2], O.R[6] * n[0] + O.R[7] * n[1] + O.R[8] * n[2]};
+  const double kap   = P.kappa[i];
+  if (!(kap > 0)) {
+    if (!(d > 0)) return;
+    const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+    const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1], I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
+    out.push(i, d, nw, pw, nd.w[i], 1.0);
+    return;
+  }
+  const double R = 1 / kap, c[3] = {P.cx[i], P.cy[i], P.cz[i]};
+  const double co[3] = {M[0] * c[0] + M[1] * c[1] + M[2] * c[2] + t[0], M[3] * c[0] + M[4] * c[1] + M[5] * c[2] + t[1], M[6] * c[0] + M[7] * c[1] + M[8] * c[2] + t[2]};
+  const double delta = R - (n[0] * co[0] + n[1] * co[1] + n[2] * co[2]);
+  if (!(delta > 0)) return;
+  const double m[3] = {M[0] * n[0] + M[3] * n[1] + M[6] * n[2], M[1] * n[0] + M[4] * n[1] + M[7] * n[2], M[2] * n[0] + M[5] * n[1] + M[8] * n[2]}; // n in I's frame
+  const double q[3] = {c[0] - R * m[0], c[1] - R * m[1], c[2] - R * m[2]};
+  const double om   = NodePatchWeight(P, nd, i, q);
+  if (!(om > 0)) return;
+  const double po[3] = {co[0] - R * n[0], co[1] - R * n[1], co[2] - R * n[2]};
+  const double pw[3] = {O.R[0] * po[0] + O.R[1] * po[1] + O.R[2] * po[2] + O.x[0], O.R[3] * po[0] + O.R[4] * po[1] + O.R[5] * po[2] + O.x[1],
+                        O.R[6] * po[0] + O.R[7] * po[1] + O.R[8] * po[2] + O.x[2]};
+  out.push(i, delta, nw, pw, om * 2 * M_PI * delta * R, 1.0, kap);
+}
+
 template <class Eval>
 void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
 {
@@ -126,7 +159,13 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     const BodyState   &O   = (*in.state)[2 * k + dir];     // owner of the SDF
     const BodyState   &I   = (*in.state)[2 * k + 1 - dir]; // owner of the nodes
     const ShapeTemplate &to = *O.shape, &ti = *I.shape;
-    const Eval         e(to);
+    // Node patches against a wall: every test below is made against the plane moved
+    // out by the patches' margin, so that a node whose patch may reach the wall is
+    // evaluated (and listed) exactly as a node that may touch it.
+    const NodePatches *pt = nullptr;
+    if constexpr (std::is_same_v<Eval, PlaneEval>) pt = I.patches;
+    Eval e(to);
+    if constexpr (std::is_same_v<Eval, PlaneEval>) e.shift = pt ? pt->margin : 0.0;
     // q_O = M q_I + t with M = R_O^T R_I, t = R_O^T (x_I - x_O)
     double M[9], t[3];
     for (int a = 0; a < 3; ++a) {
@@ -138,6 +177,11 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     const SurfaceNodes &nd = ti.nodes;
     // Node i with Phi and grad Phi of O at its place: a record when it is inside.
     auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
+      if constexpr (std::is_same_v<Eval, PlaneEval>)
+        if (pt) {
+          EmitPatch(*pt, nd, i, phi - e.shift, e.n, M, t, O, I, out);
+          return;
+        }
       if (!(phi > 0)) return;
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
       if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
@@ -295,6 +339,7 @@ struct PlaneGeometry {
 };
 struct PlaneEval {
   double n[3];
+  double shift = 0; // the plane moved out by this (node patches' margin): Phi + shift
   explicit PlaneEval(const ShapeTemplate &t)
   {
     const PlaneGeometry *g = static_cast<const PlaneGeometry *>(t.geometry.get());
@@ -303,10 +348,10 @@ struct PlaneEval {
   double Sdf(const double p[3], double g[3]) const
   {
     g[0] = -n[0], g[1] = -n[1], g[2] = -n[2];
-    return -(n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
+    return shift - (n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
   }
-  bool   BallOutside(const double c[3], double r) const { return n[0] * c[0] + n[1] * c[1] + n[2] * c[2] > r; }
-  double OutsideRadius(const double c[3]) const { return std::max(0.0, (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) * (1 - 1e-9)); }
+  bool   BallOutside(const double c[3], double r) const { return n[0] * c[0] + n[1] * c[1] + n[2] * c[2] - shift > r; }
+  double OutsideRadius(const double c[3]) const { return std::max(0.0, (n[0] * c[0] + n[1] * c[1] + n[2] * c[2] - shift) * (1 - 1e-9)); }
 };
 // A ShapeKind::Plane template for a wall of unit normal n.
 ShapeTemplate PlaneTemplate(const std::string &name, const double n[3]);

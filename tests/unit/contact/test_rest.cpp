@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 using namespace reeftest;
 
 namespace {
@@ -206,10 +208,10 @@ TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio) { TipsOver("feng", Cube("2000"
 // to the node spacing (docs/contact.md), so its deficit must fall with the node
 // count -- the velocity dashpot's braking grew with it (0.264 / 0.243 / 0.225 m/s
 // at 2,000 / 6,000 / 20,000 nodes).
-static double RollSpeed(const Opts &shape, const char *law)
+static double RollSpeed(const Opts &shape, const char *law, const Opts &extra = {})
 {
   Single s;
-  s.shape = shape, s.law = Law(law, 0.3), s.gap = 0, s.t_final = 0.4, s.v[0] = 0.5;
+  s.shape = shape, s.law = Law(law, 0.3), s.gap = 0, s.t_final = 0.4, s.v[0] = 0.5, s.extra = extra;
   std::vector<Sample> o;
   EXPECT_EQ(RunSingle(s, 4000, o), 0);
   return o.empty() ? 0 : o.back().v[0];
@@ -238,4 +240,71 @@ TEST_F(Rest, LevelSetSphereRollingLossFallsWithNodeCount)
   EXPECT_GT(v6, v1);
   EXPECT_LT(ve - v6, 0.6 * (ve - v1));
   EXPECT_LT(ve - v6, 0.13 * ve);
+}
+
+// With -contact_node_patches a node of a curved grain stands for the patch of
+// its osculating sphere against a wall (reef/private/patches.hpp): an LS or SH
+// sphere then rolls as the sphere shape does, at every node count, under both
+// laws, where its point nodes lose 11-22 % (above).
+static const Opts Patches = {{"-contact_node_patches", "1"}};
+static Opts LSSphere(const char *n) { return {{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", "0.004"}, {"-shape_ls_nodes", n}}; }
+static Opts SHSphere(const char *n, const char *eval)
+{
+  return {{"-shape_type", "sh"}, {"-shape_sh_from", "sphere"}, {"-shape_sh_radius", "0.004"}, {"-shape_sh_degree", "10"}, {"-shape_sh_nodes", n}, {"-shape_sh_eval", eval}};
+}
+
+TEST_F(Rest, NodePatchSpheresRollOnAsTheSphereShape)
+{
+  const Opts sphere = {{"-shape_type", "sphere"}, {"-shape_sphere_radius", "0.004"}};
+  for (const char *law : {"feng", "linear"}) {
+    const double vs = RollSpeed(sphere, law);
+    for (const char *n : {"1000", "2000", "6000"}) {
+      const double v = RollSpeed(LSSphere(n), law, Patches);
+      printf("LS sphere, %s nodes, %s, node patches: rolls on at %.5g m/s (sphere shape %.5g)\n", n, law, v, vs);
+      EXPECT_NEAR(v, vs, 0.005 * vs);
+    }
+    if (!std::strcmp(law, "feng"))
+      for (const char *eval : {"exact", "table"}) {
+        const double v = RollSpeed(SHSphere("1000", eval), law, Patches);
+        printf("SH sphere (degree 10, %s), 1000 nodes, %s, node patches: rolls on at %.5g m/s (sphere shape %.5g)\n", eval, law, v, vs);
+        EXPECT_NEAR(v, vs, 0.005 * vs);
+      }
+  }
+}
+
+// Down an incline below 3.5 mu: no slip, a = 5/7 g sin theta. Point nodes roll
+// down 14 % slower at 1,000 nodes (1.18 against 1.374 m/s^2 at tan theta 0.2).
+TEST_F(Rest, NodePatchSphereRollsDownAnInclineAtFiveSeventhsGSinTheta)
+{
+  for (const char *n : {"1000", "6000"}) {
+    Single s;
+    s.shape = LSSphere(n), s.law = Law("feng", 0.3), s.gap = 0, s.t_final = 0.2, s.extra = Patches;
+    Tilt(s, 0.2);
+    std::vector<Sample> o;
+    ASSERT_EQ(RunSingle(s, 1000, o), 0);
+    const double a = Acceleration(o, 0.05, 0.2), ae = 5.0 / 7 * g * 0.2 / std::sqrt(1.04);
+    const double slip = o.back().w[1] * 0.004 / o.back().v[0] - 1;
+    printf("LS sphere, %s nodes, node patches, tan theta 0.2: a = %.6g m/s^2 (5/7 g sin theta = %.6g), omega R / v - 1 = %.3g\n", n, a, ae, slip);
+    EXPECT_NEAR(a, ae, 0.002 * ae);
+    EXPECT_LT(std::fabs(slip), 1e-3);
+  }
+}
+
+// The patch records go through the node lists like node records: the same
+// records as a full scan, so the same trajectory to the last bit.
+TEST_F(Rest, NodePatchListsGiveTheFullScansTrajectory)
+{
+  std::vector<Sample> o[2];
+  for (int lists = 0; lists < 2; ++lists) {
+    Single s;
+    s.shape = LSSphere("2000"), s.law = Law("feng", 0.3), s.gap = 0, s.t_final = 0.1, s.v[0] = 0.5, s.w[2] = 20;
+    s.extra = {{"-contact_node_patches", "1"}, {"-narrow_coherence", lists ? "1" : "0"}};
+    ASSERT_EQ(RunSingle(s, 500, o[lists]), 0);
+  }
+  ASSERT_EQ(o[0].size(), o[1].size());
+  for (size_t k = 0; k < o[0].size(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(o[0][k].x[c], o[1][k].x[c]);
+      EXPECT_EQ(o[0][k].w[c], o[1][k].w[c]);
+    }
 }

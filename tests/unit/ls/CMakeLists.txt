@@ -1,2 +1,2 @@
-reef_gtest(test_ls SOURCES test_ls_geometry.cpp test_ls_contact.cpp test_ls_lists.cpp LIBS reef_ls reef_core)
+reef_gtest(test_ls SOURCES test_ls_geometry.cpp test_ls_contact.cpp test_ls_lists.cpp test_ls_patches.cpp LIBS reef_ls reef_core)
 reef_gtest(test_ls_sim SOURCES test_ls_box.cpp LIBS reefdem)

@@ -131,11 +131,18 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
                   (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_);
         const double x = cs_ * d / dn, q = 1 / std::sqrt(1 + x * x), S = x * q;
         const double c = lambda * 2 * kn_ * rec.w[r] / (M_PI * dn);
-        // dw/dd times |grad Phi|: the depth is Phi at the node, so the exact force of the
-        // node potential is dw/dd grad Phi, whose length differs from dw/dd where Phi is
-        // not a unit-gradient distance (a trilinear interpolant between grid nodes).
-        fi[m] = c * (S + x * q * q * q) * rec.g[r];
-        pe += pr.share * c * S * d; // a pair shared with another rank counts half here
+        if (rec.k[r] > 0) {
+          // A node patch: its share omega of the cap of a sphere on a plane, w = omega 2 pi delta / kappa,
+          // whose energy (2 pi / kappa) int_0^delta of the node density is that of AnalyticPair.
+          fi[m] = c * S;
+          pe += pr.share * (c / d) * (dn / cs_) * (dn / cs_) * 0.5 * (x / q - std::asinh(x));
+        } else {
+          // dw/dd times |grad Phi|: the depth is Phi at the node, so the exact force of the
+          // node potential is dw/dd grad Phi, whose length differs from dw/dd where Phi is
+          // not a unit-gradient distance (a trilinear interpolant between grid nodes).
+          fi[m] = c * (S + x * q * q * q) * rec.g[r];
+          pe += pr.share * c * S * d; // a pair shared with another rank counts half here
+        }
         wdir[dir] += rec.w[r];
         K += fi[m] / d;
         const double *n = &rec.n[3 * r], *p = &rec.p[3 * r];

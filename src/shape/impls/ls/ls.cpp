@@ -313,6 +313,8 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   t->geometry_bytes = geo->Bytes();
   t->geometry       = geo;
   t->sdf            = LSTemplateSdf;
+  t->sdf_lattice_h  = G.h;
+  for (int a = 0; a < 3; ++a) t->sdf_lattice_origin[a] = G.origin[a], t->sdf_lattice_n[a] = G.n[a];
   if (mpout) *mpout = mp;
   *out = t;
   PetscFunctionReturn(0);

@@ -1,0 +1,179 @@
+// Node patches (-contact_node_patches): the osculating spheres fitted to an LS
+// template, the partition of unity of their weights, and a wall that sees an LS
+// sphere as the exact sphere at any orientation (docs/contact.md).
+#include <gtest/gtest.h>
+#include <reef/ls.hpp>
+#include <reef/private/narrowphase.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace reef;
+
+namespace {
+
+std::shared_ptr<ShapeTemplate> Template(const std::string &from, double R, PetscInt nodes, Vec3 axes = Vec3::Zero(), PetscInt cells = 20)
+{
+  LSBuildSpec sp;
+  sp.from = from, sp.radius = R, sp.cells = cells, sp.nodes.n = nodes;
+  if (axes.norm() > 0) sp.axes = axes;
+  std::shared_ptr<ShapeTemplate> t;
+  EXPECT_EQ(LSTemplateCreate(PETSC_COMM_SELF, sp, &t), 0);
+  return t;
+}
+
+PetscInt Nearest(const SurfaceNodes &nd, const Vec3 &p)
+{
+  PetscInt best = 0;
+  double   d    = 1e300;
+  for (PetscInt i = 0; i < nd.size(); ++i) {
+    const double e = (Vec3(nd.x[i], nd.y[i], nd.z[i]) - p).squaredNorm();
+    if (e < d) d = e, best = i;
+  }
+  return best;
+}
+
+// Sum over every node of omega_i(q).
+double WeightSum(const NodePatches &P, const SurfaceNodes &nd, const Vec3 &q)
+{
+  double s = 0;
+  for (PetscInt i = 0; i < nd.size(); ++i) s += NodePatchWeight(P, nd, i, q.data());
+  return s;
+}
+
+} // namespace
+
+// The grid holds the sphere's distance at its nodes, which the fit reproduces:
+// every node carries the sphere itself.
+TEST(NodePatches, EveryNodeOfASphereCarriesTheSphere)
+{
+  const double R = 0.004;
+  auto         t = Template("sphere", R, 1000);
+  NodePatches  P;
+  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  EXPECT_EQ(P.npatch, t->nodes.size());
+  double cmax = 0, kmax = 0;
+  for (PetscInt i = 0; i < t->nodes.size(); ++i) cmax = std::max(cmax, Vec3(P.cx[i], P.cy[i], P.cz[i]).norm()), kmax = std::max(kmax, std::fabs(P.kappa[i] * R - 1));
+  printf("sphere: centres within %.3g m of the centroid, |kappa R - 1| <= %.3g, margin %.3g m\n", cmax, kmax, P.margin);
+  EXPECT_LT(cmax, 1e-9 * R);
+  EXPECT_LT(kmax, 1e-9);
+  // The margin covers the sag of a support (h^2 / 2R, h = 1.6 node spacings) and the nodes' offset from the sphere.
+  EXPECT_GT(P.margin, 0.5 * 1.6 * 1.6 * (4 * M_PI * R * R / 1000) / (2 * R));
+  EXPECT_LT(P.margin, 0.1 * R);
+}
+
+// The weights of a point add to 1 wherever some node's support holds it: every
+// node whose support reaches the point lists every other such node.
+TEST(NodePatches, WeightsAreAPartitionOfUnity)
+{
+  for (const char *from : {"sphere", "ellipsoid"}) {
+    auto        t = Template(from, 0.004, 600, std::string(from) == "ellipsoid" ? Vec3(0.006, 0.0045, 0.00375) : Vec3::Zero());
+    NodePatches P;
+    ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+    std::mt19937                     rng(7);
+    std::normal_distribution<double> N01;
+    double                           worst = 0;
+    int                              covered = 0;
+    for (int k = 0; k < 400; ++k) {
+      // A point near the surface: a node moved by up to a support radius.
+      const PetscInt i = (PetscInt)(rng() % t->nodes.size());
+      const Vec3     q = Vec3(t->nodes.x[i], t->nodes.y[i], t->nodes.z[i]) + 0.8 / std::sqrt(P.h2inv[i]) * Vec3(N01(rng), N01(rng), N01(rng)).normalized() * (rng() % 1000) / 1000.0;
+      const double   s = WeightSum(P, t->nodes, q);
+      if (s == 0) continue;
+      ++covered, worst = std::max(worst, std::fabs(s - 1));
+    }
+    printf("%s: |sum of weights - 1| <= %.3g over %d points\n", from, worst, covered);
+    EXPECT_GT(covered, 390);
+    EXPECT_LT(worst, 1e-12);
+  }
+}
+
+// No sphere fits a box's faces (flat) or its edges and corners (departing from
+// the surface by far more than 1% of the size): a box keeps its point nodes, so
+// its faces behave as without patches.
+TEST(NodePatches, ABoxKeepsItsPointNodes)
+{
+  auto        t = Template("box", 0.004, 2000, Vec3(0.0045, 0.0045, 0.0045), 24);
+  NodePatches P;
+  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  EXPECT_EQ(P.npatch, 0);
+  EXPECT_EQ(P.margin, 0);
+}
+
+// At the tips of an ellipsoid the fitted curvature lies between the principal
+// curvatures there (a/b^2 and a/c^2 at (a, 0, 0); c/a^2 and c/b^2 at (0, 0, c)).
+TEST(NodePatches, EllipsoidCurvatureLiesBetweenThePrincipalCurvatures)
+{
+  const double a = 0.006, b = 0.0045, c = 0.00375;
+  auto         t = Template("ellipsoid", 0.004, 2000, Vec3(a, b, c), 30);
+  NodePatches  P;
+  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  printf("ellipsoid: %d of %d nodes are patches\n", (int)P.npatch, (int)t->nodes.size());
+  EXPECT_GT(P.npatch, 0.9 * t->nodes.size());
+  const PetscInt ia = Nearest(t->nodes, Vec3(a, 0, 0)), ic = Nearest(t->nodes, Vec3(0, 0, c));
+  printf("kappa at (a,0,0) %.4g in [%.4g, %.4g]; at (0,0,c) %.4g in [%.4g, %.4g] 1/m\n", P.kappa[ia], a / (b * b), a / (c * c), P.kappa[ic], c / (a * a), c / (b * b));
+  EXPECT_GT(P.kappa[ia], 0.95 * a / (b * b));
+  EXPECT_LT(P.kappa[ia], 1.05 * a / (c * c));
+  EXPECT_GT(P.kappa[ic], 0.95 * c / (a * a));
+  EXPECT_LT(P.kappa[ic], 1.05 * c / (b * b));
+}
+
+// An LS sphere pressed delta into a wall, at random orientations and places:
+// with patches the feng force and energy are the closed form of a sphere on a
+// plane (the law's analytic pair), to round-off, and the force passes through
+// the centre; the point nodes give a force that depends on the orientation.
+TEST(NodePatches, AWallSeesTheExactSphereAtAnyOrientation)
+{
+  const double R = 0.004, kn = 2e5, cs = 100, delta = 2e-7;
+  auto         t = Template("sphere", R, 1000);
+  NodePatches  P;
+  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  ASSERT_EQ(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng), 0);
+  PetscOptionsSetValue(NULL, "-patch_contact_type", "feng");
+  PetscOptionsSetValue(NULL, "-patch_contact_kn", "2e5");
+  PetscOptionsSetValue(NULL, "-patch_contact_mu", "0");
+  std::unique_ptr<ContactLaw> law;
+  ASSERT_EQ(ContactLawCreate(PETSC_COMM_SELF, "patch_", &law), 0);
+  ASSERT_EQ(law->SetUp(), 0);
+  const double  nz[3] = {0, 0, 1};
+  ShapeTemplate plane = PlaneTemplate("floor", nz);
+  const double  dn = t->equivalent_diameter, X = cs * delta / dn;
+  const double  F0 = 4 * R / dn * kn * delta * X / std::sqrt(1 + X * X);
+  const double  E0 = 4 * R / dn * kn * (dn / cs) * (dn / cs) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
+  std::mt19937  rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  double        ferr[2] = {0, 0}, eerr = 0, terr = 0;
+  for (int k = 0; k < 50; ++k) {
+    const Mat3 Rot = Eigen::AngleAxisd(M_PI * U(rng), Vec3(U(rng), U(rng), U(rng)).normalized()).toRotationMatrix();
+    for (int patches = 0; patches < 2; ++patches) {
+      std::vector<ContactPair> pairs(1);
+      pairs[0].gid_a = -1, pairs[0].gid_b = 0;
+      std::vector<BodyState> st(2);
+      BodyState             &A = st[0], &B = st[1];
+      for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
+      A.x[0] = U(rng) * 0.01, A.x[1] = U(rng) * 0.01, A.x[2] = 0, A.mass = 0, A.size = A.radius = 0, A.shape = &plane;
+      B.x[0] = A.x[0] + U(rng) * 1e-3, B.x[1] = A.x[1], B.x[2] = R - delta;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) B.R[3 * a + b] = Rot(a, b);
+      B.mass = 1e-3, B.size = dn, B.radius = 0.5 * dn, B.shape = t.get(), B.patches = patches ? &P : nullptr;
+      Intrusions     rec;
+      NarrowInput    in{&pairs, &st};
+      const PetscInt jobs[1] = {0};
+      IntrudeKernel<PlaneEval>(in, jobs, 1, rec);
+      ContactWork wk;
+      wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;
+      ASSERT_EQ(law->ComputeForces(wk), 0);
+      ferr[patches] = std::max(ferr[patches], std::fabs(pairs[0].f[2] / F0 - 1));
+      if (patches) {
+        eerr = std::max(eerr, std::fabs(wk.potential_energy / E0 - 1));
+        terr = std::max(terr, Vec3(pairs[0].tb).norm() / (F0 * R));
+        EXPECT_LT(std::hypot(pairs[0].f[0], pairs[0].f[1]), 1e-12 * F0);
+      }
+    }
+  }
+  printf("sphere on a wall, delta %.3g m: |F/F0 - 1| <= %.3g with patches (energy %.3g, torque %.3g F R), %.3g with point nodes\n", delta, ferr[1], eerr, terr, ferr[0]);
+  EXPECT_LT(ferr[1], 1e-9);
+  EXPECT_LT(eerr, 1e-9);
+  EXPECT_LT(terr, 1e-9);
+  EXPECT_GT(ferr[0], 0.1); // a polyhedron of nodes: its lowest node, not the sphere
+}
