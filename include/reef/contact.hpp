@@ -49,11 +49,17 @@ struct Intrusions {
   // record, whose w is its share of the cap's area and d the depth of its sphere;
   // 0, a node point.
   std::vector<double>   k;
+  // 3 per record, world frame: for a patch record, d(ln w)/d(rotation of the node's
+  // body) at fixed depth, so that the torque -E_i gw of its weight keeps the energy
+  // conserved (a couple: the weight moves with the orientation only); 0 otherwise.
+  std::vector<double>   gw;
   PetscInt size() const { return (PetscInt)d.size(); }
-  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); k.clear(); }
-  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0, double kk = 0.0)
+  void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); k.clear(); gw.clear(); }
+  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0, double kk = 0.0, const double *gg3 = nullptr)
   {
     node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg); k.push_back(kk);
+    if (gg3) gw.push_back(gg3[0]), gw.push_back(gg3[1]), gw.push_back(gg3[2]);
+    else gw.push_back(0), gw.push_back(0), gw.push_back(0);
     n.push_back(nn[0]); n.push_back(nn[1]); n.push_back(nn[2]);
     p.push_back(pp[0]); p.push_back(pp[1]); p.push_back(pp[2]);
   }

@@ -103,7 +103,7 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
   PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
   analytic_spheres_ = analytic;
-  PetscCall(PetscOptionsBool("-contact_node_patches", "Nodes of curved grains stand for patches of their osculating sphere against walls (a sphere rolls as a sphere, docs/contact.md)", "Sim",
+  PetscCall(PetscOptionsBool("-contact_node_patches", "Nodes of spherical surfaces stand for patches of their sphere against walls (an LS or SH sphere rolls as a sphere; docs/contact.md)", "Sim",
                              node_patches_, &node_patches_, NULL));
   PetscCall(PetscOptionsBool("-narrow_coherence", "Keep each pair's possibly intruding nodes between steps (exact: the same records as a full scan)", "Sim", coherence_, &coherence_, NULL));
   PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
@@ -394,9 +394,11 @@ PetscErrorCode Sim::SetUp()
   use_history_ = law_->NeedsHistory() || (law_->Damped() && !all_exact);
   batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
   patches_.clear();
-  if (node_patches_) {
-    PetscCheck(!law_->SmoothDepth(), comm_, PETSC_ERR_ARG_INCOMP,
-               "-contact_node_patches needs -contact_point_depth deepest: the smooth depth weighs node depths by their area, a patch's depth is that of its sphere");
+  PetscBool patches_set = PETSC_FALSE;
+  PetscCall(PetscOptionsHasName(NULL, NULL, "-contact_node_patches", &patches_set));
+  PetscCheck(!(node_patches_ && patches_set && law_->SmoothDepth()), comm_, PETSC_ERR_ARG_INCOMP,
+             "-contact_node_patches needs -contact_point_depth deepest: the smooth depth weighs node depths by their area, a patch's depth is that of its sphere");
+  if (node_patches_ && !law_->SmoothDepth()) { // the smooth depth keeps point nodes
     patches_.resize(lib_.Size());
     for (PetscInt s = 0; s < lib_.Size(); ++s)
       if (!texact_[s] && lib_[s].nodes.size() > 0) {

@@ -139,12 +139,16 @@ inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, 
   if (!(delta > 0)) return;
   const double m[3] = {M[0] * n[0] + M[3] * n[1] + M[6] * n[2], M[1] * n[0] + M[4] * n[1] + M[7] * n[2], M[2] * n[0] + M[5] * n[1] + M[8] * n[2]}; // n in I's frame
   const double q[3] = {c[0] - R * m[0], c[1] - R * m[1], c[2] - R * m[2]};
-  const double om   = NodePatchWeight(P, nd, i, q);
+  double       dom[3];
+  const double om = NodePatchWeightGrad(P, nd, i, q, dom);
   if (!(om > 0)) return;
+  // A turn dphi (world) of I moves q by R (dphi_I x m), dphi_I = R_I^T dphi: d(ln omega)/dphi = R R_I (m x grad omega) / omega.
+  const double mg[3] = {(m[1] * dom[2] - m[2] * dom[1]) * R / om, (m[2] * dom[0] - m[0] * dom[2]) * R / om, (m[0] * dom[1] - m[1] * dom[0]) * R / om};
+  const double gw[3] = {I.R[0] * mg[0] + I.R[1] * mg[1] + I.R[2] * mg[2], I.R[3] * mg[0] + I.R[4] * mg[1] + I.R[5] * mg[2], I.R[6] * mg[0] + I.R[7] * mg[1] + I.R[8] * mg[2]};
   const double po[3] = {co[0] - R * n[0], co[1] - R * n[1], co[2] - R * n[2]};
   const double pw[3] = {O.R[0] * po[0] + O.R[1] * po[1] + O.R[2] * po[2] + O.x[0], O.R[3] * po[0] + O.R[4] * po[1] + O.R[5] * po[2] + O.x[1],
                         O.R[6] * po[0] + O.R[7] * po[1] + O.R[8] * po[2] + O.x[2]};
-  out.push(i, delta, nw, pw, om * 2 * M_PI * delta * R, 1.0, kap);
+  out.push(i, delta, nw, pw, om * 2 * M_PI * delta * R, 1.0, kap, gw);
 }
 
 template <class Eval>

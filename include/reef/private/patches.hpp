@@ -10,10 +10,10 @@
 // carries the weight omega_i(q_i) of the closed-form cap energy of a sphere on a
 // plane (docs/contact.md). On a sphere every node has the same sphere and the
 // weights at the one deepest point add to 1: the wall sees the exact sphere
-// whatever the orientation, instead of a polyhedron of nodes. Nodes of a flat
-// region (fitted radius beyond 4 bounding radii), of a concave one, or where no
-// sphere fits the SDF near the surface within 1% of the grain size (edges,
-// corners) stay points.
+// whatever the orientation, instead of a polyhedron of nodes. Only nodes whose
+// sphere fits the SDF around them to 1e-6 of the grain size are patches (a
+// sphere's LS grid, an SH fit of a sphere); elsewhere neighbouring spheres differ
+// by microns, far more than a resting depth, and the nodes stay points.
 #pragma once
 
 #include <reef/shape.hpp>
@@ -49,6 +49,26 @@ inline double NodePatchWeight(const NodePatches &P, const SurfaceNodes &nd, Pets
   double sum = self;
   for (PetscInt k = P.off[i]; k < P.off[i + 1]; ++k) sum += psi(P.nbr[k]);
   return self / sum;
+}
+
+// omega_i(q) and its gradient in q.
+inline double NodePatchWeightGrad(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double q[3], double grad[3])
+{
+  double gs[3] = {0, 0, 0}, gi[3] = {0, 0, 0}, sum = 0, self = 0;
+  auto   add = [&](PetscInt j, bool me) {
+    const double dx = q[0] - nd.x[j], dy = q[1] - nd.y[j], dz = q[2] - nd.z[j];
+    const double u  = 1 - (dx * dx + dy * dy + dz * dz) * P.h2inv[j];
+    if (!(u > 0)) return;
+    const double v = u * u * u, dv = -6 * u * u * P.h2inv[j]; // d psi / dq = dv (q - x_j)
+    sum += v, gs[0] += dv * dx, gs[1] += dv * dy, gs[2] += dv * dz;
+    if (me) self = v, gi[0] = dv * dx, gi[1] = dv * dy, gi[2] = dv * dz;
+  };
+  add(i, true);
+  if (!(self > 0)) return grad[0] = grad[1] = grad[2] = 0, 0.0;
+  for (PetscInt k = P.off[i]; k < P.off[i + 1]; ++k) add(P.nbr[k], false);
+  const double om = self / sum;
+  for (int a = 0; a < 3; ++a) grad[a] = (gi[a] - om * gs[a]) / sum;
+  return om;
 }
 
 } // namespace reef

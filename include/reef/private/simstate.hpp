@@ -66,7 +66,7 @@ struct SimState {
   PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
   std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
   PetscBool coherence_ = PETSC_TRUE;
-  PetscBool node_patches_ = PETSC_FALSE;            // -contact_node_patches
+  PetscBool node_patches_ = PETSC_TRUE;             // -contact_node_patches
   std::vector<NodePatches> patches_;                // per template (empty: none)
   bool     batch_ = false;                          // the fused sphere path (the law's fused kernel)
   double   t_rebuild_ = 0;

@@ -15,8 +15,14 @@ namespace {
 constexpr double PATCH_SUPPORT = 1.6;
 // A node whose fitted radius exceeds this many bounding radii is flat: a point.
 constexpr double PATCH_FLAT = 4.0;
-// Largest departure of the fitted sphere from the SDF near the surface, in grain sizes.
-constexpr double PATCH_TOLERANCE = 0.01;
+// Largest departure of the fitted sphere from the SDF near the surface, in grain
+// sizes (4 nm on a 4 mm grain). A patch is evaluated at its sphere's deepest
+// point, up to a support radius from its node: where neighbouring spheres differ
+// (an ellipsoid: by ~(k1 - k2) h^2 / 4, microns) a patch would be microns deep
+// while the grain rests a tenth of a micron deep, and carry a force many times
+// the true one. Only surfaces that are spheres to well within the resting depth
+// (a sphere's grid, an SH fit of a sphere) get patches.
+constexpr double PATCH_TOLERANCE = 1e-6;
 
 // Samples of the SDF around p within radius r: the template's exact lattice (an LS
 // grid's nodes, free of the interpolation's error), else a lattice of spacing r/2.
@@ -62,7 +68,22 @@ PetscErrorCode NodePatchesBuild(const ShapeTemplate &t, NodePatches *P)
   std::vector<Eigen::Vector4d> s;
   double                       res2 = 0, margin = 0;
   PetscInt                     npatch = 0;
-  for (PetscInt i = 0; i < N; ++i) {
+  // A probe of 32 nodes spread over the surface first: a template none of whose
+  // probes is a sphere (most grains) is not fitted further, so a large library of
+  // irregular grains costs 32 fits per template.
+  const PetscInt       stride = std::max<PetscInt>(1, N / 32);
+  std::vector<PetscInt> order;
+  for (PetscInt i = 0; i < N; i += stride) order.push_back(i);
+  std::vector<char> probed(N, 0);
+  for (PetscInt i : order) probed[i] = 1;
+  for (size_t o = 0; o < (size_t)N + order.size(); ++o) {
+    PetscInt i;
+    if (o < order.size()) i = order[o];
+    else {
+      if (o == order.size() && npatch == 0) break;
+      i = (PetscInt)(o - order.size());
+      if (probed[i]) continue;
+    }
     const double p[3] = {nd.x[i], nd.y[i], nd.z[i]};
     const double r    = std::max(h[i], 2.5 * cell);
     Samples(t, p, r, s);
@@ -87,8 +108,8 @@ PetscErrorCode NodePatchesBuild(const ShapeTemplate &t, NodePatches *P)
       if (std::fabs(s[k][3]) > std::max(cell, 0.5 * r)) continue; // the surface's neighbourhood only
       rs += wt * e * e, ws += wt, emax = std::max(emax, std::fabs(e));
     }
-    // A sphere that departs from the surface near the node by more than 1% of the grain
-    // (an edge, a corner, a strongly anisotropic region) would carry it on a bump: a point.
+    // A sphere that departs from the surface near the node (a face, an edge, a corner,
+    // an ellipsoid's anisotropy) leaves the node a point.
     if (!(ws > 0) || !(emax <= PATCH_TOLERANCE * t.equivalent_diameter)) continue;
     double g[3];
     t.sdf(t, p, g); // grad Phi points inwards: the centre must lie behind the node

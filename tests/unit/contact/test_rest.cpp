@@ -203,11 +203,12 @@ TEST_F(Rest, FengSlidingCubeTipsAboveAspectRatio) { TipsOver("feng", Cube("2000"
 
 // A sphere launched sliding at v0 = 0.5 m/s without spin (mu 0.3) rolls on at
 // 5/7 v0 once friction has brought it to rolling. The exact sphere kernels do
-// under both dashpots. An LS sphere rolls on discrete nodes, a polyhedron it
-// drops across from node to node; the damped drops lose energy in proportion
-// to the node spacing (docs/contact.md), so its deficit must fall with the node
-// count -- the velocity dashpot's braking grew with it (0.264 / 0.243 / 0.225 m/s
-// at 2,000 / 6,000 / 20,000 nodes).
+// under both dashpots. With point nodes (-contact_node_patches 0) an LS sphere
+// rolls on a polyhedron it drops across from node to node; the damped drops lose
+// energy in proportion to the node spacing (docs/contact.md), so its deficit must
+// fall with the node count -- the velocity dashpot's braking grew with it (0.264 /
+// 0.243 / 0.225 m/s at 2,000 / 6,000 / 20,000 nodes). The default node patches
+// remove it (below).
 static double RollSpeed(const Opts &shape, const char *law, const Opts &extra = {})
 {
   Single s;
@@ -230,22 +231,23 @@ TEST_F(Rest, SphereRollsOnAtFiveSevenths)
 TEST_F(Rest, LevelSetSphereRollingLossFallsWithNodeCount)
 {
   auto ls = [](const char *n) { return Opts{{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", "0.004"}, {"-shape_ls_nodes", n}}; };
-  const double v1 = RollSpeed(ls("1000"), "feng"), v6 = RollSpeed(ls("6000"), "feng"), ve = 2.5 / 7;
-  printf("LS sphere, feng, damping ratio 0.3: %.5g m/s at 1,000 nodes, %.5g at 6,000 (5/7 v0 = %.5g)\n", v1, v6, ve);
+  const Opts   points = {{"-contact_node_patches", "0"}};
+  const double v1 = RollSpeed(ls("1000"), "feng", points), v6 = RollSpeed(ls("6000"), "feng", points), ve = 2.5 / 7;
+  printf("LS sphere, point nodes, feng, damping ratio 0.3: %.5g m/s at 1,000 nodes, %.5g at 6,000 (5/7 v0 = %.5g)\n", v1, v6, ve);
   // The loss falls with the node spacing (N^-1/2 would halve it from 1,000 to 6,000
   // nodes). Each drop from node to node is a small impact that the dashpot damps;
   // since the dashpot may no longer give energy back (its power is never positive)
-  // the loss is about 11 % at 6,000 nodes (docs/contact.md: nodes that stand for
-  // patches would remove it; not built).
+  // the loss is about 11 % at 6,000 nodes (docs/contact.md).
   EXPECT_GT(v6, v1);
   EXPECT_LT(ve - v6, 0.6 * (ve - v1));
   EXPECT_LT(ve - v6, 0.13 * ve);
 }
 
-// With -contact_node_patches a node of a curved grain stands for the patch of
-// its osculating sphere against a wall (reef/private/patches.hpp): an LS or SH
-// sphere then rolls as the sphere shape does, at every node count, under both
-// laws, where its point nodes lose 11-22 % (above).
+// With node patches (-contact_node_patches, the default) a node of a spherical
+// surface stands for the patch of its sphere against a wall
+// (reef/private/patches.hpp): an LS or SH sphere then rolls as the sphere shape
+// does, at every node count, under both laws, where its point nodes lose 11-22 %
+// (above).
 static const Opts Patches = {{"-contact_node_patches", "1"}};
 static Opts LSSphere(const char *n) { return {{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", "0.004"}, {"-shape_ls_nodes", n}}; }
 static Opts SHSphere(const char *n, const char *eval)

@@ -88,34 +88,26 @@ TEST(NodePatches, WeightsAreAPartitionOfUnity)
   }
 }
 
-// No sphere fits a box's faces (flat) or its edges and corners (departing from
-// the surface by far more than 1% of the size): a box keeps its point nodes, so
-// its faces behave as without patches.
-TEST(NodePatches, ABoxKeepsItsPointNodes)
+// No sphere fits a box's faces (flat) or its edges and corners, nor an
+// ellipsoid's anisotropic surface to 1e-6 of its size (neighbouring spheres would
+// differ by microns, far more than a resting depth): they keep their point nodes,
+// so they behave as without patches. A sphere's grid stored as floats still fits.
+TEST(NodePatches, OnlySphericalSurfacesGetPatches)
 {
-  auto        t = Template("box", 0.004, 2000, Vec3(0.0045, 0.0045, 0.0045), 24);
   NodePatches P;
-  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  auto        box = Template("box", 0.004, 2000, Vec3(0.0045, 0.0045, 0.0045), 24);
+  ASSERT_EQ(NodePatchesBuild(*box, &P), 0);
   EXPECT_EQ(P.npatch, 0);
   EXPECT_EQ(P.margin, 0);
-}
-
-// At the tips of an ellipsoid the fitted curvature lies between the principal
-// curvatures there (a/b^2 and a/c^2 at (a, 0, 0); c/a^2 and c/b^2 at (0, 0, c)).
-TEST(NodePatches, EllipsoidCurvatureLiesBetweenThePrincipalCurvatures)
-{
-  const double a = 0.006, b = 0.0045, c = 0.00375;
-  auto         t = Template("ellipsoid", 0.004, 2000, Vec3(a, b, c), 30);
-  NodePatches  P;
-  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
-  printf("ellipsoid: %d of %d nodes are patches\n", (int)P.npatch, (int)t->nodes.size());
-  EXPECT_GT(P.npatch, 0.9 * t->nodes.size());
-  const PetscInt ia = Nearest(t->nodes, Vec3(a, 0, 0)), ic = Nearest(t->nodes, Vec3(0, 0, c));
-  printf("kappa at (a,0,0) %.4g in [%.4g, %.4g]; at (0,0,c) %.4g in [%.4g, %.4g] 1/m\n", P.kappa[ia], a / (b * b), a / (c * c), P.kappa[ic], c / (a * a), c / (b * b));
-  EXPECT_GT(P.kappa[ia], 0.95 * a / (b * b));
-  EXPECT_LT(P.kappa[ia], 1.05 * a / (c * c));
-  EXPECT_GT(P.kappa[ic], 0.95 * c / (a * a));
-  EXPECT_LT(P.kappa[ic], 1.05 * c / (b * b));
+  auto ell = Template("ellipsoid", 0.004, 2000, Vec3(0.006, 0.0045, 0.00375), 30);
+  ASSERT_EQ(NodePatchesBuild(*ell, &P), 0);
+  EXPECT_EQ(P.npatch, 0);
+  LSBuildSpec sp;
+  sp.from = "sphere", sp.radius = 0.004, sp.cells = 20, sp.nodes.n = 1000, sp.precision = LSPrecision::Float;
+  std::shared_ptr<ShapeTemplate> fl;
+  ASSERT_EQ(LSTemplateCreate(PETSC_COMM_SELF, sp, &fl), 0);
+  ASSERT_EQ(NodePatchesBuild(*fl, &P), 0);
+  EXPECT_EQ(P.npatch, fl->nodes.size());
 }
 
 // An LS sphere pressed delta into a wall, at random orientations and places:
@@ -176,4 +168,73 @@ TEST(NodePatches, AWallSeesTheExactSphereAtAnyOrientation)
   EXPECT_LT(eerr, 1e-9);
   EXPECT_LT(terr, 1e-9);
   EXPECT_GT(ferr[0], 0.1); // a polyhedron of nodes: its lowest node, not the sphere
+}
+
+// Where patches meet point nodes (here: the nodes of one half of a sphere made
+// points) the weights of the patches no longer add to 1 and turn with the grain.
+// The force and torque of the law, with the weights' couple, are then still
+// the gradient of the energy it reports (central differences), so the contact
+// conserves energy.
+TEST(NodePatches, ForceAndTorqueAreTheGradientOfTheEnergyWherePatchesMeetPoints)
+{
+  const double R = 0.004;
+  auto         t = Template("sphere", R, 1000);
+  NodePatches  P;
+  ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+  for (PetscInt i = 0; i < t->nodes.size(); ++i)
+    if (t->nodes.z[i] > 0) P.kappa[i] = 0;
+  ASSERT_EQ(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng), 0);
+  PetscOptionsSetValue(NULL, "-grad_contact_type", "feng");
+  PetscOptionsSetValue(NULL, "-grad_contact_kn", "2e5");
+  PetscOptionsSetValue(NULL, "-grad_contact_mu", "0");
+  std::unique_ptr<ContactLaw> law;
+  ASSERT_EQ(ContactLawCreate(PETSC_COMM_SELF, "grad_", &law), 0);
+  ASSERT_EQ(law->SetUp(), 0);
+  const double  nz[3] = {0, 0, 1};
+  ShapeTemplate plane = PlaneTemplate("floor", nz);
+  // Energy, force and torque on the sphere with its body z axis tipped by `tilt` about x, centre at height z.
+  auto eval = [&](const Mat3 &Rot, double z, Vec3 *F, Vec3 *T) {
+    std::vector<ContactPair> pairs(1);
+    pairs[0].gid_a = -1, pairs[0].gid_b = 0;
+    std::vector<BodyState> st(2);
+    BodyState             &A = st[0], &B = st[1];
+    for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
+    A.x[0] = A.x[1] = A.x[2] = 0, A.mass = 0, A.size = A.radius = 0, A.shape = &plane;
+    B.x[0] = B.x[1] = 0, B.x[2] = z;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) B.R[3 * a + b] = Rot(a, b);
+    B.mass = 1e-3, B.size = t->equivalent_diameter, B.radius = 0.5 * B.size, B.shape = t.get(), B.patches = &P;
+    Intrusions     rec;
+    NarrowInput    in{&pairs, &st};
+    const PetscInt jobs[1] = {0};
+    IntrudeKernel<PlaneEval>(in, jobs, 1, rec);
+    ContactWork wk;
+    wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;
+    EXPECT_EQ(law->ComputeForces(wk), 0);
+    if (F) *F = Vec3(pairs[0].f), *T = Vec3(pairs[0].tb);
+    return wk.potential_energy;
+  };
+  double worst = 0;
+  int    cases = 0;
+  for (double tilt : {1.45, 1.5, 1.55, 1.6, 1.65}) // the boundary between patches and points near the bottom
+    for (double depth : {5e-7, 3e-6}) {
+      const Mat3   R0 = Eigen::AngleAxisd(tilt, Vec3::UnitX()).toRotationMatrix();
+      const double z  = R - depth;
+      Vec3         F, T;
+      const double E  = eval(R0, z, &F, &T);
+      ASSERT_GT(E, 0);
+      const double eps = 1e-7, h = 1e-10;
+      Vec3         Tfd;
+      for (int a = 0; a < 3; ++a) {
+        const Mat3 Rp = Eigen::AngleAxisd(eps, Vec3::Unit(a)).toRotationMatrix() * R0, Rm = Eigen::AngleAxisd(-eps, Vec3::Unit(a)).toRotationMatrix() * R0;
+        Tfd[a] = -(eval(Rp, z, nullptr, nullptr) - eval(Rm, z, nullptr, nullptr)) / (2 * eps);
+      }
+      const double Ffd = -(eval(R0, z + h, nullptr, nullptr) - eval(R0, z - h, nullptr, nullptr)) / (2 * h);
+      const double scale = F.norm() * R;
+      worst = std::max({worst, (T - Tfd).norm() / scale, std::fabs(F[2] - Ffd) / F.norm()});
+      ++cases;
+      if (tilt == 1.55 && depth == 5e-7) printf("tilt %.2f, depth %.2g: torque %.4g %.4g %.4g, from the energy %.4g %.4g %.4g N m\n", tilt, depth, T[0], T[1], T[2], Tfd[0], Tfd[1], Tfd[2]);
+    }
+  printf("patches meeting points: force and torque within %.3g (of F and F R) of the energy's gradient over %d cases\n", worst, cases);
+  EXPECT_LT(worst, 1e-4);
 }

@@ -118,7 +118,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     // Elastic normal forces of the nodes; the pair's elastic wrench on B and its
     // secant stiffness (sum of f_i / d_i) for the dashpot.
     fi.resize(nrec);
-    double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0;
+    double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0, Tw[3] = {0, 0, 0};
     PetscInt m = 0;
     for (int dir = 0; dir < 2; ++dir) {
       const double dn = dir == 0 ? B.size : A.size; // size of the particle owning the nodes
@@ -135,7 +135,11 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
           // A node patch: its share omega of the cap of a sphere on a plane, w = omega 2 pi delta / kappa,
           // whose energy (2 pi / kappa) int_0^delta of the node density is that of AnalyticPair.
           fi[m] = c * S;
-          pe += pr.share * (c / d) * (dn / cs_) * (dn / cs_) * 0.5 * (x / q - std::asinh(x));
+          const double Ei = (c / d) * (dn / cs_) * (dn / cs_) * 0.5 * (x / q - std::asinh(x));
+          pe += pr.share * Ei;
+          // The weight's turn with the orientation: a couple -E_i d(ln omega)/dphi on the node's body.
+          const double sg = dir == 0 ? -Ei : Ei; // Te is the torque on B; A's nodes' couple acts on A
+          for (int c3 = 0; c3 < 3; ++c3) Tw[c3] += sg * rec.gw[3 * r + c3];
         } else {
           // dw/dd times |grad Phi|: the depth is Phi at the node, so the exact force of the
           // node potential is dw/dd grad Phi, whose length differs from dw/dd where Phi is
@@ -150,6 +154,11 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         for (int c3 = 0; c3 < 3; ++c3) Fe[c3] += F[c3];
         Te[0] += rb[1] * F[2] - rb[2] * F[1], Te[1] += rb[2] * F[0] - rb[0] * F[2], Te[2] += rb[0] * F[1] - rb[1] * F[0];
       }
+    }
+    if (Tw[0] != 0 || Tw[1] != 0 || Tw[2] != 0) { // node patches' couples, part of the elastic wrench
+      const double zero[3] = {0, 0, 0};
+      PairAddWrench(pr, A, B, zero, Tw);
+      for (int c3 = 0; c3 < 3; ++c3) Te[c3] += Tw[c3];
     }
     ContactHistoryEntry      *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
     std::optional<NodeSprings> springs;
