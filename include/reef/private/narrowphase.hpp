@@ -122,7 +122,7 @@ struct PlaneEval;
 // point, the plane's curvature 0 -- weighted by omega_i there, or none.
 // q_O = M q_I + t as in IntrudeKernel.
 inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, double d, const double n[3], const double M[9], const double t[3], const BodyState &O,
-                      const BodyState &I, Intrusions &out)
+                      const BodyState &I, Intrusions &out, NodePatchSum *memo)
 {
   const double nw[3] = {O.R[0] * n[0] + O.R[1] * n[1] + O.R[2] * n[2], O.R[3] * n[0] + O.R[4] * n[1] + O.R[5] * n[2], O.R[6] * n[0] + O.R[7] * n[1] + O.R[8] * n[2]};
   const double kap   = P.kappa[i];
@@ -140,7 +140,7 @@ inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, 
   const double m[3] = {M[0] * n[0] + M[3] * n[1] + M[6] * n[2], M[1] * n[0] + M[4] * n[1] + M[7] * n[2], M[2] * n[0] + M[5] * n[1] + M[8] * n[2]}; // n in I's frame
   const double q[3] = {c[0] - R * m[0], c[1] - R * m[1], c[2] - R * m[2]};
   double       dom[3];
-  const double om = NodePatchWeightGrad(P, nd, i, q, dom);
+  const double om = NodePatchWeightGrad(P, nd, i, q, dom, memo);
   if (!(om > 0)) return;
   // A turn dphi (world) of I moves q by R (dphi_I x m), dphi_I = R_I^T dphi: d(ln omega)/dphi = R R_I (m x grad omega) / omega.
   const double mg[3] = {(m[1] * dom[2] - m[2] * dom[1]) * R / om, (m[2] * dom[0] - m[0] * dom[2]) * R / om, (m[0] * dom[1] - m[1] * dom[0]) * R / om};
@@ -167,6 +167,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     // out by the patches' margin, so that a node whose patch may reach the wall is
     // evaluated (and listed) exactly as a node that may touch it.
     const NodePatches *pt = nullptr;
+    NodePatchSum       memo; // the weights' sum at this side's last patch point
     if constexpr (std::is_same_v<Eval, PlaneEval>) pt = I.patches;
     Eval e(to);
     if constexpr (std::is_same_v<Eval, PlaneEval>) e.shift = pt ? pt->margin : 0.0;
@@ -182,8 +183,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     // Node i with Phi and grad Phi of O at its place: a record when it is inside.
     auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
       if constexpr (std::is_same_v<Eval, PlaneEval>)
-        if (pt) {
-          EmitPatch(*pt, nd, i, phi - e.shift, e.n, M, t, O, I, out);
+        if (pt) { // a node outside the moved plane has no patch record (the lists skip it)
+          if (phi > 0) EmitPatch(*pt, nd, i, phi - e.shift, e.n, M, t, O, I, out, &memo);
           return;
         }
       if (!(phi > 0)) return;

@@ -51,9 +51,29 @@ inline double NodePatchWeight(const NodePatches &P, const SurfaceNodes &nd, Pets
   return self / sum;
 }
 
-// omega_i(q) and its gradient in q.
-inline double NodePatchWeightGrad(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double q[3], double grad[3])
+// The sum of the psi_j at a point and its gradient, kept for the next patch of
+// the same pair side: on a sphere every patch has the same deepest point, so
+// the sum over the ~30 neighbours is made once per contact, not once per patch.
+struct NodePatchSum {
+  bool   valid = false;
+  double q[3] = {0, 0, 0}, sum = 0, grad[3] = {0, 0, 0};
+};
+
+// omega_i(q) and its gradient in q. A sum kept in `memo` for a point within
+// 1e-9 h_i of q is used as it is (a relative change of the weights of ~1e-9).
+inline double NodePatchWeightGrad(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double q[3], double grad[3], NodePatchSum *memo = nullptr)
 {
+  if (memo) {
+    const double dx = q[0] - nd.x[i], dy = q[1] - nd.y[i], dz = q[2] - nd.z[i];
+    const double u  = 1 - (dx * dx + dy * dy + dz * dz) * P.h2inv[i];
+    if (!(u > 0)) return grad[0] = grad[1] = grad[2] = 0, 0.0;
+    const double e0 = q[0] - memo->q[0], e1 = q[1] - memo->q[1], e2 = q[2] - memo->q[2];
+    if (memo->valid && (e0 * e0 + e1 * e1 + e2 * e2) * P.h2inv[i] < 1e-18) {
+      const double v = u * u * u, dv = -6 * u * u * P.h2inv[i], om = v / memo->sum;
+      grad[0] = (dv * dx - om * memo->grad[0]) / memo->sum, grad[1] = (dv * dy - om * memo->grad[1]) / memo->sum, grad[2] = (dv * dz - om * memo->grad[2]) / memo->sum;
+      return om;
+    }
+  }
   double gs[3] = {0, 0, 0}, gi[3] = {0, 0, 0}, sum = 0, self = 0;
   auto   add = [&](PetscInt j, bool me) {
     const double dx = q[0] - nd.x[j], dy = q[1] - nd.y[j], dz = q[2] - nd.z[j];
@@ -68,6 +88,10 @@ inline double NodePatchWeightGrad(const NodePatches &P, const SurfaceNodes &nd, 
   for (PetscInt k = P.off[i]; k < P.off[i + 1]; ++k) add(P.nbr[k], false);
   const double om = self / sum;
   for (int a = 0; a < 3; ++a) grad[a] = (gi[a] - om * gs[a]) / sum;
+  if (memo) {
+    memo->valid = true, memo->sum = sum;
+    for (int a = 0; a < 3; ++a) memo->q[a] = q[a], memo->grad[a] = gs[a];
+  }
   return om;
 }
 
