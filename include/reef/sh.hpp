@@ -129,6 +129,27 @@ inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3]
   return R;
 }
 
+// atan2(y, x) to within 2e-11 rad at a fraction of libm's cost: the octant by
+// symmetry, then atan a = pi/6 + atan((a sqrt3 - 1)/(a + sqrt3)) for a > tan(pi/12),
+// so the series runs for |a| <= 0.268 only (its first omitted term, a^17/17, is 1e-11).
+// The table's angles: its own error (|dr| < 1e-6 r) is far above this.
+inline double SHAtan2(double y, double x)
+{
+  const double ax = std::fabs(x), ay = std::fabs(y), mx = std::max(ax, ay);
+  if (!(mx > 0)) return 0;
+  double     a   = std::min(ax, ay) / mx;
+  const bool big = a > 0.26794919243112270; // tan(pi/12)
+  if (big) a = (a * 1.7320508075688772 - 1) / (a + 1.7320508075688772);
+  const double a2 = a * a;
+  double       r  = -1.0 / 15;
+  r = r * a2 + 1.0 / 13, r = r * a2 - 1.0 / 11, r = r * a2 + 1.0 / 9, r = r * a2 - 1.0 / 7, r = r * a2 + 1.0 / 5, r = r * a2 - 1.0 / 3;
+  r = a + a * a2 * r;
+  if (big) r += M_PI / 6;
+  if (ay > ax) r = M_PI / 2 - r;
+  if (x < 0) r = M_PI - r;
+  return y < 0 ? -r : r;
+}
+
 // Tabulated radial function: r and its tangential gradient (Cartesian) at unit u.
 // Falls back to the series in the caps sin(theta) < pole_sin.
 inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
@@ -141,8 +162,8 @@ inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3]
     for (int k = 0; k < 3; ++k) gs[k] = gR[k] - ug * u[k];
     return r;
   }
-  const double th = std::atan2(s, u[2]);
-  double       ph = std::atan2(u[1], u[0]);
+  const double th = SHAtan2(s, u[2]);
+  double       ph = SHAtan2(u[1], u[0]);
   if (ph < 0) ph += 2 * M_PI;
   double ft = th / G.dt, fp = ph / G.dp;
   int    i = (int)ft, j = (int)fp;

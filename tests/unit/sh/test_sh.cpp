@@ -296,6 +296,22 @@ TEST(SHEval, BallOutsideIsConservative)
   EXPECT_GT(G.rbound, 2 * 0.99);
 }
 
+// The table's angles come from SHAtan2, not libm: within 2e-11 rad of atan2 over
+// every octant and at the branch points (tan(pi/12), the diagonal, the axes).
+TEST(SHEval, FastAtan2AgreesWithLibm)
+{
+  std::mt19937                           rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  double                                 worst = 0;
+  auto check = [&](double y, double x) { worst = std::max(worst, std::fabs(SHAtan2(y, x) - std::atan2(y, x))); };
+  for (int k = 0; k < 200000; ++k) check(U(rng), U(rng));
+  const double t = std::tan(M_PI / 12);
+  for (double y : {0.0, 1e-300, t, t * (1 + 1e-15), 1.0, -1.0, -t})
+    for (double x : {1.0, -1.0, t, 1e-300, 0.0 + 1e-12}) check(y, x);
+  printf("|SHAtan2 - atan2| <= %.3g rad\n", worst);
+  EXPECT_LT(worst, 2e-11);
+}
+
 TEST(SHEval, TableAgreesWithSeries)
 {
   const double ax[3] = {1, 0.8, 0.6};
