@@ -238,3 +238,24 @@ TEST(NodePatches, ForceAndTorqueAreTheGradientOfTheEnergyWherePatchesMeetPoints)
   printf("patches meeting points: force and torque within %.3g (of F and F R) of the energy's gradient over %d cases\n", worst, cases);
   EXPECT_LT(worst, 1e-4);
 }
+
+// Every point of a sphere lies in some patch's support: a point no weight
+// covers would carry no force, and a grain resting on it would sink through
+// the wall. Uneven node sets included (few nodes, coarse grids, SH nodes).
+TEST(NodePatches, TheSupportsCoverTheSurface)
+{
+  for (auto [nodes, cells] : {std::pair<PetscInt, PetscInt>{12, 20}, {60, 8}, {300, 20}, {1000, 20}, {6000, 24}}) {
+    auto        t = Template("sphere", 0.004, nodes, Vec3::Zero(), cells);
+    NodePatches P;
+    ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
+    std::mt19937                     rng(5);
+    std::normal_distribution<double> N01;
+    int                              holes = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const Vec3 q = 0.004 * Vec3(N01(rng), N01(rng), N01(rng)).normalized();
+      if (WeightSum(P, t->nodes, q) == 0) ++holes;
+    }
+    printf("%d nodes, %d cells: %d of 20000 points on the sphere outside every support\n", (int)nodes, (int)cells, holes);
+    EXPECT_EQ(holes, 0);
+  }
+}
