@@ -45,21 +45,26 @@ struct Intrusions {
   std::vector<double>   p;   // 3 per record: contact point (world)
   std::vector<double>   w;   // area weight of the node (m^2); 1 for analytic point contacts
   std::vector<double>   g;   // |grad Phi| at the node (1 for exact distances): d(depth)/d(position) = g n
-  // Node patches (reef/private/patches.hpp): > 0, the relative curvature of a patch
-  // record, whose w is its share of the cap's area and d the depth of its sphere;
-  // 0, a node point.
-  std::vector<double>   k;
-  // 3 per record, world frame: for a patch record, d(ln w)/d(rotation of the node's
-  // body) at fixed depth, so that the torque -E_i gw of its weight keeps the energy
-  // conserved (a couple: the weight moves with the orientation only); 0 otherwise.
-  std::vector<double>   gw;
+  // Node patches (reef/private/patches.hpp), filled only up to the last patch record
+  // (a step without patches never touches them; Patch(r) reads them):
+  // k, > 0 the relative curvature of a patch record, whose w is its share of the
+  // cap's area and d the depth of its sphere, 0 a node point; gw, 3 per record,
+  // world frame, d(ln w)/d(rotation of the node's body) at fixed depth, so that the
+  // couple -E_i gw of the weight keeps the energy conserved.
+  std::vector<double>   k, gw;
+  bool Patch(PetscInt r) const { return (size_t)r < k.size() && k[r] > 0; }
   PetscInt size() const { return (PetscInt)d.size(); }
   void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); k.clear(); gw.clear(); }
-  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0, double kk = 0.0, const double *gg3 = nullptr)
+  // A patch record: a node record with its curvature and weight gradient.
+  void push_patch(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double kk, const double gg3[3])
   {
-    node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg); k.push_back(kk);
-    if (gg3) gw.push_back(gg3[0]), gw.push_back(gg3[1]), gw.push_back(gg3[2]);
-    else gw.push_back(0), gw.push_back(0), gw.push_back(0);
+    k.resize(d.size(), 0.0), gw.resize(3 * d.size(), 0.0);
+    k.push_back(kk), gw.push_back(gg3[0]), gw.push_back(gg3[1]), gw.push_back(gg3[2]);
+    push(nd, depth, nn, pp, ww, 1.0);
+  }
+  void push(PetscInt nd, double depth, const double nn[3], const double pp[3], double ww, double gg = 1.0)
+  {
+    node.push_back(nd); d.push_back(depth); w.push_back(ww); g.push_back(gg);
     n.push_back(nn[0]); n.push_back(nn[1]); n.push_back(nn[2]);
     p.push_back(pp[0]); p.push_back(pp[1]); p.push_back(pp[2]);
   }

@@ -77,7 +77,6 @@ void Interactions::FillBody(const InteractionInput &in, PetscInt i, BodyState &b
   const Material &m = (*set_.mats)[(*set_.tmat)[s]];
   b.E = m.E, b.nu = m.nu;
   b.shape = &t;
-  b.patches = set_.patches && (*set_.patches)[s].npatch > 0 ? &(*set_.patches)[s] : nullptr;
 }
 
 // A frozen pair's force from the cache when both bodies are still in the sleep
@@ -204,6 +203,7 @@ void Interactions::WallJobs(const InteractionInput &in)
     for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
     A.mass = 0, A.radius = 0, A.size = 0, A.shape = &plane_tpl_[w];
     FillBody(in, i, bodies_[2 * k + 1]);
+    if (set_.patches && (*set_.patches)[in.shape[i]].npatch > 0) bodies_[2 * k + 1].patches = &(*set_.patches)[in.shape[i]]; // walls only read them
     A.E = pE[w] > 0 ? pE[w] : bodies_[2 * k + 1].E, A.nu = pE[w] > 0 ? pnu[w] : bodies_[2 * k + 1].nu; // unset: the particle's
     const ShapeTemplate &t = lib[in.shape[i]];
     if ((*set_.texact)[in.shape[i]]) {

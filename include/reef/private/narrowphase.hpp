@@ -148,7 +148,15 @@ inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, 
   const double po[3] = {co[0] - R * n[0], co[1] - R * n[1], co[2] - R * n[2]};
   const double pw[3] = {O.R[0] * po[0] + O.R[1] * po[1] + O.R[2] * po[2] + O.x[0], O.R[3] * po[0] + O.R[4] * po[1] + O.R[5] * po[2] + O.x[1],
                         O.R[6] * po[0] + O.R[7] * po[1] + O.R[8] * po[2] + O.x[2]};
-  out.push(i, delta, nw, pw, om * 2 * M_PI * delta * R, 1.0, kap, gw);
+  out.push_patch(i, delta, nw, pw, om * 2 * M_PI * delta * R, kap, gw);
+}
+
+// The evaluator of a job: a wall moved out by the margin of I's node patches.
+template <class Eval>
+inline Eval NarrowEval(const ShapeTemplate &t, const BodyState &I)
+{
+  if constexpr (std::is_same_v<Eval, PlaneEval>) return Eval(t, I.patches ? I.patches->margin : 0.0);
+  else return Eval(t);
 }
 
 template <class Eval>
@@ -166,11 +174,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     // Node patches against a wall: every test below is made against the plane moved
     // out by the patches' margin, so that a node whose patch may reach the wall is
     // evaluated (and listed) exactly as a node that may touch it.
-    const NodePatches *pt = nullptr;
-    NodePatchSum       memo; // the weights' sum at this side's last patch point
-    if constexpr (std::is_same_v<Eval, PlaneEval>) pt = I.patches;
-    Eval e(to);
-    if constexpr (std::is_same_v<Eval, PlaneEval>) e.shift = pt ? pt->margin : 0.0;
+    const Eval e = NarrowEval<Eval>(to, I);
     // q_O = M q_I + t with M = R_O^T R_I, t = R_O^T (x_I - x_O)
     double M[9], t[3];
     for (int a = 0; a < 3; ++a) {
@@ -183,8 +187,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     // Node i with Phi and grad Phi of O at its place: a record when it is inside.
     auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
       if constexpr (std::is_same_v<Eval, PlaneEval>)
-        if (pt) { // a node outside the moved plane has no patch record (the lists skip it)
-          if (phi > 0) EmitPatch(*pt, nd, i, phi - e.shift, e.n, M, t, O, I, out, &memo);
+        if (I.patches) { // a node outside the moved plane has no patch record (the lists skip it)
+          if (phi > 0) EmitPatch(*I.patches, nd, i, phi - e.shift, e.n, M, t, O, I, out, &e.memo);
           return;
         }
       if (!(phi > 0)) return;
@@ -345,7 +349,8 @@ struct PlaneGeometry {
 struct PlaneEval {
   double n[3];
   double shift = 0; // the plane moved out by this (node patches' margin): Phi + shift
-  explicit PlaneEval(const ShapeTemplate &t)
+  mutable NodePatchSum memo; // the weights' sum at the job's last patch point (EmitPatch)
+  explicit PlaneEval(const ShapeTemplate &t, double out = 0) : shift(out)
   {
     const PlaneGeometry *g = static_cast<const PlaneGeometry *>(t.geometry.get());
     n[0] = g->n[0], n[1] = g->n[1], n[2] = g->n[2];

@@ -119,6 +119,8 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     // secant stiffness (sum of f_i / d_i) for the dashpot.
     fi.resize(nrec);
     double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0, Tw[3] = {0, 0, 0};
+    // Patch records are marked up to the last one (Intrusions::k): a pair beyond has none.
+    const bool patches = (size_t)std::min(pr.begin[0], pr.begin[1]) < rec.k.size();
     PetscInt m = 0;
     for (int dir = 0; dir < 2; ++dir) {
       const double dn = dir == 0 ? B.size : A.size; // size of the particle owning the nodes
@@ -131,7 +133,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
                   (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_);
         const double x = cs_ * d / dn, q = 1 / std::sqrt(1 + x * x), S = x * q;
         const double c = lambda * 2 * kn_ * rec.w[r] / (M_PI * dn);
-        if (rec.k[r] > 0) {
+        if (patches && rec.k[r] > 0) {
           // A node patch: its share omega of the cap of a sphere on a plane, w = omega 2 pi delta / kappa,
           // whose energy (2 pi / kappa) int_0^delta of the node density is that of AnalyticPair.
           fi[m] = c * S;
@@ -155,7 +157,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         Te[0] += rb[1] * F[2] - rb[2] * F[1], Te[1] += rb[2] * F[0] - rb[0] * F[2], Te[2] += rb[0] * F[1] - rb[1] * F[0];
       }
     }
-    if (Tw[0] != 0 || Tw[1] != 0 || Tw[2] != 0) { // node patches' couples, part of the elastic wrench
+    if (patches && (Tw[0] != 0 || Tw[1] != 0 || Tw[2] != 0)) { // node patches' couples, part of the elastic wrench
       const double zero[3] = {0, 0, 0};
       PairAddWrench(pr, A, B, zero, Tw);
       for (int c3 = 0; c3 < 3; ++c3) Te[c3] += Tw[c3];
