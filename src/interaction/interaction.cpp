@@ -139,6 +139,29 @@ void Interactions::PairJobs(const InteractionInput &in)
     FillBody(in, j, bodies_[2 * k + 1]);
     const PetscInt       si = in.shape[i], sj = in.shape[j];
     const ShapeTemplate &ta = lib[si], &tb = lib[sj];
+    if (set_.patches && (*set_.patches)[si].whole_sphere && (*set_.patches)[sj].whole_sphere) {
+      // Two grains whose every node is a patch of one sphere: the analytic sphere pair,
+      // with the fitted radii (reef/private/patches.hpp).
+      const NodePatches &Pa = (*set_.patches)[si], &Pb = (*set_.patches)[sj];
+      BodyState         &A = bodies_[2 * k], &B = bodies_[2 * k + 1];
+      A.radius = Pa.sphere_R, B.radius = Pb.sphere_R;
+      pr.analytic = true;
+      pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
+      double ca[3], cb[3], dv[3], dd = 0;
+      for (int a = 0; a < 3; ++a) {
+        ca[a] = A.x[a] + A.R[3 * a] * Pa.sphere_c[0] + A.R[3 * a + 1] * Pa.sphere_c[1] + A.R[3 * a + 2] * Pa.sphere_c[2];
+        cb[a] = B.x[a] + B.R[3 * a] * Pb.sphere_c[0] + B.R[3 * a + 1] * Pb.sphere_c[1] + B.R[3 * a + 2] * Pb.sphere_c[2];
+        dv[a] = cb[a] - ca[a], dd += dv[a] * dv[a];
+      }
+      const double d = std::sqrt(dd), delta = Pa.sphere_R + Pb.sphere_R - d;
+      if (delta > 0 && d > 0) {
+        const double n[3] = {dv[0] / d, dv[1] / d, dv[2] / d};
+        const double pt[3] = {ca[0] + (Pa.sphere_R - 0.5 * delta) * n[0], ca[1] + (Pa.sphere_R - 0.5 * delta) * n[1], ca[2] + (Pa.sphere_R - 0.5 * delta) * n[2]};
+        rec_.push(0, delta, n, pt, 1.0);
+      }
+      pr.end[0] = rec_.size();
+      continue;
+    }
     if (ta.kind == tb.kind && (*set_.texact)[si] && (*set_.texact)[sj]) {
       // Exact pairs under a law without the fused kernel: one exact record, the kind's.
       pr.analytic = true;

@@ -13,7 +13,8 @@
 // whatever the orientation, instead of a polyhedron of nodes. Only nodes whose
 // sphere fits the SDF around them to 1e-6 of the grain size are patches (a
 // sphere's LS grid, an SH fit of a sphere); elsewhere neighbouring spheres differ
-// by microns, far more than a resting depth, and the nodes stay points.
+// by microns, far more than a resting depth, and the nodes stay points. Two
+// grains that are whole spheres touch as the analytic sphere pair (PairJobs).
 #pragma once
 
 #include <reef/shape.hpp>
@@ -30,6 +31,10 @@ struct NodePatches {
   double   margin = 0;              // max over patches of delta_i - (node depth) where omega_i > 0: nodes farther out than this have no patch record
   PetscInt npatch = 0;              // nodes that are patches
   double   rms_fit = 0;             // rms over patches of the fit's residual near the surface (m)
+  // Every node a patch of one sphere (centre and radius agree to 1e-9 of the radius):
+  // two such grains touch as the analytic sphere pair, not through their nodes.
+  bool   whole_sphere = false;
+  double sphere_c[3] = {0, 0, 0}, sphere_R = 0; // body frame
 };
 
 // Fits the patches of a template's surface nodes (LS: to the grid's node values

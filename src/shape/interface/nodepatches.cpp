@@ -121,6 +121,15 @@ PetscErrorCode NodePatchesBuild(const ShapeTemplate &t, NodePatches *P)
     res2 += rs / ws, ++npatch;
   }
   P->margin = margin, P->npatch = npatch, P->rms_fit = npatch ? std::sqrt(res2 / npatch) : 0;
+  if (npatch == N && N > 0) {
+    double c[3] = {0, 0, 0}, R = 0;
+    for (PetscInt i = 0; i < N; ++i) c[0] += P->cx[i] / N, c[1] += P->cy[i] / N, c[2] += P->cz[i] / N, R += 1 / (P->kappa[i] * N);
+    bool one = true;
+    for (PetscInt i = 0; i < N && one; ++i)
+      one = std::fabs(P->cx[i] - c[0]) < 1e-9 * R && std::fabs(P->cy[i] - c[1]) < 1e-9 * R && std::fabs(P->cz[i] - c[2]) < 1e-9 * R && std::fabs(1 / P->kappa[i] - R) < 1e-9 * R;
+    P->whole_sphere = one, P->sphere_R = R;
+    for (int a = 0; a < 3; ++a) P->sphere_c[a] = c[a];
+  }
   // Neighbours through a hash of cells of size 2 hmax.
   const double                                 cs = 2 * hmax;
   std::unordered_map<long long, std::vector<PetscInt>> cells;

@@ -310,3 +310,61 @@ TEST_F(Rest, NodePatchListsGiveTheFullScansTrajectory)
       EXPECT_EQ(o[0][k].w[c], o[1][k].w[c]);
     }
 }
+
+// Two grains whose every node is a patch of one sphere touch as the analytic
+// sphere pair: an oblique, frictional collision of two LS spheres ends the same
+// whatever their orientations (with point nodes it depends on which nodes meet),
+// and as the same collision of two `sphere` grains of the same masses.
+static PetscErrorCode Collide(const Opts &shape, const double qa[4], const double qb[4], const Opts &extra, reef::ParticleRecord out[2])
+{
+  using namespace reef;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsClear(NULL));
+  for (const Opts *o : {&shape, &extra})
+    for (auto &kv : *o) PetscCall(PetscOptionsSetValue(NULL, kv.first.c_str(), kv.second.c_str()));
+  for (auto &kv : Law("feng", 0.4)) PetscCall(PetscOptionsSetValue(NULL, kv.first.c_str(), kv.second.c_str()));
+  PetscCall(PetscOptionsSetValue(NULL, "-gravity", "0,0,0"));
+  PetscCall(PetscOptionsSetValue(NULL, "-dt", "1e-5"));
+  PetscCall(PetscOptionsSetValue(NULL, "-t_final", "0.01"));
+  PetscCall(PetscOptionsSetValue(NULL, "-material_density", "2780"));
+  PetscCall(PetscOptionsSetValue(NULL, "-domain_lo", "-0.1,-0.1,-0.1"));
+  PetscCall(PetscOptionsSetValue(NULL, "-domain_hi", "0.1,0.1,0.1"));
+  PetscCall(PetscOptionsSetValue(NULL, "-dt_quiet", "1"));
+  Sim sim(PETSC_COMM_WORLD);
+  PetscCall(sim.SetFromOptions());
+  PetscCall(sim.AddShapeFromOptions(NULL, NULL));
+  std::vector<ParticleRecord> p(2);
+  p[0].x[0] = -0.0045, p[0].x[1] = -0.0015, p[0].v[0] = 0.3;
+  p[1].x[0] = 0.0045, p[1].x[1] = 0.0015, p[1].v[0] = -0.3, p[1].w[2] = 5;
+  for (int k = 0; k < 4; ++k) p[0].q[k] = qa[k], p[1].q[k] = qb[k];
+  PetscCall(sim.AddParticles(p));
+  PetscCall(sim.SetUp());
+  for (PetscInt k = 0, n = sim.StepsToRun(); k < n; ++k) PetscCall(sim.Step());
+  PetscCall(sim.Gather(p));
+  out[0] = p[0], out[1] = p[1];
+  PetscCall(PetscOptionsClear(NULL));
+  PetscFunctionReturn(0);
+}
+
+TEST_F(Rest, NodePatchSpheresCollideAsSpheresAtAnyOrientation)
+{
+  const double I[4] = {0, 0, 0, 1}, qa[4] = {0.3, -0.5, 0.1, 0.8}, qb[4] = {-0.7, 0.2, 0.4, 0.3};
+  auto         unit = [](const double q[4], double o[4]) {
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int k = 0; k < 4; ++k) o[k] = q[k] / n;
+  };
+  double ua[4], ub[4];
+  unit(qa, ua), unit(qb, ub);
+  const Opts ls = LSSphere("1000");
+  reef::ParticleRecord a[2], b[2], c[2], d[2];
+  ASSERT_EQ(Collide(ls, I, I, {}, a), 0);
+  ASSERT_EQ(Collide(ls, ua, ub, {}, b), 0);
+  ASSERT_EQ(Collide(ls, I, I, {{"-contact_node_patches", "0"}}, c), 0);
+  ASSERT_EQ(Collide(ls, ua, ub, {{"-contact_node_patches", "0"}}, d), 0);
+  double dpatch = 0, dpoint = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 3; ++k) dpatch = std::max({dpatch, std::fabs(a[i].v[k] - b[i].v[k]), 0.004 * std::fabs(a[i].w[k] - b[i].w[k])}), dpoint = std::max({dpoint, std::fabs(c[i].v[k] - d[i].v[k]), 0.004 * std::fabs(c[i].w[k] - d[i].w[k])});
+  printf("LS spheres after an oblique collision: v = %.6f %.6f m/s, w_z = %.4f rad/s; other orientations differ by %.3g m/s with patches, %.3g with point nodes\n", b[0].v[0], b[0].v[1], b[0].w[2], dpatch, dpoint);
+  EXPECT_LT(dpatch, 1e-12);
+  EXPECT_GT(dpoint, 1e-4);
+}
