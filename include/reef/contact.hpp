@@ -46,13 +46,12 @@ struct Intrusions {
   std::vector<double>   w;   // area weight of the node (m^2); 1 for analytic point contacts
   std::vector<double>   g;   // |grad Phi| at the node (1 for exact distances): d(depth)/d(position) = g n
   // Node patches (reef/private/patches.hpp), filled only up to the last patch record
-  // (a step without patches never touches them; Patch(r) reads them):
+  // (a step without patches never touches them):
   // k, > 0 the relative curvature of a patch record, whose w is its share of the
   // cap's area and d the depth of its sphere, 0 a node point; gw, 3 per record,
   // world frame, d(ln w)/d(rotation of the node's body) at fixed depth, so that the
   // couple -E_i gw of the weight keeps the energy conserved.
   std::vector<double>   k, gw;
-  bool Patch(PetscInt r) const { return (size_t)r < k.size() && k[r] > 0; }
   PetscInt size() const { return (PetscInt)d.size(); }
   void clear() { node.clear(); d.clear(); n.clear(); p.clear(); w.clear(); g.clear(); k.clear(); gw.clear(); }
   // A patch record: a node record with its curvature and weight gradient.

@@ -147,18 +147,12 @@ void Interactions::PairJobs(const InteractionInput &in)
       A.radius = Pa.sphere_R, B.radius = Pb.sphere_R;
       pr.analytic = true;
       pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-      double ca[3], cb[3], dv[3], dd = 0;
+      double ca[3], cb[3];
       for (int a = 0; a < 3; ++a) {
         ca[a] = A.x[a] + A.R[3 * a] * Pa.sphere_c[0] + A.R[3 * a + 1] * Pa.sphere_c[1] + A.R[3 * a + 2] * Pa.sphere_c[2];
         cb[a] = B.x[a] + B.R[3 * a] * Pb.sphere_c[0] + B.R[3 * a + 1] * Pb.sphere_c[1] + B.R[3 * a + 2] * Pb.sphere_c[2];
-        dv[a] = cb[a] - ca[a], dd += dv[a] * dv[a];
       }
-      const double d = std::sqrt(dd), delta = Pa.sphere_R + Pb.sphere_R - d;
-      if (delta > 0 && d > 0) {
-        const double n[3] = {dv[0] / d, dv[1] / d, dv[2] / d};
-        const double pt[3] = {ca[0] + (Pa.sphere_R - 0.5 * delta) * n[0], ca[1] + (Pa.sphere_R - 0.5 * delta) * n[1], ca[2] + (Pa.sphere_R - 0.5 * delta) * n[2]};
-        rec_.push(0, delta, n, pt, 1.0);
-      }
+      SpherePairRecord(ca, Pa.sphere_R, cb, Pb.sphere_R, rec_);
       pr.end[0] = rec_.size();
       continue;
     }

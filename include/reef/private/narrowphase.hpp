@@ -115,24 +115,28 @@ inline float ClearanceFloat(double r)
   return f;
 }
 
-struct PlaneEval;
-// Node i of I (depth d behind the plane of inward normal n, O's frame) as a node
-// patch (reef/private/patches.hpp): a point record when it is a point node, else
-// the record of its osculating sphere -- depth delta_i, at the sphere's deepest
-// point, the plane's curvature 0 -- weighted by omega_i there, or none.
-// q_O = M q_I + t as in IntrudeKernel.
-inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, double d, const double n[3], const double M[9], const double t[3], const BodyState &O,
-                      const BodyState &I, Intrusions &out, NodePatchSum *memo)
+// Two spheres (centres ca, cb, radii Ra, Rb): overlap Ra + Rb - d along the line of
+// centres, the point midway through the overlap; no record when apart.
+inline void SpherePairRecord(const double ca[3], double Ra, const double cb[3], double Rb, Intrusions &rec)
 {
-  const double nw[3] = {O.R[0] * n[0] + O.R[1] * n[1] + O.R[2] * n[2], O.R[3] * n[0] + O.R[4] * n[1] + O.R[5] * n[2], O.R[6] * n[0] + O.R[7] * n[1] + O.R[8] * n[2]};
-  const double kap   = P.kappa[i];
-  if (!(kap > 0)) {
-    if (!(d > 0)) return;
-    const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
-    const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1], I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
-    out.push(i, d, nw, pw, nd.w[i], 1.0);
-    return;
-  }
+  const double d0 = cb[0] - ca[0], d1 = cb[1] - ca[1], d2 = cb[2] - ca[2];
+  const double rr = Ra + Rb, dd = d0 * d0 + d1 * d1 + d2 * d2;
+  const double d = std::sqrt(dd), delta = rr - d;
+  if (!(delta > 0 && d > 0)) return;
+  const double n[3] = {d0 / d, d1 / d, d2 / d}, s = Ra - 0.5 * delta;
+  const double pt[3] = {ca[0] + s * n[0], ca[1] + s * n[1], ca[2] + s * n[2]};
+  rec.push(0, delta, n, pt, 1.0);
+}
+
+struct PlaneEval;
+// Node i of I, a patch node (reef/private/patches.hpp), against the plane of inward
+// normal n (O's frame): the record of its osculating sphere -- depth delta_i, at the
+// sphere's deepest point, the plane's curvature 0 -- weighted by omega_i there, or
+// none. q_O = M q_I + t as in IntrudeKernel.
+inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double n[3], const double M[9], const double t[3], const BodyState &O, const BodyState &I,
+                      Intrusions &out, NodePatchSum *memo)
+{
+  const double kap = P.kappa[i];
   const double R = 1 / kap, c[3] = {P.cx[i], P.cy[i], P.cz[i]};
   const double co[3] = {M[0] * c[0] + M[1] * c[1] + M[2] * c[2] + t[0], M[3] * c[0] + M[4] * c[1] + M[5] * c[2] + t[1], M[6] * c[0] + M[7] * c[1] + M[8] * c[2] + t[2]};
   const double delta = R - (n[0] * co[0] + n[1] * co[1] + n[2] * co[2]);
@@ -148,6 +152,7 @@ inline void EmitPatch(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, 
   const double po[3] = {co[0] - R * n[0], co[1] - R * n[1], co[2] - R * n[2]};
   const double pw[3] = {O.R[0] * po[0] + O.R[1] * po[1] + O.R[2] * po[2] + O.x[0], O.R[3] * po[0] + O.R[4] * po[1] + O.R[5] * po[2] + O.x[1],
                         O.R[6] * po[0] + O.R[7] * po[1] + O.R[8] * po[2] + O.x[2]};
+  const double nw[3] = {O.R[0] * n[0] + O.R[1] * n[1] + O.R[2] * n[2], O.R[3] * n[0] + O.R[4] * n[1] + O.R[5] * n[2], O.R[6] * n[0] + O.R[7] * n[1] + O.R[8] * n[2]};
   out.push_patch(i, delta, nw, pw, om * 2 * M_PI * delta * R, kap, gw);
 }
 
@@ -187,9 +192,12 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     // Node i with Phi and grad Phi of O at its place: a record when it is inside.
     auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
       if constexpr (std::is_same_v<Eval, PlaneEval>)
-        if (I.patches) { // a node outside the moved plane has no patch record (the lists skip it)
-          if (phi > 0) EmitPatch(*I.patches, nd, i, phi - e.shift, e.n, M, t, O, I, out, &e.memo);
-          return;
+        if (I.patches) {
+          if (I.patches->kappa[i] > 0) { // a patch; none outside the moved plane (the lists skip those)
+            if (phi > 0) EmitPatch(*I.patches, nd, i, e.n, M, t, O, I, out, &e.memo);
+            return;
+          }
+          phi -= e.shift; // a point node: its depth behind the plane itself
         }
       if (!(phi > 0)) return;
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);

@@ -41,21 +41,6 @@ struct NodePatches {
 // around each node; other kinds: to the SDF on a small lattice).
 PetscErrorCode NodePatchesBuild(const ShapeTemplate &t, NodePatches *p);
 
-// omega_i(q): node i's share of the partition of unity at q (body frame).
-inline double NodePatchWeight(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double q[3])
-{
-  auto psi = [&](PetscInt j) {
-    const double dx = q[0] - nd.x[j], dy = q[1] - nd.y[j], dz = q[2] - nd.z[j];
-    const double u  = 1 - (dx * dx + dy * dy + dz * dz) * P.h2inv[j];
-    return u > 0 ? u * u * u : 0.0;
-  };
-  const double self = psi(i);
-  if (!(self > 0)) return 0;
-  double sum = self;
-  for (PetscInt k = P.off[i]; k < P.off[i + 1]; ++k) sum += psi(P.nbr[k]);
-  return self / sum;
-}
-
 // The sum of the psi_j at a point and its gradient, kept for the next patch of
 // the same pair side: on a sphere every patch has the same deepest point, so
 // the sum over the ~30 neighbours is made once per contact, not once per patch.
@@ -64,7 +49,8 @@ struct NodePatchSum {
   double q[3] = {0, 0, 0}, sum = 0, grad[3] = {0, 0, 0};
 };
 
-// omega_i(q) and its gradient in q. A sum kept in `memo` for a point within
+// omega_i(q), node i's share of the partition of unity at q (body frame), and its
+// gradient in q. A sum kept in `memo` for a point within
 // 1e-9 h_i of q is used as it is (a relative change of the weights of ~1e-9).
 inline double NodePatchWeightGrad(const NodePatches &P, const SurfaceNodes &nd, PetscInt i, const double q[3], double grad[3], NodePatchSum *memo = nullptr)
 {

@@ -368,3 +368,40 @@ TEST_F(Rest, NodePatchSpheresCollideAsSpheresAtAnyOrientation)
   EXPECT_LT(dpatch, 1e-12);
   EXPECT_GT(dpoint, 1e-4);
 }
+
+// The same launch across sizes, grids, node counts, laws and parameters, each
+// against the `sphere` shape under the same law and step (docs/contact.md).
+TEST_F(Rest, NodePatchSpheresRollAsTheSphereShapeAcrossSizesAndLaws)
+{
+  struct Case {
+    Opts        shape;
+    const char *law;
+    double      mu, zeta, R, dt;
+  };
+  auto ls = [](const char *r, const char *n, const char *cells) {
+    return Opts{{"-shape_type", "ls"}, {"-shape_ls_from", "sphere"}, {"-shape_ls_radius", r}, {"-shape_ls_nodes", n}, {"-shape_ls_cells", cells}};
+  };
+  const std::vector<Case> cases = {
+    {ls("0.004", "20000", "24"), "feng", 0.3, 0.3, 0.004, 1e-5},
+    {ls("0.004", "1500", "16"), "feng", 0.3, 0.3, 0.004, 1e-5},
+    {ls("0.002", "3333", "30"), "feng", 0.5, 0.1, 0.002, 2e-6},
+    {ls("0.004", "1000", "24"), "hertz", 0.3, 0.3, 0.004, 1e-5},
+    {{{"-shape_type", "sh"}, {"-shape_sh_from", "sphere"}, {"-shape_sh_radius", "0.003"}, {"-shape_sh_degree", "5"}, {"-shape_sh_nodes", "2500"}}, "feng", 0.4, 0.5, 0.003, 2e-6},
+  };
+  for (const Case &c : cases) {
+    double v[2];
+    for (int k = 0; k < 2; ++k) {
+      Single s;
+      s.shape = k ? c.shape : Opts{{"-shape_type", "sphere"}, {"-shape_sphere_radius", std::to_string(c.R)}};
+      s.law = Law(c.law, c.mu, c.zeta), s.gap = 0, s.t_final = 0.4, s.v[0] = 0.5, s.dt = c.dt;
+      if (!std::strcmp(c.law, "hertz")) s.law.push_back({"-contact_E", "1e8"}), s.law.push_back({"-contact_restitution", "0.5"});
+      std::vector<Sample> o;
+      ASSERT_EQ(RunSingle(s, 4000, o), 0);
+      v[k] = o.back().v[0];
+    }
+    std::string what;
+    for (auto &kv : c.shape) what += " " + kv.second;
+    printf("%s, %s, mu %g, zeta %g, dt %g: rolls on at %.6g m/s, sphere shape %.6g (%+.2g)\n", what.c_str(), c.law, c.mu, c.zeta, c.dt, v[1], v[0], v[1] / v[0] - 1);
+    EXPECT_NEAR(v[1], v[0], 0.005 * v[0]);
+  }
+}

@@ -40,6 +40,23 @@ bool SameRecords(const Intrusions &a, const Intrusions &b)
   return a.node == b.node && a.d == b.d && a.n == b.n && a.p == b.p && a.w == b.w && a.g == b.g; // exact comparison
 }
 
+// One step of a pair side by side through its lists and through the full scan:
+// the number of records, or -1 (with the failure reported) when they differ.
+PetscInt ListsAgainstFullScan(const std::vector<BodyState> &bodies, NarrowCache &cache, NarrowStats &st_list, NarrowStats &st_full, double dt, PetscInt step)
+{
+  const PetscInt           jobs[2] = {0, 1};
+  std::vector<ContactPair> p_list(1), p_full(1);
+  p_list[0].cache = &cache;
+  Intrusions  r_list, r_full;
+  NarrowInput in_list{&p_list, &bodies, &st_list, dt}, in_full{&p_full, &bodies, &st_full, dt};
+  LSIntrudeKernel(in_list, jobs, 2, r_list);
+  LSIntrudeKernel(in_full, jobs, 2, r_full);
+  bool same = SameRecords(r_list, r_full);
+  for (int k = 0; k < 2; ++k) same = same && p_list[0].end[k] - p_list[0].begin[k] == p_full[0].end[k] - p_full[0].begin[k];
+  EXPECT_TRUE(same) << "step " << step << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
+  return same ? r_full.size() : -1;
+}
+
 } // namespace
 
 // hop, hop_turn: the largest jump of B (m) and turn (rad); 5 % of steps jump.
@@ -68,16 +85,9 @@ static void Wander(double hop, double hop_turn, double step, double turn)
     R = Eigen::AngleAxisd(rv.norm(), rv.normalized()).toRotationMatrix();
     const Vec3             v = d / dt;
     std::vector<BodyState> bodies{State(*ta, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), Vec3::Zero()), State(*tb, x, R, v, w)};
-    const PetscInt         jobs[2] = {0, 1};
-    std::vector<ContactPair> p_list(1), p_full(1);
-    p_list[0].cache = &cache;
-    Intrusions  r_list, r_full;
-    NarrowInput in_list{&p_list, &bodies, &st_list, dt}, in_full{&p_full, &bodies, &st_full, dt};
-    LSIntrudeKernel(in_list, jobs, 2, r_list);
-    LSIntrudeKernel(in_full, jobs, 2, r_full);
-    ASSERT_TRUE(SameRecords(r_list, r_full)) << "step " << s << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
-    for (int k = 0; k < 2; ++k) ASSERT_EQ(p_list[0].end[k] - p_list[0].begin[k], p_full[0].end[k] - p_full[0].begin[k]);
-    touching += r_full.size() > 0, records += r_full.size();
+    const PetscInt n = ListsAgainstFullScan(bodies, cache, st_list, st_full, dt, s);
+    ASSERT_GE(n, 0);
+    touching += n > 0, records += n;
   }
   // The motion is a real test: contact most of the time, lists served and remade, far fewer evaluations.
   EXPECT_GT(touching, nsteps / 3) << records << " records";
@@ -107,15 +117,9 @@ TEST(NarrowLists, RecordsEqualTheFullScanWhenAGrainSpinsInPlace)
     const Mat3             R = Eigen::AngleAxisd(0.2 + dth * s, Vec3(0, 0, 1)).toRotationMatrix();
     std::vector<BodyState> bodies{State(*ta, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), Vec3::Zero()),
                                   State(*tb, Vec3(0.0107, 0, 0), R, Vec3::Zero(), Vec3(0, 0, dth / dt))};
-    const PetscInt         jobs[2] = {0, 1};
-    std::vector<ContactPair> p_list(1), p_full(1);
-    p_list[0].cache = &cache;
-    Intrusions  r_list, r_full;
-    NarrowInput in_list{&p_list, &bodies, &st_list, dt}, in_full{&p_full, &bodies, &st_full, dt};
-    LSIntrudeKernel(in_list, jobs, 2, r_list);
-    LSIntrudeKernel(in_full, jobs, 2, r_full);
-    ASSERT_TRUE(SameRecords(r_list, r_full)) << "step " << s << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
-    touching += r_full.size() > 0;
+    const PetscInt n = ListsAgainstFullScan(bodies, cache, st_list, st_full, dt, s);
+    ASSERT_GE(n, 0);
+    touching += n > 0;
   }
   // Each tip pokes in once a turn (about 4 turns): in contact part of the time, lists served.
   EXPECT_GT(touching, 100);

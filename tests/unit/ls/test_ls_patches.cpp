@@ -2,7 +2,8 @@
 // template, the partition of unity of their weights, and a wall that sees an LS
 // sphere as the exact sphere at any orientation (docs/contact.md).
 #include <gtest/gtest.h>
-#include <reef/ls.hpp>
+#include "lstest.hpp"
+
 #include <reef/private/narrowphase.hpp>
 
 #include <cmath>
@@ -11,16 +12,6 @@
 using namespace reef;
 
 namespace {
-
-std::shared_ptr<ShapeTemplate> Template(const std::string &from, double R, PetscInt nodes, Vec3 axes = Vec3::Zero(), PetscInt cells = 20)
-{
-  LSBuildSpec sp;
-  sp.from = from, sp.radius = R, sp.cells = cells, sp.nodes.n = nodes;
-  if (axes.norm() > 0) sp.axes = axes;
-  std::shared_ptr<ShapeTemplate> t;
-  EXPECT_EQ(LSTemplateCreate(PETSC_COMM_SELF, sp, &t), 0);
-  return t;
-}
 
 PetscInt Nearest(const SurfaceNodes &nd, const Vec3 &p)
 {
@@ -37,8 +28,41 @@ PetscInt Nearest(const SurfaceNodes &nd, const Vec3 &p)
 double WeightSum(const NodePatches &P, const SurfaceNodes &nd, const Vec3 &q)
 {
   double s = 0;
-  for (PetscInt i = 0; i < nd.size(); ++i) s += NodePatchWeight(P, nd, i, q.data());
+  double g[3];
+  for (PetscInt i = 0; i < nd.size(); ++i) s += NodePatchWeightGrad(P, nd, i, q.data(), g);
   return s;
+}
+
+// The grain t (its patches P, or none) at x with rotation Rot against the floor
+// z = 0 through the wall kernel and the law: the force and torque on the grain
+// and the contact energy.
+struct WallOut {
+  Vec3   f, tb;
+  double pe;
+};
+WallOut WallPair(const ContactLaw &law, const ShapeTemplate &t, const NodePatches *P, const Vec3 &x, const Mat3 &Rot)
+{
+  static const double  nz[3] = {0, 0, 1};
+  static ShapeTemplate plane = PlaneTemplate("floor", nz);
+  std::vector<ContactPair> pairs(1);
+  pairs[0].gid_a = -1, pairs[0].gid_b = 0;
+  std::vector<BodyState> st(2);
+  BodyState             &A = st[0], &B = st[1];
+  for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
+  A.x[0] = x[0], A.x[1] = x[1], A.x[2] = 0, A.mass = 0, A.size = A.radius = 0, A.shape = &plane; // the plane's origin below the grain
+  for (int a = 0; a < 3; ++a) {
+    B.x[a] = x[a];
+    for (int b = 0; b < 3; ++b) B.R[3 * a + b] = Rot(a, b);
+  }
+  B.mass = 1e-3, B.size = t.equivalent_diameter, B.radius = 0.5 * B.size, B.shape = &t, B.patches = P;
+  Intrusions     rec;
+  NarrowInput    in{&pairs, &st};
+  const PetscInt jobs[1] = {0};
+  IntrudeKernel<PlaneEval>(in, jobs, 1, rec);
+  ContactWork wk;
+  wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;
+  EXPECT_EQ(law.ComputeForces(wk), 0);
+  return {Vec3(pairs[0].f), Vec3(pairs[0].tb), wk.potential_energy};
 }
 
 } // namespace
@@ -120,15 +144,7 @@ TEST(NodePatches, AWallSeesTheExactSphereAtAnyOrientation)
   auto         t = Template("sphere", R, 1000);
   NodePatches  P;
   ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
-  ASSERT_EQ(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng), 0);
-  PetscOptionsSetValue(NULL, "-patch_contact_type", "feng");
-  PetscOptionsSetValue(NULL, "-patch_contact_kn", "2e5");
-  PetscOptionsSetValue(NULL, "-patch_contact_mu", "0");
-  std::unique_ptr<ContactLaw> law;
-  ASSERT_EQ(ContactLawCreate(PETSC_COMM_SELF, "patch_", &law), 0);
-  ASSERT_EQ(law->SetUp(), 0);
-  const double  nz[3] = {0, 0, 1};
-  ShapeTemplate plane = PlaneTemplate("floor", nz);
+  auto          law = Feng("patch_", kn, 0, 0);
   const double  dn = t->equivalent_diameter, X = cs * delta / dn;
   const double  F0 = 4 * R / dn * kn * delta * X / std::sqrt(1 + X * X);
   const double  E0 = 4 * R / dn * kn * (dn / cs) * (dn / cs) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
@@ -137,29 +153,14 @@ TEST(NodePatches, AWallSeesTheExactSphereAtAnyOrientation)
   double        ferr[2] = {0, 0}, eerr = 0, terr = 0;
   for (int k = 0; k < 50; ++k) {
     const Mat3 Rot = Eigen::AngleAxisd(M_PI * U(rng), Vec3(U(rng), U(rng), U(rng)).normalized()).toRotationMatrix();
+    const Vec3 x(U(rng) * 0.01, U(rng) * 0.01, R - delta);
     for (int patches = 0; patches < 2; ++patches) {
-      std::vector<ContactPair> pairs(1);
-      pairs[0].gid_a = -1, pairs[0].gid_b = 0;
-      std::vector<BodyState> st(2);
-      BodyState             &A = st[0], &B = st[1];
-      for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
-      A.x[0] = U(rng) * 0.01, A.x[1] = U(rng) * 0.01, A.x[2] = 0, A.mass = 0, A.size = A.radius = 0, A.shape = &plane;
-      B.x[0] = A.x[0] + U(rng) * 1e-3, B.x[1] = A.x[1], B.x[2] = R - delta;
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) B.R[3 * a + b] = Rot(a, b);
-      B.mass = 1e-3, B.size = dn, B.radius = 0.5 * dn, B.shape = t.get(), B.patches = patches ? &P : nullptr;
-      Intrusions     rec;
-      NarrowInput    in{&pairs, &st};
-      const PetscInt jobs[1] = {0};
-      IntrudeKernel<PlaneEval>(in, jobs, 1, rec);
-      ContactWork wk;
-      wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;
-      ASSERT_EQ(law->ComputeForces(wk), 0);
-      ferr[patches] = std::max(ferr[patches], std::fabs(pairs[0].f[2] / F0 - 1));
+      const WallOut o = WallPair(*law, *t, patches ? &P : nullptr, x, Rot);
+      ferr[patches]   = std::max(ferr[patches], std::fabs(o.f[2] / F0 - 1));
       if (patches) {
-        eerr = std::max(eerr, std::fabs(wk.potential_energy / E0 - 1));
-        terr = std::max(terr, Vec3(pairs[0].tb).norm() / (F0 * R));
-        EXPECT_LT(std::hypot(pairs[0].f[0], pairs[0].f[1]), 1e-12 * F0);
+        eerr = std::max(eerr, std::fabs(o.pe / E0 - 1));
+        terr = std::max(terr, o.tb.norm() / (F0 * R));
+        EXPECT_LT(std::hypot(o.f[0], o.f[1]), 1e-12 * F0);
       }
     }
   }
@@ -183,36 +184,12 @@ TEST(NodePatches, ForceAndTorqueAreTheGradientOfTheEnergyWherePatchesMeetPoints)
   ASSERT_EQ(NodePatchesBuild(*t, &P), 0);
   for (PetscInt i = 0; i < t->nodes.size(); ++i)
     if (t->nodes.z[i] > 0) P.kappa[i] = 0;
-  ASSERT_EQ(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng), 0);
-  PetscOptionsSetValue(NULL, "-grad_contact_type", "feng");
-  PetscOptionsSetValue(NULL, "-grad_contact_kn", "2e5");
-  PetscOptionsSetValue(NULL, "-grad_contact_mu", "0");
-  std::unique_ptr<ContactLaw> law;
-  ASSERT_EQ(ContactLawCreate(PETSC_COMM_SELF, "grad_", &law), 0);
-  ASSERT_EQ(law->SetUp(), 0);
-  const double  nz[3] = {0, 0, 1};
-  ShapeTemplate plane = PlaneTemplate("floor", nz);
-  // Energy, force and torque on the sphere with its body z axis tipped by `tilt` about x, centre at height z.
+  auto law = Feng("grad_", 2e5, 0, 0);
+  // Energy, force and torque on the sphere with rotation Rot, centre at height z.
   auto eval = [&](const Mat3 &Rot, double z, Vec3 *F, Vec3 *T) {
-    std::vector<ContactPair> pairs(1);
-    pairs[0].gid_a = -1, pairs[0].gid_b = 0;
-    std::vector<BodyState> st(2);
-    BodyState             &A = st[0], &B = st[1];
-    for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
-    A.x[0] = A.x[1] = A.x[2] = 0, A.mass = 0, A.size = A.radius = 0, A.shape = &plane;
-    B.x[0] = B.x[1] = 0, B.x[2] = z;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) B.R[3 * a + b] = Rot(a, b);
-    B.mass = 1e-3, B.size = t->equivalent_diameter, B.radius = 0.5 * B.size, B.shape = t.get(), B.patches = &P;
-    Intrusions     rec;
-    NarrowInput    in{&pairs, &st};
-    const PetscInt jobs[1] = {0};
-    IntrudeKernel<PlaneEval>(in, jobs, 1, rec);
-    ContactWork wk;
-    wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;
-    EXPECT_EQ(law->ComputeForces(wk), 0);
-    if (F) *F = Vec3(pairs[0].f), *T = Vec3(pairs[0].tb);
-    return wk.potential_energy;
+    const WallOut o = WallPair(*law, *t, &P, Vec3(0, 0, z), Rot);
+    if (F) *F = o.f, *T = o.tb;
+    return o.pe;
   };
   double worst = 0;
   int    cases = 0;

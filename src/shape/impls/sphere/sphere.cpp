@@ -42,17 +42,10 @@ double SphereSdf(const ShapeTemplate &t, const double p[3], double g[3])
   return v;
 }
 
-// Two spheres: overlap R_a + R_b - d along the line of centres, the point midway
-// through the overlap.
+// Two spheres: their one exact record (SpherePairRecord).
 void SphereExactPair(const ShapeTemplate &ta, const double xa[3], const ShapeTemplate &tb, const double xb[3], Intrusions &rec)
 {
-  const double d0 = xb[0] - xa[0], d1 = xb[1] - xa[1], d2 = xb[2] - xa[2];
-  const double rr = ta.bounding_radius + tb.bounding_radius, dd = d0 * d0 + d1 * d1 + d2 * d2;
-  const double d = std::sqrt(dd), delta = rr - d;
-  if (!(delta > 0 && d > 0)) return;
-  const double n[3] = {d0 / d, d1 / d, d2 / d}, s = ta.bounding_radius - 0.5 * delta;
-  const double pt[3] = {xa[0] + s * n[0], xa[1] + s * n[1], xa[2] + s * n[2]};
-  rec.push(0, delta, n, pt, 1.0);
+  SpherePairRecord(xa, ta.bounding_radius, xb, tb.bounding_radius, rec);
 }
 
 // A sphere at height h above a plane: overlap R - h, the point midway through it.

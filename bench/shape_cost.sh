@@ -1,0 +1,30 @@
+#!/bin/bash
+# Cost per contact of LS 6,000 nodes, SH degree 10 (table) and SH degree 10 (exact)
+# on the settled 300-grain beds of bench/bed_bench.sh (built there first), restarted
+# for STEPS steps each, the three alternating REPS times so that the VM's drift hits
+# them alike. Prints us per contact and step for every run, and the load before and after.
+#   usage: bench/shape_cost.sh BUILD_DIR      env: STEPS (3000), REPS (5)
+set -euo pipefail
+b=${1:?usage: bench/shape_cost.sh BUILD_DIR}
+steps=${STEPS:-3000} reps=${REPS:-5} out="$b/bench-bed"
+common=(-contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3 -material_density 2780 -dt 1e-5
+        -n_particles 300 -wall_box_hi 0.1,0.08,0.3 -generator_hi 0.1,0.08,0.29 -dt_quiet)
+ls=(-shape_type ls -shape_ls_from ellipsoid -shape_ls_axes 0.005,0.004,0.0035 -shape_ls_nodes 6000)
+sh() { echo -shape_type sh -shape_sh_from ellipsoid -shape_sh_axes 0.005,0.004,0.0035 -shape_sh_nodes 1000 -shape_sh_degree 10 -shape_sh_eval "$1"; }
+for bed in bed_300_ls_6000 bed_300_sh10_table_1000 bed_300_sh10_exact_1000; do
+  [ -f "$out/$bed.h5" ] || { echo "no $out/$bed.h5: build it with bench/bed_bench.sh (SHAPE=ls, SHAPE=sh EVAL=table, SHAPE=sh EVAL=exact)" >&2; exit 2; }
+done
+run() { # name bed args...
+  local name=$1 bed=$2; shift 2
+  "$b/bin/ex3" "$@" "${common[@]}" -restart "$out/$bed.h5" -steps "$steps" -t_final 100 -summary "$out/cost_$name.json" > /dev/null
+  /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(f\"{sys.argv[2]:10s} {d['wall_seconds']/$steps/d['contacts']*1e6:.3f} us per contact ({d['contacts']} contacts, {d['wall_seconds']:.2f} s)\")" "$out/cost_$name.json" "$name"
+}
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+for k in $(seq "$reps"); do
+  run ls6000 bed_300_ls_6000 "${ls[@]}"
+  # shellcheck disable=SC2046
+  run sh_table bed_300_sh10_table_1000 $(sh table)
+  # shellcheck disable=SC2046
+  run sh_exact bed_300_sh10_exact_1000 $(sh exact)
+done
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
