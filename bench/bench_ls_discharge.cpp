@@ -10,13 +10,22 @@
 // x y z r per line) and the orientations from its spaceRot(i, n) (z axis onto
 // the i-th direction of a spiral), so both codes start from the same column
 // (up to each template's own frame: ReefDEM sorts the axes by extent).
-//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-precision double|float|int8] [-positions FILE]
-// Prints one line per chunk: ms per step (wall clock) and the contacts.
+// -save FILE writes a checkpoint at the end; -restart FILE (Sim's option) then goes on
+// from it, so that the flowing part of the run is timed alone (same scene options).
+//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-precision double|float|int8] [-positions FILE] [-save FILE]
+// Prints one line per chunk: ms per step (wall clock) and the contacts. Under
+// valgrind --tool=callgrind --instr-atstart=no the steps alone are instrumented
+// (the set-up, seconds of grid building, runs at native speed).
 #include <reef/ls.hpp>
 #include <reef/reef.hpp>
 
 #include <cmath>
 #include <fstream>
+#if __has_include(<valgrind/callgrind.h>)
+  #include <valgrind/callgrind.h>
+#else
+  #define CALLGRIND_START_INSTRUMENTATION
+#endif
 #include <sstream>
 
 using namespace reef;
@@ -30,8 +39,9 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &n, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-nodes", &nodes, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-cells", &cells, NULL));
-  char pos[PETSC_MAX_PATH_LEN] = "";
+  char pos[PETSC_MAX_PATH_LEN] = "", save[PETSC_MAX_PATH_LEN] = "";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-positions", pos, sizeof(pos), NULL));
+  PetscCall(PetscOptionsGetString(NULL, NULL, "-save", save, sizeof(save), NULL));
   const char *precs[] = {"double", "float", "int8"}; // storage of the grid values, as -shape_ls_precision
   PetscInt    iprec   = 0;
   PetscCall(PetscOptionsGetEList(NULL, NULL, "-precision", precs, 3, &iprec, NULL));
@@ -119,6 +129,7 @@ static PetscErrorCode Run()
   PetscCall(sim.SetUp());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "REEF_LS_BENCH setup: 5 templates in %.2f s; %d particles, %d nodes each, dt %g s (%.3f of the critical step)\n", tbuild, (int)n, (int)nodes, sim.Dt(),
                         sim.Dt() / sim.CriticalTimeStep()));
+  CALLGRIND_START_INSTRUMENTATION;
   PetscCall(sim.Step());
   SimStats st0;
   PetscCall(sim.Stats(&st0));
@@ -134,6 +145,7 @@ static PetscErrorCode Run()
                           (st.narrow_lists_built - st0.narrow_lists_built) / chunk, (st.narrow_lists_served - st0.narrow_lists_served) / chunk));
     st0 = st;
   }
+  if (save[0]) PetscCall(sim.WriteCheckpoint(save));
   PetscFunctionReturn(0);
 }
 

@@ -112,17 +112,20 @@ struct LSGrid {
   // 1-Lipschitz field), and |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex
   // combination of corner values each within its distance of phi), hence
   // max_ball Phi_I <= Phi_I(c) + min(sqrt(3) r, r + sqrt(3) h + 2 err).
-  // A centre outside the box is moved onto it and r grown by the move.
-  bool BallOutside(const double c[3], double r) const
+  // A centre outside the box is moved onto it and r grown by the move. When the ball
+  // is not outside, *rc (if not null) gets OutsideRadius(c) from the same lookup.
+  bool BallOutside(const double c[3], double r, double *rc = nullptr) const
   {
     double       q[3];
     const double d2 = ClampToBox(c, q);
     if (d2 > r * r) return true; // the shape lies inside the box
-    const double rr = r + std::sqrt(d2);
+    const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
     const double val = Eval(q, g);
     const double m1 = 1.7320508075688772 * rr, m2 = rr + MarginH();
-    return val + (m1 < m2 ? m1 : m2) < 0;
+    if (val + (m1 < m2 ? m1 : m2) < 0) return true;
+    if (rc) *rc = ClearanceOf(val, s);
+    return false;
   }
   double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
   // q: c moved onto the grid box; returns |c - q|^2.
@@ -187,6 +190,7 @@ struct LSEval {
   double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
   bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
   double OutsideRadius(const double c[3]) const { return g->OutsideRadius(c); }
+  bool   BallOutsideClear(const double c[3], double r, double *rc) const { return g->BallOutside(c, r, rc); }
   double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(p, gr, clear); } // bit for bit Sdf and OutsideRadius
 };
 

@@ -15,6 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -73,6 +75,7 @@ IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
 struct NarrowSide {
   std::vector<PetscInt> nodes;           // ascending
   std::vector<float>    clear;           // per listed node: it cannot reach O while `moved` stays under this (rounded down)
+  std::vector<float>    block_clear;     // min of clear over each NARROW_BLOCK listed nodes: a block above `moved` is skipped whole
   double   M0[9] = {0}, t0[3] = {0};
   double   Mp[9] = {0}, tp[3] = {0};     // the frame of the last step served
   double   moved = 0;                    // sum over the steps served of each step's motion bound: bounds any node's path since the list was made
@@ -91,6 +94,9 @@ struct NarrowCache {
 // one that served 256 steps with the motion under a quarter of it halves (down
 // to 0.1%) -- a short list in a settled bed, few rebuilds in a flowing one.
 inline constexpr double NARROW_REACH0 = 1e-2, NARROW_REACH_MAX = 3e-1, NARROW_REACH_MIN = 1e-3;
+// Listed nodes per block of block_clear. A flowing bed lists ~200 nodes per side and
+// evaluates a few per step: the scan then reads one float per 16 nodes.
+inline constexpr size_t NARROW_BLOCK = 16;
 
 // Phi, grad Phi and OutsideRadius at one point: from one evaluation where the
 // evaluator offers it (SdfClear), else from its two calls.
@@ -107,11 +113,37 @@ inline double SdfClear(const Eval &e, const double q[3], double g[3], double *cl
     return e.Sdf(q, g);
   }
 }
-// A clearance as stored in a list: rounded down to float, so still a bound.
+// The float next to f >= 0, up or down: std::nextafter for these arguments (the bit
+// pattern of a non-negative float orders as the value), without its library call.
+inline float FloatStep(float f, int dir)
+{
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  u = dir > 0 ? u + 1 : (u ? u - 1 : 0);
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+// BallOutside(c, r), and when it fails OutsideRadius(c) in *rc: from one evaluation
+// where the evaluator offers it (BallOutsideClear), else from its two calls.
+template <class Eval, class = void>
+struct HasBallOutsideClear : std::false_type {};
+template <class Eval>
+struct HasBallOutsideClear<Eval, std::void_t<decltype(std::declval<const Eval &>().BallOutsideClear(nullptr, 0.0, nullptr))>> : std::true_type {};
+template <class Eval>
+inline bool BallOutsideClear(const Eval &e, const double c[3], double r, double *rc)
+{
+  if constexpr (HasBallOutsideClear<Eval>::value) return e.BallOutsideClear(c, r, rc);
+  else {
+    if (e.BallOutside(c, r)) return true;
+    *rc = e.OutsideRadius(c);
+    return false;
+  }
+}
+// The float next to: rounded down to float, so still a bound.
 inline float ClearanceFloat(double r)
 {
   float f = (float)r;
-  if ((double)f > r) f = std::nextafter(f, 0.0f);
+  if ((double)f > r) f = FloatStep(f, -1);
   return f;
 }
 
@@ -251,25 +283,36 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           }
           // Compared in float against moved rounded up: a node skipped is still one
           // whose clearance is above moved (one at the rounding is evaluated, which
-          // is always exact). The scan to the next node to evaluate is a tight loop.
+          // is always exact). A block whose least clearance is above it is skipped
+          // whole; the nodes evaluated, and their order, are those of a node scan.
           float mf = (float)moved;
-          if ((double)mf < moved) mf = std::nextafter(mf, std::numeric_limits<float>::infinity());
-          const size_t nl   = co->nodes.size();
-          float       *cl   = co->clear.data();
+          if ((double)mf < moved) mf = FloatStep(mf, +1);
+          const size_t nl   = co->nodes.size(), nb = co->block_clear.size();
+          float       *cl   = co->clear.data(), *bc = co->block_clear.data();
           float        cmin = std::numeric_limits<float>::infinity();
-          for (size_t k = 0;; ++k) {
-            float m = cmin;
-            while (k < nl && cl[k] > mf) m = std::min(m, cl[k]), ++k;
-            cmin = m;
-            if (k == nl) break;
-            const PetscInt i = co->nodes[k];
-            double         q[3], g[3], r;
-            place(i, q);
-            ++evals;
-            const double phi = SdfClear(e, q, g, &r);
-            if (r > 0) cl[k] = ClearanceFloat(moved + r);
-            cmin = std::min(cmin, cl[k]);
-            emit_at(i, phi, g);
+          for (size_t b = 0; b < nb; ++b) {
+            if (bc[b] > mf) {
+              cmin = std::min(cmin, bc[b]);
+              continue;
+            }
+            const size_t kend = std::min(nl, (b + 1) * NARROW_BLOCK);
+            float        bm   = std::numeric_limits<float>::infinity();
+            for (size_t k = b * NARROW_BLOCK; k < kend; ++k) {
+              if (cl[k] > mf) {
+                bm = std::min(bm, cl[k]);
+                continue;
+              }
+              const PetscInt i = co->nodes[k];
+              double         q[3], g[3], r;
+              place(i, q);
+              ++evals;
+              const double phi = SdfClear(e, q, g, &r);
+              if (r > 0) cl[k] = ClearanceFloat(moved + r);
+              bm = std::min(bm, cl[k]);
+              emit_at(i, phi, g);
+            }
+            bc[b] = bm;
+            cmin  = std::min(cmin, bm);
           }
           co->clear_min = cmin;
           pairs[k].end[dir] = out.size();
@@ -291,7 +334,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         }
       }
       reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
-      co->nodes.clear(), co->clear.clear();
+      co->nodes.clear(), co->clear.clear(), co->block_clear.clear();
       co->reach = reach, co->uses = 0, ++built;
       for (int a = 0; a < 9; ++a) co->M0[a] = co->Mp[a] = M[a];
       for (int a = 0; a < 3; ++a) co->t0[a] = co->tp[a] = t[a];
@@ -305,8 +348,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       // first: its early tests spare an SH evaluator the series). Of one that is not,
       // rc: a ball about its centre smaller than this is outside O, so a node within
       // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
-      if (e.BallOutside(c, cl.r + reach)) continue;
-      const double rc = e.OutsideRadius(c);
+      double rc;
+      if (BallOutsideClear(e, c, cl.r + reach, &rc)) continue;
       const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
         const double dx = nd.x[i] - cl.c[0], dy = nd.y[i] - cl.c[1], dz = nd.z[i] - cl.c[2];
@@ -318,9 +361,12 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           double       g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
           const double phi = SdfClear(e, q, g, &r);
           if (reach < r) continue; // cannot reach O within the list's life
+          const float cr = ClearanceFloat(r);
+          if (co->nodes.size() % NARROW_BLOCK == 0) co->block_clear.push_back(cr);
+          else co->block_clear.back() = std::min(co->block_clear.back(), cr);
           co->nodes.push_back(i);
-          co->clear.push_back(ClearanceFloat(r));
-          co->clear_min = std::min(co->clear_min, (double)co->clear.back());
+          co->clear.push_back(cr);
+          co->clear_min = std::min(co->clear_min, (double)cr);
           emit_at(i, phi, g);
           continue;
         }

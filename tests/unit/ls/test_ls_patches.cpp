@@ -13,17 +13,6 @@ using namespace reef;
 
 namespace {
 
-PetscInt Nearest(const SurfaceNodes &nd, const Vec3 &p)
-{
-  PetscInt best = 0;
-  double   d    = 1e300;
-  for (PetscInt i = 0; i < nd.size(); ++i) {
-    const double e = (Vec3(nd.x[i], nd.y[i], nd.z[i]) - p).squaredNorm();
-    if (e < d) d = e, best = i;
-  }
-  return best;
-}
-
 // Sum over every node of omega_i(q).
 double WeightSum(const NodePatches &P, const SurfaceNodes &nd, const Vec3 &q)
 {
