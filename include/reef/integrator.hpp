@@ -47,10 +47,6 @@ PetscErrorCode IntegratorCreate(MPI_Comm comm, const char prefix[], std::unique_
 PetscErrorCode IntegratorCreate_Verlet(std::unique_ptr<Integrator> *);
 PetscErrorCode IntegratorCreate_Euler(std::unique_ptr<Integrator> *);
 
-// Free rotation over dt of a body with principal moments I, body angular
-// momentum pi (updated) and orientation q (x y z w, updated): the symmetric
-// splitting of Dullweber, Leimkuhler and McLachlan (1997), which conserves
-// angular momentum exactly and energy without drift.
-void FreeRotate(const double I[3], double pi[3], double q[4], double dt);
+// FreeRotate, the free rotation of a rigid body, is in reef/private/rigid.hpp.
 
 } // namespace reef

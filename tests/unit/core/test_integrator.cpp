@@ -5,6 +5,7 @@
 #include <reef/integrator.hpp>
 #include <reef/private/rigid.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace reef;
@@ -159,4 +160,30 @@ TEST(Integrator, EulerFreeFallIsFirstOrder)
   EXPECT_NEAR(x[2] - 0.5 * g * tn * tn, -0.5 * g * dt * tn, 1e-10); // the first-order lag (1.2e-4 m here)
   EXPECT_EQ(x[0], 0.0);
   EXPECT_EQ(w[0] + w[1] + w[2], 0.0);
+}
+
+// The rotation's sine and cosine (the series below 1/32 rad, the library above)
+// agree with libm to rounding on either side of the switch and at its ends.
+TEST(Integrator, SinCosAgreesWithLibmToRounding)
+{
+  double worst_s = 0, worst_c = 0;
+  for (int k = -20000; k <= 20000; ++k) {
+    const double x = 0.04 * k / 20000.0;
+    double       s, c;
+    SinCos(x, &s, &c);
+    worst_s = std::max(worst_s, std::fabs(s - std::sin(x)) / std::max(std::fabs(std::sin(x)), 1e-300));
+    worst_c = std::max(worst_c, std::fabs(c - std::cos(x)));
+  }
+  for (double x : {1e-300, 1e-8, 0.03125, std::nextafter(0.03125, 1.0), -0.03125, 1.0, 3.0, -2.5}) {
+    double s, c;
+    SinCos(x, &s, &c);
+    worst_s = std::max(worst_s, std::fabs(s - std::sin(x)) / std::fabs(std::sin(x)));
+    worst_c = std::max(worst_c, std::fabs(c - std::cos(x)));
+  }
+  EXPECT_LT(worst_s, 3e-16);
+  EXPECT_LT(worst_c, 3e-16);
+  double s, c;
+  SinCos(0.0, &s, &c);
+  EXPECT_EQ(s, 0.0);
+  EXPECT_EQ(c, 1.0);
 }
