@@ -81,30 +81,44 @@ struct LSGrid {
     return true;
   }
 
+  // The box of the grid nodes and the margin of the ball bounds, computed once by an
+  // evaluator (LSEval) for all its lookups; the calls without it compute them each time.
+  struct Box {
+    double lo[3], hi[3], margin;
+  };
+  Box Bounds() const
+  {
+    Box b;
+    for (int a = 0; a < 3; ++a) b.lo[a] = origin[a], b.hi[a] = Max(a);
+    b.margin = MarginH();
+    return b;
+  }
+
   // Phi and grad Phi anywhere. Outside the grid box: Phi(proj p) - |p - proj p|,
   // negative because every boundary node is outside the shape (builders pad the box).
   // clear (if not null): OutsideRadius(p) from the same interpolation.
-  double Eval(const double p[3], double g[3], double *clear = nullptr) const
+  double Eval(const double p[3], double g[3], double *clear = nullptr) const { return Eval(Bounds(), p, g, clear); }
+  double Eval(const Box &b, const double p[3], double g[3], double *clear = nullptr) const
   {
-    double q[3], e[3], d2 = 0;
+    double q[3];
     bool   out = false;
     for (int a = 0; a < 3; ++a) {
-      const double lo = origin[a], hi = Max(a);
-      q[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
-      e[a] = p[a] - q[a];
-      if (e[a] != 0) out = true;
-      d2 += e[a] * e[a];
+      q[a] = p[a] < b.lo[a] ? b.lo[a] : (p[a] > b.hi[a] ? b.hi[a] : p[a]);
+      out |= q[a] != p[a];
     }
     double val;
     if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
-    if (clear) *clear = ClearanceOf(val, std::sqrt(d2)); // the interpolant at p moved onto the box, and that move
-    if (out) {
-      const double d = std::sqrt(d2);
-      for (int a = 0; a < 3; ++a)
-        if (e[a] != 0) g[a] = -e[a] / d;
-      val -= d;
+    if (!out) { // in the box: no move onto it (the common case, without the square root)
+      if (clear) *clear = ClearanceOf(b, val, 0.0);
+      return val;
     }
-    return val;
+    double e[3], d2 = 0;
+    for (int a = 0; a < 3; ++a) e[a] = p[a] - q[a], d2 += e[a] * e[a];
+    const double d = std::sqrt(d2);
+    if (clear) *clear = ClearanceOf(b, val, d); // the interpolant at p moved onto the box, and that move
+    for (int a = 0; a < 3; ++a)
+      if (e[a] != 0) g[a] = -e[a] / d;
+    return val - d;
   }
 
   // Ball (c, r) certainly outside the zero level of the interpolant. Two bounds:
@@ -114,45 +128,46 @@ struct LSGrid {
   // max_ball Phi_I <= Phi_I(c) + min(sqrt(3) r, r + sqrt(3) h + 2 err).
   // A centre outside the box is moved onto it and r grown by the move. When the ball
   // is not outside, *rc (if not null) gets OutsideRadius(c) from the same lookup.
-  bool BallOutside(const double c[3], double r, double *rc = nullptr) const
+  bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
+  bool BallOutside(const Box &b, const double c[3], double r, double *rc = nullptr) const
   {
     double       q[3];
-    const double d2 = ClampToBox(c, q);
+    const double d2 = ClampToBox(b, c, q);
     if (d2 > r * r) return true; // the shape lies inside the box
     const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
-    const double val = Eval(q, g);
-    const double m1 = 1.7320508075688772 * rr, m2 = rr + MarginH();
+    const double val = Eval(b, q, g);
+    const double m1 = 1.7320508075688772 * rr, m2 = rr + b.margin;
     if (val + (m1 < m2 ? m1 : m2) < 0) return true;
-    if (rc) *rc = ClearanceOf(val, s);
+    if (rc) *rc = ClearanceOf(b, val, s);
     return false;
   }
   double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
   // q: c moved onto the grid box; returns |c - q|^2.
-  double ClampToBox(const double c[3], double q[3]) const
+  static double ClampToBox(const Box &b, const double c[3], double q[3])
   {
     double d2 = 0;
     for (int a = 0; a < 3; ++a) {
-      const double lo = origin[a], hi = Max(a);
-      q[a] = c[a] < lo ? lo : (c[a] > hi ? hi : c[a]);
+      q[a] = c[a] < b.lo[a] ? b.lo[a] : (c[a] > b.hi[a] ? b.hi[a] : c[a]);
       d2 += (c[a] - q[a]) * (c[a] - q[a]);
     }
     return d2;
   }
   // The radius below which BallOutside(c, r) holds (0: none), from the same bound:
   // a node at c that moves by less than this is still outside.
-  double OutsideRadius(const double c[3]) const
+  double OutsideRadius(const double c[3]) const { return OutsideRadius(Bounds(), c); }
+  double OutsideRadius(const Box &b, const double c[3]) const
   {
     double       q[3];
-    const double s = std::sqrt(ClampToBox(c, q));
+    const double s = std::sqrt(ClampToBox(b, c, q));
     double       g[3];
-    const double val = Eval(q, g);
-    return ClearanceOf(val, s);
+    const double val = Eval(b, q, g);
+    return ClearanceOf(b, val, s);
   }
   // val: the interpolant where c is moved onto the box, s: that move.
-  double ClearanceOf(double val, double s) const
+  static double ClearanceOf(const Box &b, double val, double s)
   {
-    const double r2 = std::max(-val / 1.7320508075688772, -val - MarginH()) - s;
+    const double r2 = std::max(-val / 1.7320508075688772, -val - b.margin) - s;
     return std::max(0.0, std::max(s, r2) * (1 - 1e-9));
   }
 };
@@ -185,13 +200,14 @@ const LSGrid<T> &LSGeometryGrid(const LSGeometry &g)
 // Narrow-phase evaluator of a level-set template stored with values of type T.
 template <class T>
 struct LSEval {
-  const LSGrid<T> *g;
-  explicit LSEval(const ShapeTemplate &t) : g(&LSGeometryGrid<T>(*static_cast<const LSGeometry *>(t.geometry.get()))) {}
-  double Sdf(const double p[3], double gr[3]) const { return g->Eval(p, gr); }
-  bool   BallOutside(const double c[3], double r) const { return g->BallOutside(c, r); }
-  double OutsideRadius(const double c[3]) const { return g->OutsideRadius(c); }
-  bool   BallOutsideClear(const double c[3], double r, double *rc) const { return g->BallOutside(c, r, rc); }
-  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(p, gr, clear); } // bit for bit Sdf and OutsideRadius
+  const LSGrid<T>                 *g;
+  typename LSGrid<T>::Box          box;
+  explicit LSEval(const ShapeTemplate &t) : g(&LSGeometryGrid<T>(*static_cast<const LSGeometry *>(t.geometry.get()))), box(g->Bounds()) {}
+  double Sdf(const double p[3], double gr[3]) const { return g->Eval(box, p, gr); }
+  bool   BallOutside(const double c[3], double r) const { return g->BallOutside(box, c, r); }
+  double OutsideRadius(const double c[3]) const { return g->OutsideRadius(box, c); }
+  bool   BallOutsideClear(const double c[3], double r, double *rc) const { return g->BallOutside(box, c, r, rc); }
+  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(box, p, gr, clear); } // bit for bit Sdf and OutsideRadius
 };
 
 // The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage
