@@ -37,6 +37,9 @@ struct LSGrid {
   std::vector<T>     v;                     // values, index i + n0 (j + n1 k)
   double             scale = 1;             // value = v * scale (int8 only)
   double             err   = 0;             // bound on |stored value - exact distance| (quantisation)
+  // Bound on |grad Phi_I| where Phi_I is not inside the shape (LSGridLipschitz): sqrt(3)
+  // holds for the samples of any 1-Lipschitz field; grids of LSGeometryCreate carry their own.
+  double             lip   = 1.7320508075688772;
   // int8 only: coarse grid over the same box, used where the band saturates.
   std::shared_ptr<const LSGrid<float>> coarse;
 
@@ -84,13 +87,13 @@ struct LSGrid {
   // The box of the grid nodes and the margin of the ball bounds, computed once by an
   // evaluator (LSEval) for all its lookups; the calls without it compute them each time.
   struct Box {
-    double lo[3], hi[3], margin;
+    double lo[3], hi[3], margin, lip;
   };
   Box Bounds() const
   {
     Box b;
     for (int a = 0; a < 3; ++a) b.lo[a] = origin[a], b.hi[a] = Max(a);
-    b.margin = MarginH();
+    b.margin = MarginH(), b.lip = lip;
     return b;
   }
 
@@ -122,10 +125,11 @@ struct LSGrid {
   }
 
   // Ball (c, r) certainly outside the zero level of the interpolant. Two bounds:
-  // |grad Phi_I| <= sqrt(3) (each partial is a mean of edge differences of a
-  // 1-Lipschitz field), and |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex
-  // combination of corner values each within its distance of phi), hence
-  // max_ball Phi_I <= Phi_I(c) + min(sqrt(3) r, r + sqrt(3) h + 2 err).
+  // |grad Phi_I| <= L (lip: sqrt(3) for any grid of a 1-Lipschitz field, each partial
+  // being a mean of edge differences; a grid's own L is usually near 1), and
+  // |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex combination of corner values
+  // each within its distance of phi), hence
+  // max_ball Phi_I <= Phi_I(c) + min(L r, r + sqrt(3) h + 2 err).
   // A centre outside the box is moved onto it and r grown by the move. When the ball
   // is not outside, *rc (if not null) gets OutsideRadius(c) from the same lookup.
   bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
@@ -137,7 +141,7 @@ struct LSGrid {
     const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
     const double val = Eval(b, q, g);
-    const double m1 = 1.7320508075688772 * rr, m2 = rr + b.margin;
+    const double m1 = b.lip * rr, m2 = rr + b.margin;
     if (val + (m1 < m2 ? m1 : m2) < 0) return true;
     if (rc) *rc = ClearanceOf(b, val, s);
     return false;
@@ -167,10 +171,41 @@ struct LSGrid {
   // val: the interpolant where c is moved onto the box, s: that move.
   static double ClearanceOf(const Box &b, double val, double s)
   {
-    const double r2 = std::max(-val / 1.7320508075688772, -val - b.margin) - s;
+    const double r2 = std::max(-val / b.lip, -val - b.margin) - s;
     return std::max(0.0, std::max(s, r2) * (1 - 1e-9));
   }
 };
+
+// A bound on |grad Phi_I| wherever the culls and clearances use it. In a cell each
+// partial is a bilinear blend of its four edge differences, so |d_a Phi_I| is at most
+// the largest of them over h, and |grad Phi_I| at most the norm of the three maxima.
+// Only cells with a corner outside (< 0) count: a segment from a point outside to the
+// first point where Phi_I = 0 runs through such cells alone, so Phi_I rises along it by
+// at most L times its length -- which is all BallOutside and ClearanceOf need (a centre
+// off the box is moved onto it first, and the box is convex). Cells deep inside, where
+// the gradient turns at the medial axis, do not count. Raised by 1e-9 against rounding.
+template <class T>
+double LSGridLipschitz(const LSGrid<T> &g)
+{
+  const size_t s1 = (size_t)g.n[0], s2 = (size_t)g.n[0] * g.n[1];
+  double       worst = 0;
+  for (int k = 0; k + 1 < g.n[2]; ++k)
+    for (int j = 0; j + 1 < g.n[1]; ++j)
+      for (int i = 0; i + 1 < g.n[0]; ++i) {
+        const size_t i0 = g.Index(i, j, k);
+        const size_t c[8] = {i0, i0 + 1, i0 + s1, i0 + s1 + 1, i0 + s2, i0 + s2 + 1, i0 + s2 + s1, i0 + s2 + s1 + 1};
+        double       v[8], m[3] = {0, 0, 0}, lo = 0;
+        for (int e = 0; e < 8; ++e) v[e] = g.At(c[e]), lo = std::min(lo, v[e]);
+        if (!(lo < 0)) continue;
+        for (int e = 0; e < 8; ++e) {
+          if (!(e & 1)) m[0] = std::max(m[0], std::fabs(v[e + 1] - v[e]));
+          if (!(e & 2)) m[1] = std::max(m[1], std::fabs(v[e + 2] - v[e]));
+          if (!(e & 4)) m[2] = std::max(m[2], std::fabs(v[e + 4] - v[e]));
+        }
+        worst = std::max(worst, m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      }
+  return std::sqrt(worst) * g.inv_h * (1 + 1e-9);
+}
 
 // The geometry stored in ShapeTemplate::geometry for ShapeKind::LevelSet.
 struct LSGeometry {

@@ -101,6 +101,50 @@ TEST(LSGrid, OutsideAndBallBound)
   EXPECT_GT(culled, 1000);
 }
 
+// The grid's own gradient bound outside the shape (LSGridLipschitz), which the culls
+// and clearances use in place of sqrt(3): no gradient of the interpolant where it is
+// outside exceeds it, it is well under sqrt(3) for a smooth grain and for one with
+// near-sharp edges, and a ball of the clearance it gives about a point just outside
+// (where the bound is tightest) holds no point inside.
+TEST(LSGrid, OwnGradientBoundOutside)
+{
+  struct Case {
+    const char *from;
+    Vec3        axes;
+    double      epsE, epsN, lmax;
+  } cases[] = {{"ellipsoid", Vec3(1, 0.6, 0.4), 1, 1, 1.25}, {"superellipsoid", Vec3(0.58, 1, 0.83), 0.1, 0.5, 1.5}};
+  std::mt19937_64 rng(5);
+  for (const Case &c : cases) {
+    LSBuildSpec sp;
+    sp.from = c.from, sp.axes = c.axes, sp.epsE = c.epsE, sp.epsN = c.epsN, sp.cells = 16, sp.nodes.n = 0;
+    auto        t = Build(sp);
+    const auto &g = GridD(*t);
+    EXPECT_GE(g.lip, 1.0) << c.from;
+    EXPECT_LT(g.lip, c.lmax) << c.from;
+    std::uniform_real_distribution<double> U(0, 1);
+    double worst = 0, gain = 0;
+    int    near = 0;
+    for (int s = 0; s < 200000; ++s) {
+      const Vec3 p(g.origin[0] + U(rng) * (g.Max(0) - g.origin[0]), g.origin[1] + U(rng) * (g.Max(1) - g.origin[1]), g.origin[2] + U(rng) * (g.Max(2) - g.origin[2]));
+      double     gr[3], r;
+      const double v = g.Eval(p.data(), gr, &r);
+      if (!(v < 0)) continue;
+      worst = std::max(worst, std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]));
+      if (v < -0.5 * g.h || near >= 2000) continue;
+      ++near, gain += r / std::max(-v / 1.7320508075688772, 1e-300);
+      for (int q = 0; q < 20; ++q) {
+        Vec3 d(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+        const Vec3 x = p + d.normalized() * r * std::cbrt(U(rng));
+        double     gx[3];
+        ASSERT_LT(g.Eval(x.data(), gx), 0) << c.from << ": a point inside the clearance ball";
+      }
+    }
+    EXPECT_LE(worst, g.lip) << c.from;
+    EXPECT_GT(near, 1000) << c.from;
+    printf("%s: gradient bound outside %.4f (sqrt(3) = 1.7321), largest sampled |grad| %.4f; clearance just outside %.2f times sqrt(3)'s\n", c.from, g.lip, worst, gain / near);
+  }
+}
+
 // Mass properties at 20 cells across the smallest extent, in the principal frame
 // sorted long x, intermediate y, short z: within 0.5 % of the closed forms.
 TEST(LSMass, SphereEllipsoidBox)

@@ -35,8 +35,14 @@ PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, doubl
     for (int a = 0; a < 3; ++a) d.n[a] = g.n[a], d.origin[a] = g.origin[a];
     d.h = g.h, d.inv_h = g.inv_h;
   };
+  // Double and float grids carry their interpolant's own gradient bound outside the
+  // shape (1.18-1.36 for YADE's superellipsoids, against the general sqrt(3)): the culls
+  // and clearances of the narrow phase then reach farther. int8 grids keep sqrt(3)
+  // (saturated cells defer to the coarse grid).
   if (prec == LSPrecision::Double) {
-    geo->gd = std::make_shared<LSGrid<double>>(g);
+    auto d = std::make_shared<LSGrid<double>>(g);
+    d->lip  = LSGridLipschitz(*d);
+    geo->gd = d;
   } else if (prec == LSPrecision::Float) {
     auto f = std::make_shared<LSGrid<float>>();
     copyhdr(*f);
@@ -44,6 +50,7 @@ PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, doubl
     double e = 0;
     for (size_t i = 0; i < g.v.size(); ++i) e = std::max(e, std::fabs((double)f->v[i] - g.v[i]));
     f->err  = e;
+    f->lip  = LSGridLipschitz(*f);
     geo->gf = f;
   } else {
     // 8-bit fixed point over +-band cells; a coarse float grid elsewhere.
