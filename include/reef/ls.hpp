@@ -101,6 +101,9 @@ struct LSGrid {
   // negative because every boundary node is outside the shape (builders pad the box).
   // clear (if not null): OutsideRadius(p) from the same interpolation.
   double Eval(const double p[3], double g[3], double *clear = nullptr) const { return Eval(Bounds(), p, g, clear); }
+#if defined(__GNUC__)
+  __attribute__((always_inline)) // one per node in the narrow phase's loops: a call there costs more than its body's size saves
+#endif
   double Eval(const Box &b, const double p[3], double g[3], double *clear = nullptr) const
   {
     double q[3];
@@ -130,21 +133,24 @@ struct LSGrid {
   // |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex combination of corner values
   // each within its distance of phi), hence
   // max_ball Phi_I <= Phi_I(c) + min(L r, r + sqrt(3) h + 2 err).
-  // A centre outside the box is moved onto it and r grown by the move. When the ball
-  // is not outside, *rc (if not null) gets OutsideRadius(c) from the same lookup.
+  // A centre outside the box is moved onto it and r grown by the move. *rc (if not
+  // null) gets a radius about c whose ball is outside: OutsideRadius(c) from the same
+  // lookup, or the distance to the box when the ball is culled for lying off it.
   bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
   bool BallOutside(const Box &b, const double c[3], double r, double *rc = nullptr) const
   {
     double       q[3];
     const double d2 = ClampToBox(b, c, q);
-    if (d2 > r * r) return true; // the shape lies inside the box
+    if (d2 > r * r) { // the shape lies inside the box, and Phi_I < 0 on and off it
+      if (rc) *rc = std::sqrt(d2) * (1 - 1e-9);
+      return true;
+    }
     const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
     const double val = Eval(b, q, g);
-    const double m1 = b.lip * rr, m2 = rr + b.margin;
-    if (val + (m1 < m2 ? m1 : m2) < 0) return true;
     if (rc) *rc = ClearanceOf(b, val, s);
-    return false;
+    const double m1 = b.lip * rr, m2 = rr + b.margin;
+    return val + (m1 < m2 ? m1 : m2) < 0;
   }
   double MarginH() const { return 1.7320508075688772 * (coarse ? coarse->h : h) + 2 * err; }
   // q: c moved onto the grid box; returns |c - q|^2.

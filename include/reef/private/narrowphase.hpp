@@ -83,6 +83,12 @@ struct NarrowSide {
   double   reach = 0;                    // allowed motion (m); 0: no list yet
   double   rho   = 0;                    // max |x| over the nodes of I (body frame)
   PetscInt uses  = 0;                    // steps served since the list was made
+  // Across lists: `path` sums each step's motion bound since the pair's first list, and
+  // cluster k of I cannot reach O while path < cluster_clear[k] (its clearance when
+  // last tested, plus the path then). A new list skips such a cluster without a lookup
+  // when it stays out for the list's whole reach; records are as without it.
+  double              path = 0;
+  std::vector<double> cluster_clear;
 };
 struct NarrowCache {
   NarrowSide side[2]; // [dir], as the jobs
@@ -123,8 +129,9 @@ inline float FloatStep(float f, int dir)
   std::memcpy(&f, &u, sizeof f);
   return f;
 }
-// BallOutside(c, r), and when it fails OutsideRadius(c) in *rc: from one evaluation
-// where the evaluator offers it (BallOutsideClear), else from its two calls.
+// BallOutside(c, r), with in *rc a radius about c whose ball is outside O: OutsideRadius(c)
+// when the ball is not outside, and where the evaluator offers it (BallOutsideClear) also
+// when it is, from the same evaluation (else 0 then: nothing known).
 template <class Eval, class = void>
 struct HasBallOutsideClear : std::false_type {};
 template <class Eval>
@@ -134,7 +141,10 @@ inline bool BallOutsideClear(const Eval &e, const double c[3], double r, double 
 {
   if constexpr (HasBallOutsideClear<Eval>::value) return e.BallOutsideClear(c, r, rc);
   else {
-    if (e.BallOutside(c, r)) return true;
+    if (e.BallOutside(c, r)) {
+      *rc = 0;
+      return true;
+    }
     *rc = e.OutsideRadius(c);
     return false;
   }
@@ -273,7 +283,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           double dp = 0, tq = 0;
           for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
           for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
-          co->moved += std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
+          const double inc = std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
+          co->moved += inc, co->path += inc;
           for (int a = 0; a < 9; ++a) co->Mp[a] = M[a];
           for (int a = 0; a < 3; ++a) co->tp[a] = t[a];
           const double moved = co->moved;
@@ -321,7 +332,13 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         // A list used up in fewer than 8 steps: at least twice the reach, and enough
         // for 32 steps at the rate the pair moved.
         reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, 32 * move / (co->uses + 1)) : co->reach);
+        double dp = 0, tq = 0; // this step's motion, as on a served step, onto the path
+        for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
+        for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
+        co->path += std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
       } else {
+        co->path = 0;
+        co->cluster_clear.assign(nd.clusters.size(), 0.0); // nothing known yet: every cluster is tested
         // A new pair: enough for 32 steps at the bodies' relative speed (I's centre in
         // O's frame and I's spin relative to O), at least the default reach.
         reach = NARROW_REACH0 * R;
@@ -341,15 +358,22 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       co->moved = 0, co->clear_min = std::numeric_limits<double>::infinity();
       co->rho = nd.rho; // computed once per template, not per list
     }
-    for (const NodeCluster &cl : nd.clusters) {
+    if (co && co->cluster_clear.size() != nd.clusters.size()) co->cluster_clear.assign(nd.clusters.size(), 0.0);
+    for (size_t ci = 0; ci < nd.clusters.size(); ++ci) {
+      const NodeCluster &cl = nd.clusters[ci];
+      // Out for the whole reach of this list since its last test (the path from that
+      // test to now, then at most the reach): no node of it can reach O meanwhile.
+      if (co && co->path + reach < co->cluster_clear[ci]) continue;
       const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
                            M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
       // The cluster is culled when its ball grown by the reach is outside O (BallOutside
       // first: its early tests spare an SH evaluator the series). Of one that is not,
       // rc: a ball about its centre smaller than this is outside O, so a node within
       // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
-      double rc;
-      if (BallOutsideClear(e, c, cl.r + reach, &rc)) continue;
+      double     rc;
+      const bool culled = BallOutsideClear(e, c, cl.r + reach, &rc);
+      if (co) co->cluster_clear[ci] = rc > cl.r ? co->path + (rc - cl.r) : 0.0;
+      if (culled) continue;
       const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
         const double dx = nd.x[i] - cl.c[0], dy = nd.y[i] - cl.c[1], dz = nd.z[i] - cl.c[2];
