@@ -51,14 +51,15 @@ struct LSGrid {
 
   // Trilinear interpolant (eq. 21-24) and its exact gradient at p, which must lie in
   // the grid box. Returns false (int8) when a corner is saturated.
-  bool Inside(const double p[3], double *val, double g[3]) const
+  // imax: n - 2 per axis, the last cell.
+  bool Inside(const int imax[3], const double p[3], double *val, double g[3]) const
   {
     double f[3];
     int    c[3];
     for (int a = 0; a < 3; ++a) {
       const double u  = (p[a] - origin[a]) * inv_h;
       int          iu = (int)u;
-      if (iu > n[a] - 2) iu = n[a] - 2;
+      if (iu > imax[a]) iu = imax[a];
       if (iu < 0) iu = 0;
       c[a] = iu;
       f[a] = u - iu;
@@ -88,11 +89,12 @@ struct LSGrid {
   // evaluator (LSEval) for all its lookups; the calls without it compute them each time.
   struct Box {
     double lo[3], hi[3], margin, lip;
+    int    imax[3]; // n - 2: the last cell per axis
   };
   Box Bounds() const
   {
     Box b;
-    for (int a = 0; a < 3; ++a) b.lo[a] = origin[a], b.hi[a] = Max(a);
+    for (int a = 0; a < 3; ++a) b.lo[a] = origin[a], b.hi[a] = Max(a), b.imax[a] = n[a] - 2;
     b.margin = MarginH(), b.lip = lip;
     return b;
   }
@@ -113,7 +115,7 @@ struct LSGrid {
       out |= q[a] != p[a];
     }
     double val;
-    if (!Inside(q, &val, g)) val = coarse->Eval(q, g);
+    if (!Inside(b.imax, q, &val, g)) val = coarse->Eval(q, g);
     if (!out) { // in the box: no move onto it (the common case, without the square root)
       if (clear) *clear = ClearanceOf(b, val, 0.0);
       return val;
