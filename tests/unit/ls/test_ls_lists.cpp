@@ -130,3 +130,34 @@ TEST(NarrowLists, RecordsEqualTheFullScanWhenAGrainSpinsInPlace)
   printf("[ lists ] spinning: %" PetscInt_FMT " of %" PetscInt_FMT " steps touching; sides served %" PetscInt_FMT ", lists made %" PetscInt_FMT "; node evaluations %.3g (full scan %.3g)\n", touching, nsteps,
          st_list.served, st_list.built, st_list.evals, st_full.evals);
 }
+
+// B approaches A head on from 2 mm apart at up to 4 m/s, presses in and leaves,
+// fifteen times, turning slowly: each approach uses up lists made while the facing
+// clusters were still out, and the remade lists skip the clusters whose clearance,
+// kept across lists, outlasts their reach. (A skip that ignores the new list's
+// reach is unsafe in principle but passes here too: a cluster's bound is short of
+// its nearest node by the cluster's size, more than a list's reach.)
+TEST(NarrowLists, RecordsEqualTheFullScanWhenGrainsApproach)
+{
+  auto ta = Ellipsoid(0.006, 0.003, 0.002, 2000), tb = Ellipsoid(0.005, 0.0035, 0.0025, 1500);
+  const double dt = 1e-5, touch = 0.011; // centres this far apart: the tips touch
+  NarrowCache  cache;
+  NarrowStats  st_list, st_full;
+  PetscInt     touching = 0, nsteps = 3000;
+  const double cycle = 200; // steps: up to 4 m/s, so that the lists reach far
+  for (PetscInt s = 0; s < nsteps; ++s) {
+    // centre offset from +2 mm to -0.6 mm about first touch and back
+    const double ph = 2 * M_PI * s / cycle, gap = 0.0007 + 0.0013 * std::cos(ph), speed = -0.0013 * std::sin(ph) * 2 * M_PI / cycle / dt;
+    const Mat3   R = Eigen::AngleAxisd(0.1 + 2e-4 * s, Vec3(0.2, 0.3, 1).normalized()).toRotationMatrix();
+    std::vector<BodyState> bodies{State(*ta, Vec3::Zero(), Mat3::Identity(), Vec3::Zero(), Vec3::Zero()),
+                                  State(*tb, Vec3(touch + gap, 0.0003, 0.0002), R, Vec3(speed, 0, 0), 2e-4 / dt * Vec3(0.2, 0.3, 1).normalized())};
+    const PetscInt n = ListsAgainstFullScan(bodies, cache, st_list, st_full, dt, s);
+    ASSERT_GE(n, 0);
+    touching += n > 0;
+  }
+  EXPECT_GT(touching, 300);
+  EXPECT_LT(touching, nsteps * 2 / 3);
+  EXPECT_GT(st_list.built, 20);
+  printf("[ lists ] approaching: %" PetscInt_FMT " of %" PetscInt_FMT " steps touching; sides served %" PetscInt_FMT ", lists made %" PetscInt_FMT "; node evaluations %.3g (full scan %.3g)\n", touching, nsteps,
+         st_list.served, st_list.built, st_list.evals, st_full.evals);
+}
