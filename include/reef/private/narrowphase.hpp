@@ -271,6 +271,12 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         for (int a = 0; a < 9; ++a) dm += (M[a] - co->M0[a]) * (M[a] - co->M0[a]);
         for (int a = 0; a < 3; ++a) dt += (t[a] - co->t0[a]) * (t[a] - co->t0[a]), tn += t[a] * t[a];
         const double move = std::sqrt(0.5 * dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q and of M's orthogonality
+        // This step's bound, the same from the last step's frame: onto the path in any case.
+        double dp = 0, tq = 0;
+        for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
+        for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
+        const double inc = std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
+        co->path += inc;
         if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
           ++co->uses, ++served;
           // The path of a node since the list was made is at most `moved`, the sum of
@@ -280,11 +286,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           // from O stays outside while the path from here is under r: its clearance
           // becomes moved + r, so a node that does not approach is evaluated again only
           // after it has travelled its distance, not at every step from then on.
-          double dp = 0, tq = 0;
-          for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
-          for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
-          const double inc = std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
-          co->moved += inc, co->path += inc;
+          co->moved += inc;
           for (int a = 0; a < 9; ++a) co->Mp[a] = M[a];
           for (int a = 0; a < 3; ++a) co->tp[a] = t[a];
           const double moved = co->moved;
@@ -332,13 +334,9 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         // A list used up in fewer than 8 steps: at least twice the reach, and enough
         // for 32 steps at the rate the pair moved.
         reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, 32 * move / (co->uses + 1)) : co->reach);
-        double dp = 0, tq = 0; // this step's motion, as on a served step, onto the path
-        for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
-        for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
-        co->path += std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
       } else {
         co->path = 0;
-        co->cluster_clear.assign(nd.clusters.size(), 0.0); // nothing known yet: every cluster is tested
+        co->cluster_clear.assign(nd.clusters.size(), 0.0); // nothing known yet: every cluster is tested (a cache starts with reach 0)
         // A new pair: enough for 32 steps at the bodies' relative speed (I's centre in
         // O's frame and I's spin relative to O), at least the default reach.
         reach = NARROW_REACH0 * R;
@@ -358,7 +356,6 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       co->moved = 0, co->clear_min = std::numeric_limits<double>::infinity();
       co->rho = nd.rho; // computed once per template, not per list
     }
-    if (co && co->cluster_clear.size() != nd.clusters.size()) co->cluster_clear.assign(nd.clusters.size(), 0.0);
     for (size_t ci = 0; ci < nd.clusters.size(); ++ci) {
       const NodeCluster &cl = nd.clusters[ci];
       // Out for the whole reach of this list since its last test (the path from that
