@@ -13,8 +13,10 @@ import tempfile
 
 from reeftest import run, finish, check
 
+# check_sleep.py EXE [SEED]: SEED pours the pile with another -generator_seed (default 1).
 exe = sys.argv[1]
-pile = ["-shape_type", "ls", "-shape_ls_from", "ellipsoid", "-shape_ls_axes", "0.005,0.004,0.0035", "-shape_ls_nodes", 300,
+seed = sys.argv[2] if len(sys.argv) > 2 else 1
+pile = ["-generator_seed", seed, "-shape_type", "ls", "-shape_ls_from", "ellipsoid", "-shape_ls_axes", "0.005,0.004,0.0035", "-shape_ls_nodes", 300,
         "-contact_type", "feng", "-contact_kn", "2e5", "-contact_kt", "1e5", "-contact_mu", 0.7, "-contact_damping_ratio", 0.3,
         "-material_density", 2780, "-n_particles", 30, "-dt", "1e-5", "-wall_type", "box", "-wall_box_lo", "0,0,0",
         "-wall_box_hi", "0.04,0.04,0.2", "-generator_lo", "0.002,0.002,0.005", "-generator_hi", "0.038,0.038,0.07"]
