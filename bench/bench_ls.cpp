@@ -2,7 +2,8 @@
 // and against grid spacing, with the force error against a fine reference; and
 // what -shape_ls_void_nodes all|open|none costs and changes on a porous grain.
 //   bench_ls [-mode all|nodes|voids|pass] [-diam 0.0096] [-overlap 0.03] [-reps 200]
-//            [-orientations 8] [-speed 1] [-spin 20] [-dt 2.5e-5] [-summary out.json] [-csv out.csv]
+//            [-orientations 8] [-speed 1] [-spin 20] [-dt 2.5e-5] [-pass_nodes 1000,2000,6000]
+//            [-summary out.json] [-csv out.csv]
 // nodes: two ellipsoidal grains (semi-axes 1 : 0.8 : 0.7, equivalent size -diam)
 // in contact at -overlap of the size, a fixed random orientation; the contact is
 // evaluated -reps times per configuration (both directions, clusters culled).
@@ -13,7 +14,7 @@
 // the surfaces stay a gap of -overlap (< 0) of the size apart at the closest
 // (bisection over the whole path); the time per step of both directions, lists
 // on, over the steps where the bounding spheres overlap, for -orientations
-// starting orientations and 1,000 / 2,000 / 6,000 nodes (not in `all`).
+// starting orientations and 1,000 / 2,000 / 6,000 nodes or -pass_nodes (not in `all`).
 // voids: a voxel grain (a sphere with a closed internal void and six open pits
 // on its surface) against a copy of itself, averaged over -orientations
 // orientation pairs, for each void-node mode at the same node count.
@@ -251,7 +252,12 @@ static PetscErrorCode Run()
                           -overlap, speed, spin, pdt, (int)norient));
     js << "\"pass\":{\"gap\":" << -overlap << ",\"speed\":" << speed << ",\"spin\":" << spin << ",\"dt\":" << pdt << ",\"runs\":[";
     bool first = true;
-    for (PetscInt N : {1000, 2000, 6000}) {
+    PetscInt  counts[8] = {1000, 2000, 6000}, ncount = 8;
+    PetscBool set;
+    PetscCall(PetscOptionsGetIntArray(NULL, NULL, "-pass_nodes", counts, &ncount, &set));
+    if (!set) ncount = 3;
+    for (PetscInt c = 0; c < ncount; ++c) PetscCheck(counts[c] >= 50, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-pass_nodes: node counts must be at least 50, got %d", (int)counts[c]);
+    for (PetscInt N : std::vector<PetscInt>(counts, counts + ncount)) {
       LSBuildSpec sp;
       sp.from = "ellipsoid", sp.axes = Vec3(sz, 0.8 * sz, 0.7 * sz), sp.cells = 24, sp.nodes.n = N;
       std::shared_ptr<ShapeTemplate> t;

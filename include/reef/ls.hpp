@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -40,6 +41,10 @@ struct LSGrid {
   // Bound on |grad Phi_I| where Phi_I is not inside the shape (LSGridLipschitz): sqrt(3)
   // holds for the samples of any 1-Lipschitz field; grids of LSGeometryCreate carry their own.
   double             lip   = 1.7320508075688772;
+  // A lower bound on -Phi_I over each face of the grid box (low x, high x, low y, ...;
+  // LSGridFaceBounds): a point off the box gets its clearance without a lookup (OffBox).
+  // 0: nothing known (the clearance is then the distance to the box).
+  double             face_out[6] = {0, 0, 0, 0, 0, 0};
   // int8 only: coarse grid over the same box, used where the band saturates.
   std::shared_ptr<const LSGrid<float>> coarse;
 
@@ -88,15 +93,32 @@ struct LSGrid {
   // The box of the grid nodes and the margin of the ball bounds, computed once by an
   // evaluator (LSEval) for all its lookups; the calls without it compute them each time.
   struct Box {
-    double lo[3], hi[3], margin, lip;
+    double lo[3], hi[3], margin, lip, face[6];
     int    imax[3]; // n - 2: the last cell per axis
   };
   Box Bounds() const
   {
     Box b;
     for (int a = 0; a < 3; ++a) b.lo[a] = origin[a], b.hi[a] = Max(a), b.imax[a] = n[a] - 2;
+    for (int f = 0; f < 6; ++f) b.face[f] = face_out[f];
     b.margin = MarginH(), b.lip = lip;
     return b;
+  }
+  // p off the box (most nodes a list tests lie beyond O's grid): true, and in *clear a
+  // radius about p whose ball is outside, without a lookup. p moved onto the box is q,
+  // on each face p lies beyond; Phi_I(q) is a convex combination of nodes of each such
+  // face, so -Phi_I(q) >= face_out there, and ClearanceOf only grows as Phi_I(q) falls.
+  // No point off the box is inside (Phi(p) = Phi_I(q) - |p - q| < 0).
+  static bool OffBox(const Box &b, const double p[3], double *clear)
+  {
+    double d2 = 0, m = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (p[a] < b.lo[a]) d2 += (b.lo[a] - p[a]) * (b.lo[a] - p[a]), m = std::max(m, b.face[2 * a]);
+      else if (p[a] > b.hi[a]) d2 += (p[a] - b.hi[a]) * (p[a] - b.hi[a]), m = std::max(m, b.face[2 * a + 1]);
+    }
+    if (!(d2 > 0)) return false;
+    *clear = ClearanceOf(b, -m, std::sqrt(d2));
+    return true;
   }
 
   // Phi and grad Phi anywhere. Outside the grid box: Phi(proj p) - |p - proj p|,
@@ -141,12 +163,13 @@ struct LSGrid {
   bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
   bool BallOutside(const Box &b, const double c[3], double r, double *rc = nullptr) const
   {
-    double       q[3];
-    const double d2 = ClampToBox(b, c, q);
-    if (d2 > r * r) { // the shape lies inside the box, and Phi_I < 0 on and off it
-      if (rc) *rc = std::sqrt(d2) * (1 - 1e-9);
+    double off;
+    if (OffBox(b, c, &off) && r < off) { // off the box and clear of the shape by the faces' bound alone
+      if (rc) *rc = off;
       return true;
     }
+    double       q[3];
+    const double d2 = ClampToBox(b, c, q);
     const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
     const double val = Eval(b, q, g);
@@ -215,6 +238,28 @@ double LSGridLipschitz(const LSGrid<T> &g)
   return std::sqrt(worst) * g.inv_h * (1 + 1e-9);
 }
 
+// face_out of a grid whose interpolant on a face of its box is a convex combination of
+// the face's stored values (double, float): the least -value over each face's nodes,
+// lowered by 1e-9 against the interpolation's rounding; 0 where a face has a value >= 0.
+// (A bound per face cell kept 10 % more of the discharge's nodes from a lookup, and cost
+// more in indexing than it saved.)
+template <class T>
+void LSGridFaceBounds(LSGrid<T> &g)
+{
+  for (int a = 0; a < 3; ++a)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (a + 1) % 3, w = (a + 2) % 3;
+      double    m = std::numeric_limits<double>::infinity();
+      for (int ju = 0; ju < g.n[u]; ++ju)
+        for (int jw = 0; jw < g.n[w]; ++jw) {
+          int ijk[3];
+          ijk[a] = side ? g.n[a] - 1 : 0, ijk[u] = ju, ijk[w] = jw;
+          m = std::min(m, -g.At(g.Index(ijk[0], ijk[1], ijk[2])));
+        }
+      g.face_out[2 * a + side] = m > 0 && std::isfinite(m) ? m * (1 - 1e-9) : 0.0;
+    }
+}
+
 // The geometry stored in ShapeTemplate::geometry for ShapeKind::LevelSet.
 struct LSGeometry {
   LSPrecision precision = LSPrecision::Double;
@@ -251,6 +296,12 @@ struct LSEval {
   double OutsideRadius(const double c[3]) const { return g->OutsideRadius(box, c); }
   bool   BallOutsideClear(const double c[3], double r, double *rc) const { return g->BallOutside(box, c, r, rc); }
   double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(box, p, gr, clear); } // bit for bit Sdf and OutsideRadius
+  // SdfClear where p is in the grid box (bit for bit); off it, only OffBox's clearance.
+  double SdfClearOff(const double p[3], double gr[3], double *clear, bool *off) const
+  {
+    if ((*off = LSGrid<T>::OffBox(box, p, clear))) return -1;
+    return g->Eval(box, p, gr, clear);
+  }
 };
 
 // The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage

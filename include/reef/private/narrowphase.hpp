@@ -119,6 +119,21 @@ inline double SdfClear(const Eval &e, const double q[3], double g[3], double *cl
     return e.Sdf(q, g);
   }
 }
+// SdfClear, or for a node beyond the evaluator's box where it offers one (SdfClearOff)
+// *off set and only *clear given, from no lookup: such a node is outside, no record.
+template <class Eval, class = void>
+struct HasSdfClearOff : std::false_type {};
+template <class Eval>
+struct HasSdfClearOff<Eval, std::void_t<decltype(std::declval<const Eval &>().SdfClearOff(nullptr, nullptr, nullptr, nullptr))>> : std::true_type {};
+template <class Eval>
+inline double SdfClearOff(const Eval &e, const double q[3], double g[3], double *clear, bool *off)
+{
+  if constexpr (HasSdfClearOff<Eval>::value) return e.SdfClearOff(q, g, clear, off);
+  else {
+    *off = false;
+    return SdfClear(e, q, g, clear);
+  }
+}
 // The float next to f >= 0, up or down: std::nextafter for these arguments (the bit
 // pattern of a non-negative float orders as the value), without its library call.
 inline float FloatStep(float f, int dir)
@@ -254,9 +269,13 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     };
     auto emit = [&](PetscInt i, const double q[3]) {
       ++evals;
-      double       g[3];
-      const double phi = e.Sdf(q, g);
-      emit_at(i, phi, g);
+      double g[3];
+      if constexpr (HasSdfClearOff<Eval>::value) { // no lookup off the box: no record there
+        double       r;
+        bool         off;
+        const double phi = e.SdfClearOff(q, g, &r, &off);
+        if (!off) emit_at(i, phi, g);
+      } else emit_at(i, e.Sdf(q, g), g);
     };
     auto place = [&](PetscInt i, double q[3]) {
       const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
@@ -319,10 +338,11 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
               double         q[3], g[3], r;
               place(i, q);
               ++evals;
-              const double phi = SdfClear(e, q, g, &r);
+              bool         off;
+              const double phi = SdfClearOff(e, q, g, &r, &off);
               if (r > 0) cl[k] = ClearanceFloat(moved + r);
               bm = std::min(bm, cl[k]);
-              emit_at(i, phi, g);
+              if (!off) emit_at(i, phi, g);
             }
             bc[b] = bm;
             cmin  = std::min(cmin, bm);
@@ -379,8 +399,9 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
         place(i, q);
         if (co) {
           ++evals;
-          double       g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
-          const double phi = SdfClear(e, q, g, &r);
+          double     g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
+          bool         off;
+          const double phi = SdfClearOff(e, q, g, &r, &off);
           if (reach < r) continue; // cannot reach O within the list's life
           const float cr = ClearanceFloat(r);
           if (co->nodes.size() % NARROW_BLOCK == 0) co->block_clear.push_back(cr);
@@ -388,7 +409,7 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           co->nodes.push_back(i);
           co->clear.push_back(cr);
           co->clear_min = std::min(co->clear_min, (double)cr);
-          emit_at(i, phi, g);
+          if (!off) emit_at(i, phi, g);
           continue;
         }
         emit(i, q);

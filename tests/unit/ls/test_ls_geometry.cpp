@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <reef/ls.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -99,6 +100,48 @@ TEST(LSGrid, OutsideAndBallBound)
     }
   }
   EXPECT_GT(culled, 1000);
+}
+
+// A point off the grid box gets its clearance from the faces' bounds (LSGridFaceBounds)
+// without a lookup: never more than the lookup's, at least the distance to the box, and
+// a ball of it holds no point inside; in the box OffBox declines. The faces of a padded
+// grid are all clear of the shape.
+TEST(LSGrid, OffBoxClearanceWithoutLookup)
+{
+  LSBuildSpec sp;
+  sp.from = "superellipsoid", sp.axes = Vec3(0.58, 1, 0.83), sp.epsE = 0.1, sp.epsN = 0.5, sp.cells = 16, sp.nodes.n = 0;
+  auto        t = Build(sp);
+  const auto &g = GridD(*t);
+  const auto  b = g.Bounds();
+  for (int f = 0; f < 6; ++f) EXPECT_GT(g.face_out[f], 0.5 * g.h) << "face " << f;
+  std::mt19937_64                        rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  int    off = 0;
+  double gain = 0;
+  for (int s = 0; s < 20000; ++s) {
+    double p[3];
+    for (int a = 0; a < 3; ++a) p[a] = b.lo[a] + (1.6 * U(rng) - 0.3) * (b.hi[a] - b.lo[a]); // the box and 30 % around it
+    double     r;
+    const bool is_off = LSGrid<double>::OffBox(b, p, &r);
+    double     q[3];
+    const double d = std::sqrt(LSGrid<double>::ClampToBox(b, p, q));
+    ASSERT_EQ(is_off, d > 0);
+    if (!is_off) continue;
+    ++off;
+    ASSERT_LE(r, g.OutsideRadius(p)) << "more than the lookup gives";
+    ASSERT_GE(r, d * (1 - 1e-9));
+    gain += r / d;
+    for (int k = 0; k < 20; ++k) {
+      Vec3 e(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+      const Vec3 x = Vec3(p[0], p[1], p[2]) + e.normalized() * r * std::cbrt(U(rng));
+      double     gx[3];
+      ASSERT_LT(g.Eval(x.data(), gx), 0) << "a point inside the clearance ball";
+    }
+  }
+  EXPECT_GT(off, 10000);
+  EXPECT_GT(gain / off, 1.2) << "the faces' bound adds to the distance to the box";
+  printf("[ off box ] %d of 20000 points off the box; clearance / distance to the box %.3f on average; faces' bounds %.3g-%.3g h\n", off, gain / off,
+         *std::min_element(g.face_out, g.face_out + 6) / g.h, *std::max_element(g.face_out, g.face_out + 6) / g.h);
 }
 
 // The grid's own gradient bound outside the shape (LSGridLipschitz), which the culls

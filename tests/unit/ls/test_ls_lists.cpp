@@ -40,6 +40,31 @@ bool SameRecords(const Intrusions &a, const Intrusions &b)
   return a.node == b.node && a.d == b.d && a.n == b.n && a.p == b.p && a.w == b.w && a.g == b.g; // exact comparison
 }
 
+// Every node of each body evaluated in the other's grid, with the kernel's placement
+// (q = M x + t): its records' nodes and depths, in the kernel's order. The full scan's
+// culls and its skip of nodes off the grid box must leave exactly these.
+void EveryNode(const std::vector<BodyState> &bodies, std::vector<PetscInt> &node, std::vector<double> &depth)
+{
+  node.clear(), depth.clear();
+  for (int dir = 0; dir < 2; ++dir) {
+    const BodyState &O = bodies[dir], &I = bodies[1 - dir];
+    const auto      &g = *static_cast<const LSGeometry *>(O.shape->geometry.get())->gd;
+    double           M[9], t[3];
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) M[3 * a + b] = O.R[0 + a] * I.R[0 + b] + O.R[3 + a] * I.R[3 + b] + O.R[6 + a] * I.R[6 + b];
+      t[a] = O.R[0 + a] * (I.x[0] - O.x[0]) + O.R[3 + a] * (I.x[1] - O.x[1]) + O.R[6 + a] * (I.x[2] - O.x[2]);
+    }
+    const SurfaceNodes &nd = I.shape->nodes;
+    for (PetscInt i = 0; i < nd.size(); ++i) {
+      const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+      const double q[3] = {M[0] * x + M[1] * y + M[2] * z + t[0], M[3] * x + M[4] * y + M[5] * z + t[1], M[6] * x + M[7] * y + M[8] * z + t[2]};
+      double       gr[3];
+      const double phi = g.Eval(q, gr);
+      if (phi > 0 && gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2] > 0) node.push_back(dir == 0 ? i : -1 - i), depth.push_back(phi);
+    }
+  }
+}
+
 // One step of a pair side by side through its lists and through the full scan:
 // the number of records, or -1 (with the failure reported) when they differ.
 PetscInt ListsAgainstFullScan(const std::vector<BodyState> &bodies, NarrowCache &cache, NarrowStats &st_list, NarrowStats &st_full, double dt, PetscInt step)
@@ -54,6 +79,14 @@ PetscInt ListsAgainstFullScan(const std::vector<BodyState> &bodies, NarrowCache 
   bool same = SameRecords(r_list, r_full);
   for (int k = 0; k < 2; ++k) same = same && p_list[0].end[k] - p_list[0].begin[k] == p_full[0].end[k] - p_full[0].begin[k];
   EXPECT_TRUE(same) << "step " << step << ": " << r_list.size() << " records from the lists, " << r_full.size() << " from the full scan";
+  if (step % 8 == 0) { // and the full scan's are those of evaluating every node
+    std::vector<PetscInt> node;
+    std::vector<double>   depth;
+    EveryNode(bodies, node, depth);
+    const bool every = node == r_full.node && depth == r_full.d;
+    EXPECT_TRUE(every) << "step " << step << ": " << r_full.size() << " records from the full scan, " << node.size() << " from every node";
+    same = same && every;
+  }
   return same ? r_full.size() : -1;
 }
 

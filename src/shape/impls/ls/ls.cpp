@@ -42,6 +42,7 @@ PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, doubl
   if (prec == LSPrecision::Double) {
     auto d = std::make_shared<LSGrid<double>>(g);
     d->lip  = LSGridLipschitz(*d);
+    LSGridFaceBounds(*d);
     geo->gd = d;
   } else if (prec == LSPrecision::Float) {
     auto f = std::make_shared<LSGrid<float>>();
@@ -51,6 +52,7 @@ PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, doubl
     for (size_t i = 0; i < g.v.size(); ++i) e = std::max(e, std::fabs((double)f->v[i] - g.v[i]));
     f->err  = e;
     f->lip  = LSGridLipschitz(*f);
+    LSGridFaceBounds(*f);
     geo->gf = f;
   } else {
     // 8-bit fixed point over +-band cells; a coarse float grid elsewhere.
