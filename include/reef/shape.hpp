@@ -36,6 +36,10 @@ struct NodeCluster {
 // so that the sum of w is the area of the contact-carrying surface.
 struct SurfaceNodes {
   std::vector<double>      x, y, z, w;
+  // The same values interleaved, x y z w per node, made with the clusters
+  // (SurfaceNodesCluster; the narrow phase reaches nodes through clusters only): a list
+  // evaluates a few scattered nodes per step, one cache line each instead of three.
+  std::vector<double>      xyzw;
   std::vector<NodeCluster> clusters;
   double rho = 0; // max over clusters of |c| + r: no node lies farther from the centroid (SurfaceNodesCluster)
   PetscInt size() const { return (PetscInt)x.size(); }

@@ -52,8 +52,22 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
       if (it != kept.end()) slots[c] = std::move(it->second);
     }
   };
-  carry(cand_cache_, cand_key_, keys, set_.coherence, std::unordered_map<uint64_t, NarrowCache>());
-  carry(wall_cache_, wall_key_, wkeys, set_.coherence, std::unordered_map<uint64_t, NarrowCache>());
+  // Node lists are made only for the pairs that reach the narrow phase, and moved as
+  // pointers: a rebuild no longer moves a list's worth of state for every candidate.
+  auto carry_lists = [](std::vector<std::unique_ptr<NarrowCache>> &slots, const std::vector<uint64_t> &old_keys, const std::vector<uint64_t> &new_keys, bool on) {
+    std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>> kept;
+    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c)
+      if (slots[c]) kept.emplace(old_keys[c], std::move(slots[c]));
+    slots.clear();
+    slots.resize(on ? new_keys.size() : 0);
+    if (kept.empty()) return;
+    for (size_t c = 0; c < slots.size(); ++c) {
+      auto it = kept.find(new_keys[c]);
+      if (it != kept.end()) slots[c] = std::move(it->second);
+    }
+  };
+  carry_lists(cand_cache_, cand_key_, keys, set_.coherence);
+  carry_lists(wall_cache_, wall_key_, wkeys, set_.coherence);
   carry(cand_frozen_, cand_key_, keys, set_.sleep, std::move(frozen_restart_));
   carry(wall_frozen_, wall_key_, wkeys, set_.sleep, std::unordered_map<uint64_t, FrozenPair>());
   frozen_restart_.clear();
@@ -132,7 +146,11 @@ void Interactions::PairJobs(const InteractionInput &in)
       FrozenPair &fp = cand_frozen_[c];
       if (UseFrozen(in, fp, SleepKey(in, i), SleepKey(in, j), nullptr, pr, k)) continue;
     }
-    if (set_.coherence) pr.cache = &cand_cache_[c];
+    if (set_.coherence) {
+      std::unique_ptr<NarrowCache> &nc = cand_cache_[c];
+      if (!nc) nc = std::make_unique<NarrowCache>();
+      pr.cache = nc.get();
+    }
     bodies_.emplace_back();
     bodies_.emplace_back();
     FillBody(in, i, bodies_[2 * k]);
@@ -211,7 +229,11 @@ void Interactions::WallJobs(const InteractionInput &in)
       FrozenPair &fp = wall_frozen_[(size_t)i * planes.size() + w];
       if (UseFrozen(in, fp, 0, SleepKey(in, i), p0, pr, k)) continue;
     }
-    if (set_.coherence) pr.cache = &wall_cache_[(size_t)i * planes.size() + w];
+    if (set_.coherence) {
+      std::unique_ptr<NarrowCache> &nc = wall_cache_[(size_t)i * planes.size() + w];
+      if (!nc) nc = std::make_unique<NarrowCache>();
+      pr.cache = nc.get();
+    }
     pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
     bodies_.emplace_back();
     bodies_.emplace_back();

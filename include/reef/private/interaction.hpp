@@ -17,6 +17,7 @@
 #include <reef/shape.hpp>
 #include <reef/wall.hpp>
 
+#include <memory>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -118,13 +119,13 @@ private:
   // per rebuild), node lists (-narrow_coherence), frozen force, the key (gid A, gid B).
   std::vector<std::pair<PetscInt, PetscInt>> cand_;
   std::vector<ContactHistoryEntry *> cand_hist_;
-  std::vector<NarrowCache>           cand_cache_;
+  std::vector<std::unique_ptr<NarrowCache>> cand_cache_; // made when the pair's bounding spheres first overlap
   std::vector<FrozenPair>            cand_frozen_;
   std::vector<uint64_t>              cand_key_;
   // Wall slots, one per (owned particle, plane): slot i * planes + w, keyed by (-1 - w, gid).
   std::vector<std::pair<PetscInt, PetscInt>> wcand_; // (owned particle, plane) near each other at the last rebuild
   std::vector<ContactHistoryEntry *> wall_hist_;
-  std::vector<NarrowCache>           wall_cache_;
+  std::vector<std::unique_ptr<NarrowCache>> wall_cache_; // made when the grain first nears the wall
   std::vector<FrozenPair>            wall_frozen_;
   std::vector<uint64_t>              wall_key_;
   std::unordered_map<uint64_t, FrozenPair> frozen_restart_;

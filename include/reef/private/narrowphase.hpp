@@ -246,6 +246,10 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
     const double sgn = dir == 0 ? -1.0 : 1.0; // normal from A to B: outward of A, or inward of B
     pairs[k].begin[dir] = out.size();
     const SurfaceNodes &nd = ti.nodes;
+    // Node i's coordinates, from the interleaved copy SurfaceNodesCluster makes with the
+    // clusters (nodes are reached through clusters only).
+    const double *xyzw = nd.xyzw.data();
+    auto          node = [&](PetscInt i, double &x, double &y, double &z) { x = xyzw[4 * i], y = xyzw[4 * i + 1], z = xyzw[4 * i + 2]; };
     // Node i with Phi and grad Phi of O at its place: a record when it is inside.
     auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
       if constexpr (std::is_same_v<Eval, PlaneEval>)
@@ -259,7 +263,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       if (!(phi > 0)) return;
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
       if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
-      const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+      double x, y, z;
+      node(i, x, y, z);
       const double s = sgn / gn;
       const double nw[3] = {s * (O.R[0] * g[0] + O.R[1] * g[1] + O.R[2] * g[2]), s * (O.R[3] * g[0] + O.R[4] * g[1] + O.R[5] * g[2]),
                             s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
@@ -278,7 +283,8 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       } else emit_at(i, e.Sdf(q, g), g);
     };
     auto place = [&](PetscInt i, double q[3]) {
-      const double x = nd.x[i], y = nd.y[i], z = nd.z[i];
+      double x, y, z;
+      node(i, x, y, z);
       q[0] = M[0] * x + M[1] * y + M[2] * z + t[0], q[1] = M[3] * x + M[4] * y + M[5] * z + t[1], q[2] = M[6] * x + M[7] * y + M[8] * z + t[2];
     };
     NarrowSide *co = pairs[k].cache ? &pairs[k].cache->side[dir] : nullptr;
@@ -393,7 +399,9 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
       if (culled) continue;
       const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
       for (PetscInt i = cl.begin; i < cl.end; ++i) {
-        const double dx = nd.x[i] - cl.c[0], dy = nd.y[i] - cl.c[1], dz = nd.z[i] - cl.c[2];
+        double x, y, z;
+        node(i, x, y, z);
+        const double dx = x - cl.c[0], dy = y - cl.c[1], dz = z - cl.c[2];
         if (dx * dx + dy * dy + dz * dz < rin2) continue;
         double q[3];
         place(i, q);

@@ -93,6 +93,8 @@ PetscErrorCode SurfaceNodesCluster(SurfaceNodes &nd, PetscInt per)
     out.clusters.push_back(c);
   }
   for (const NodeCluster &cl : out.clusters) out.rho = std::max(out.rho, std::sqrt(cl.c[0] * cl.c[0] + cl.c[1] * cl.c[1] + cl.c[2] * cl.c[2]) + cl.r);
+  out.xyzw.resize(4 * (size_t)n);
+  for (PetscInt k = 0; k < n; ++k) out.xyzw[4 * k] = out.x[k], out.xyzw[4 * k + 1] = out.y[k], out.xyzw[4 * k + 2] = out.z[k], out.xyzw[4 * k + 3] = out.w[k];
   nd = std::move(out);
   PetscFunctionReturn(0);
 }
