@@ -105,21 +105,29 @@ struct LSGrid {
     return b;
   }
   // p off the box (most nodes a list tests lie beyond O's grid): true, and in *clear a
-  // radius about p whose ball is outside, without a lookup. p moved onto the box is q,
-  // on each face p lies beyond; Phi_I(q) is a convex combination of nodes of each such
-  // face, so -Phi_I(q) >= face_out there, and ClearanceOf only grows as Phi_I(q) falls.
-  // No point off the box is inside (Phi(p) = Phi_I(q) - |p - q| < 0).
+  // radius about p whose ball is outside, without a lookup. No point off the box is
+  // inside (Phi(p) = Phi_I(q) - |p - q| < 0), so a segment from p to a point inside
+  // enters the box through a face p lies beyond, at least s (p's distance to the box)
+  // from p; on that face -Phi_I >= face_out (Phi_I there is a convex combination of the
+  // face's nodes), so the segment runs on inside the box by at least FaceClear of it:
+  // clearance s + the least FaceClear of those faces. Also ClearanceOf at the point
+  // q, p moved onto the box, where Phi_I(q) <= -(the largest face_out of those faces);
+  // the first is the larger unless p lies beyond faces whose bounds differ by over 2 s.
   static bool OffBox(const Box &b, const double p[3], double *clear)
   {
-    double d2 = 0, m = 0;
+    double d2 = 0, m = 0, mlo = std::numeric_limits<double>::infinity();
     for (int a = 0; a < 3; ++a) {
-      if (p[a] < b.lo[a]) d2 += (b.lo[a] - p[a]) * (b.lo[a] - p[a]), m = std::max(m, b.face[2 * a]);
-      else if (p[a] > b.hi[a]) d2 += (p[a] - b.hi[a]) * (p[a] - b.hi[a]), m = std::max(m, b.face[2 * a + 1]);
+      if (p[a] < b.lo[a]) d2 += (b.lo[a] - p[a]) * (b.lo[a] - p[a]), m = std::max(m, b.face[2 * a]), mlo = std::min(mlo, b.face[2 * a]);
+      else if (p[a] > b.hi[a]) d2 += (p[a] - b.hi[a]) * (p[a] - b.hi[a]), m = std::max(m, b.face[2 * a + 1]), mlo = std::min(mlo, b.face[2 * a + 1]);
     }
     if (!(d2 > 0)) return false;
-    *clear = ClearanceOf(b, -m, std::sqrt(d2));
+    const double s = std::sqrt(d2);
+    *clear         = std::max(ClearanceOf(b, -m, s), (s + FaceClear(b, mlo)) * (1 - 1e-9));
     return true;
   }
+  // How far into the box a point stays outside from a place where -Phi_I >= f: the
+  // two bounds of ClearanceOf with no move onto the box.
+  static double FaceClear(const Box &b, double f) { return std::max(0.0, std::max(f / b.lip, f - b.margin)); }
 
   // Phi and grad Phi anywhere. Outside the grid box: Phi(proj p) - |p - proj p|,
   // negative because every boundary node is outside the shape (builders pad the box).
@@ -163,8 +171,9 @@ struct LSGrid {
   bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
   bool BallOutside(const Box &b, const double c[3], double r, double *rc = nullptr) const
   {
-    double off;
-    if (OffBox(b, c, &off) && r < off) { // off the box and clear of the shape by the faces' bound alone
+    double     off    = 0;
+    const bool is_off = OffBox(b, c, &off);
+    if (is_off && r < off) { // off the box and clear of the shape by the faces' bounds alone
       if (rc) *rc = off;
       return true;
     }
@@ -173,7 +182,7 @@ struct LSGrid {
     const double s = std::sqrt(d2), rr = r + s;
     double       g[3];
     const double val = Eval(b, q, g);
-    if (rc) *rc = ClearanceOf(b, val, s);
+    if (rc) *rc = std::max(ClearanceOf(b, val, s), off); // off: 0 in the box
     const double m1 = b.lip * rr, m2 = rr + b.margin;
     return val + (m1 < m2 ? m1 : m2) < 0;
   }

@@ -103,9 +103,10 @@ TEST(LSGrid, OutsideAndBallBound)
 }
 
 // A point off the grid box gets its clearance from the faces' bounds (LSGridFaceBounds)
-// without a lookup: never more than the lookup's, at least the distance to the box, and
-// a ball of it holds no point inside; in the box OffBox declines. The faces of a padded
-// grid are all clear of the shape.
+// without a lookup: at least the distance to the box plus the faces' bound, never more
+// than the distance to the nearest inside point of a lattice 4 times finer than the
+// grid, and a ball of it holds no point inside; in the box OffBox declines. The faces
+// of a padded grid are all clear of the shape.
 TEST(LSGrid, OffBoxClearanceWithoutLookup)
 {
   LSBuildSpec sp;
@@ -113,11 +114,33 @@ TEST(LSGrid, OffBoxClearanceWithoutLookup)
   auto        t = Build(sp);
   const auto &g = GridD(*t);
   const auto  b = g.Bounds();
-  for (int f = 0; f < 6; ++f) EXPECT_GT(g.face_out[f], 0.5 * g.h) << "face " << f;
+  double      fmin = g.face_out[0];
+  for (int f = 0; f < 6; ++f) {
+    EXPECT_GT(g.face_out[f], 0.5 * g.h) << "face " << f;
+    fmin = std::min(fmin, g.face_out[f]);
+  }
+  // Inside points of the fine lattice next to an outside one: the nearest inside point
+  // of the lattice to a point off the box is one of them.
+  std::vector<Vec3> rim;
+  {
+    const double hf = 0.25 * g.h;
+    int          nf[3];
+    for (int a = 0; a < 3; ++a) nf[a] = (int)std::floor((b.hi[a] - b.lo[a]) / hf) + 1;
+    auto at = [&](int i, int j, int k) { return Vec3(b.lo[0] + i * hf, b.lo[1] + j * hf, b.lo[2] + k * hf); };
+    auto in = [&](int i, int j, int k) {
+      double gr[3];
+      return i >= 0 && j >= 0 && k >= 0 && i < nf[0] && j < nf[1] && k < nf[2] && g.Eval(at(i, j, k).data(), gr) > 0;
+    };
+    for (int k = 0; k < nf[2]; ++k)
+      for (int j = 0; j < nf[1]; ++j)
+        for (int i = 0; i < nf[0]; ++i)
+          if (in(i, j, k) && !(in(i - 1, j, k) && in(i + 1, j, k) && in(i, j - 1, k) && in(i, j + 1, k) && in(i, j, k - 1) && in(i, j, k + 1))) rim.push_back(at(i, j, k));
+  }
+  ASSERT_GT(rim.size(), 1000u);
   std::mt19937_64                        rng(11);
   std::uniform_real_distribution<double> U(0, 1);
-  int    off = 0;
-  double gain = 0;
+  int    off = 0, near = 0;
+  double gain = 0, share = 0;
   for (int s = 0; s < 20000; ++s) {
     double p[3];
     for (int a = 0; a < 3; ++a) p[a] = b.lo[a] + (1.6 * U(rng) - 0.3) * (b.hi[a] - b.lo[a]); // the box and 30 % around it
@@ -128,20 +151,27 @@ TEST(LSGrid, OffBoxClearanceWithoutLookup)
     ASSERT_EQ(is_off, d > 0);
     if (!is_off) continue;
     ++off;
-    ASSERT_LE(r, g.OutsideRadius(p)) << "more than the lookup gives";
-    ASSERT_GE(r, d * (1 - 1e-9));
+    ASSERT_GE(r, (d + fmin / b.lip) * (1 - 1e-6)) << "the faces' bound is not added to the distance to the box";
     gain += r / d;
     for (int k = 0; k < 20; ++k) {
       Vec3 e(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
-      const Vec3 x = Vec3(p[0], p[1], p[2]) + e.normalized() * r * std::cbrt(U(rng));
+      const Vec3 x = Vec3(p[0], p[1], p[2]) + e.normalized() * r * (k < 10 ? 1 - 1e-12 : std::cbrt(U(rng))); // on its sphere, where a bound fails first, and in it
       double     gx[3];
       ASSERT_LT(g.Eval(x.data(), gx), 0) << "a point inside the clearance ball";
     }
+    if (s % 10) continue; // the distance to the lattice's inside points for every 10th point
+    const Vec3 pv(p[0], p[1], p[2]);
+    double     dn = std::numeric_limits<double>::infinity();
+    for (const Vec3 &y : rim) dn = std::min(dn, (y - pv).norm());
+    ASSERT_LE(r, dn) << "a clearance past an inside point of the fine lattice";
+    ++near, share += r / dn;
   }
   EXPECT_GT(off, 10000);
-  EXPECT_GT(gain / off, 1.2) << "the faces' bound adds to the distance to the box";
-  printf("[ off box ] %d of 20000 points off the box; clearance / distance to the box %.3f on average; faces' bounds %.3g-%.3g h\n", off, gain / off,
-         *std::min_element(g.face_out, g.face_out + 6) / g.h, *std::max_element(g.face_out, g.face_out + 6) / g.h);
+  EXPECT_GT(gain / off, 2.5) << "the faces' bound adds to the distance to the box";
+  EXPECT_GT(share / near, 0.6) << "the clearance falls far short of the distance to the shape";
+  printf("[ off box ] %d of 20000 points off the box; clearance / distance to the box %.3f on average, / distance to the shape (lattice h/4) %.3f; faces' bounds "
+         "%.3g-%.3g h\n",
+         off, gain / off, share / near, *std::min_element(g.face_out, g.face_out + 6) / g.h, *std::max_element(g.face_out, g.face_out + 6) / g.h);
 }
 
 // The grid's own gradient bound outside the shape (LSGridLipschitz), which the culls
