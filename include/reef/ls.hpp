@@ -165,9 +165,10 @@ struct LSGrid {
   // |Phi_I - phi| <= sqrt(3)/2 h + err (Phi_I is a convex combination of corner values
   // each within its distance of phi), hence
   // max_ball Phi_I <= Phi_I(c) + min(L r, r + sqrt(3) h + 2 err).
-  // A centre outside the box is moved onto it and r grown by the move. *rc (if not
-  // null) gets a radius about c whose ball is outside: OutsideRadius(c) from the same
-  // lookup, or the distance to the box when the ball is culled for lying off it.
+  // A centre off the box is first given OffBox's clearance (no lookup): a ball within
+  // it is culled at once. Otherwise the centre is moved onto the box and r grown by the
+  // move. *rc (if not null) gets a radius about c whose ball is outside: the larger of
+  // OutsideRadius(c), from the same lookup, and OffBox's clearance (0 in the box).
   bool BallOutside(const double c[3], double r, double *rc = nullptr) const { return BallOutside(Bounds(), c, r, rc); }
   bool BallOutside(const Box &b, const double c[3], double r, double *rc = nullptr) const
   {
