@@ -3,6 +3,8 @@
 #include <reef/private/spherebatch.hpp>
 #include <reef/sim.hpp> // Material, PairReport
 
+#include <type_traits>
+
 namespace reef {
 
 PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std::pair<PetscInt, PetscInt>> &&cand, double skin)
@@ -43,21 +45,16 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
   std::vector<uint64_t> keys(cand_.size()), wkeys((size_t)in.n_owned * planes.size());
   for (size_t c = 0; c < keys.size(); ++c) keys[c] = ContactHistory::Key(in.gid[cand_[c].first], in.gid[cand_[c].second]);
   for (size_t c = 0; c < wkeys.size(); ++c) wkeys[c] = ContactHistory::Key(-1 - (int64_t)(c % planes.size()), in.gid[c / planes.size()]);
+  // Node lists exist only for the pairs that reached the narrow phase (null slots are
+  // not carried) and move as pointers, not a list's worth of state per candidate.
   auto carry = [](auto &slots, const std::vector<uint64_t> &old_keys, const std::vector<uint64_t> &new_keys, bool on, auto &&seed) {
+    using Slot = typename std::decay_t<decltype(slots)>::value_type;
     auto &kept = seed;
-    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c) kept[old_keys[c]] = std::move(slots[c]);
-    slots.assign(on ? new_keys.size() : 0, {});
-    for (size_t c = 0; c < slots.size(); ++c) {
-      auto it = kept.find(new_keys[c]);
-      if (it != kept.end()) slots[c] = std::move(it->second);
+    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c) {
+      if constexpr (std::is_same_v<Slot, std::unique_ptr<NarrowCache>>)
+        if (!slots[c]) continue;
+      kept[old_keys[c]] = std::move(slots[c]);
     }
-  };
-  // Node lists are made only for the pairs that reach the narrow phase, and moved as
-  // pointers: a rebuild no longer moves a list's worth of state for every candidate.
-  auto carry_lists = [](std::vector<std::unique_ptr<NarrowCache>> &slots, const std::vector<uint64_t> &old_keys, const std::vector<uint64_t> &new_keys, bool on) {
-    std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>> kept;
-    for (size_t c = 0; c < slots.size() && c < old_keys.size(); ++c)
-      if (slots[c]) kept.emplace(old_keys[c], std::move(slots[c]));
     slots.clear();
     slots.resize(on ? new_keys.size() : 0);
     if (kept.empty()) return;
@@ -66,8 +63,8 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
       if (it != kept.end()) slots[c] = std::move(it->second);
     }
   };
-  carry_lists(cand_cache_, cand_key_, keys, set_.coherence);
-  carry_lists(wall_cache_, wall_key_, wkeys, set_.coherence);
+  carry(cand_cache_, cand_key_, keys, set_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
+  carry(wall_cache_, wall_key_, wkeys, set_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
   carry(cand_frozen_, cand_key_, keys, set_.sleep, std::move(frozen_restart_));
   carry(wall_frozen_, wall_key_, wkeys, set_.sleep, std::unordered_map<uint64_t, FrozenPair>());
   frozen_restart_.clear();
