@@ -12,7 +12,9 @@
 // (up to each template's own frame: ReefDEM sorts the axes by extent).
 // -save FILE writes a checkpoint at the end; -restart FILE (Sim's option) then goes on
 // from it, so that the flowing part of the run is timed alone (same scene options).
-//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-precision double|float|int8] [-positions FILE] [-save FILE]
+//   bench_ls_discharge [-nsteps 16000] [-chunk 4000] [-n 1000] [-nodes 2000] [-cells 20] [-cluster 32] [-precision double|float|int8] [-positions FILE] [-save FILE]
+// (-cluster: nodes per culling cluster, as -shape_ls_cluster; another value reorders the
+// nodes, so a -restart from a state saved with the default needs -restart_allow shapes.)
 // Prints one line per chunk: ms per step (wall clock) and the contacts. Under
 // valgrind --tool=callgrind --instr-atstart=no the steps alone are instrumented
 // (the set-up, seconds of grid building, runs at native speed).
@@ -39,6 +41,9 @@ static PetscErrorCode Run()
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-n", &n, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-nodes", &nodes, NULL));
   PetscCall(PetscOptionsGetInt(NULL, NULL, "-cells", &cells, NULL));
+  PetscInt per_cluster = LSBuildSpec().nodes.per_cluster;
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-cluster", &per_cluster, NULL));
+  PetscCheck(per_cluster > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-cluster (nodes per culling cluster) must be positive, got %d", (int)per_cluster);
   char pos[PETSC_MAX_PATH_LEN] = "", save[PETSC_MAX_PATH_LEN] = "";
   PetscCall(PetscOptionsGetString(NULL, NULL, "-positions", pos, sizeof(pos), NULL));
   PetscCall(PetscOptionsGetString(NULL, NULL, "-save", save, sizeof(save), NULL));
@@ -83,7 +88,7 @@ static PetscErrorCode Run()
   for (int s = 0; s < 5; ++s) {
     LSBuildSpec sp;
     sp.from = "superellipsoid", sp.axes = Vec3(rv[s][0], rv[s][1], rv[s][2]) * rcar, sp.epsE = eps[s][0], sp.epsN = eps[s][1];
-    sp.cells = cells, sp.nodes.n = nodes, sp.precision = (LSPrecision)iprec;
+    sp.cells = cells, sp.nodes.n = nodes, sp.precision = (LSPrecision)iprec, sp.nodes.per_cluster = per_cluster;
     std::shared_ptr<ShapeTemplate> t;
     PetscCall(LSTemplateCreate(PETSC_COMM_WORLD, sp, &t));
     PetscInt idx;
