@@ -172,6 +172,7 @@ static PetscErrorCode Pass(const ContactLaw &law, const ShapeTemplate &t, double
   Intrusions     rec;
   NarrowStats    ns;
   NarrowInput    in{&pairs, &st, &ns, dt};
+  PetscCall(NarrowReachFromOptions(PETSC_COMM_SELF, &in.reach)); // -narrow_reach_*, as Sim
   const PetscInt jobs[2] = {0, 1};
   ContactWork    wk;
   wk.pairs = &pairs, wk.rec = &rec, wk.state = &st;

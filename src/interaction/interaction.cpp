@@ -182,7 +182,7 @@ void Interactions::PairJobs(const InteractionInput &in)
     jobs_[(int)ta.kind].push_back(2 * k);
     jobs_[(int)tb.kind].push_back(2 * k + 1);
   }
-  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt};
+  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, set_.reach};
   for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
     if (kind != (int)ShapeKind::Plane && !jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(ni, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
   npp_ = pairs_.size();
@@ -249,7 +249,7 @@ void Interactions::WallJobs(const InteractionInput &in)
     pr.end[0] = rec_.size();
   }
   auto &wj = jobs_[(int)ShapeKind::Plane];
-  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt};
+  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, set_.reach};
   if (!wj.empty()) NarrowPhaseGetKernel(ShapeKind::Plane)(ni, wj.data(), (PetscInt)wj.size(), rec_);
 }
 

@@ -140,6 +140,7 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCall(PetscOptionsStringArray("-walls", "Further walls a,b,...: each made from -a_wall_type and its options under the prefix a_", "Sim", wnames, &nw, &set));
   if (!set) nw = 0;
   PetscOptionsEnd();
+  PetscCall(NarrowReachFromOptions(comm_, &reach_));
   if (steps_ < 0 && t_final_ < 0 && default_t_final_ >= 0) t_final_ = default_t_final_;
 
   // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
@@ -414,7 +415,7 @@ PetscErrorCode Sim::SetUp()
     InteractionSetup is;
     is.law = law_.get(), is.history = use_history_ ? &history_ : nullptr, is.lib = &lib_, is.mats = &mats_, is.tmat = &tmat_, is.texact = &texact_;
     is.planes = &planes_, is.plane_E = &plane_E_, is.plane_nu = &plane_nu_, is.E = mat_.E, is.nu = mat_.nu;
-    is.batch = batch_, is.coherence = coherence_, is.record = record_contacts_;
+    is.batch = batch_, is.coherence = coherence_, is.reach = reach_, is.record = record_contacts_;
     is.patches = patches_.empty() ? nullptr : &patches_;
     is.sleep = sleep_velocity_ > 0, is.sleep_cache = sleep_cache_, is.sleep_steps = sleep_steps_;
     inter_.SetUp(is);

@@ -67,6 +67,9 @@ with tempfile.TemporaryDirectory() as d:
     for opt in ("-output_interval", "-monitor_interval", "-checkpoint_interval"):
         fails_with(f"negative {opt}", ex3, small + ["-steps", 5, opt, -10], opt, "-10")
     fails_with("-max_velocity nan", ex3, small + ["-steps", 5, "-max_velocity", "nan"], "-max_velocity", "nan")
+    fails_with("-narrow_reach_steps 0", ex3, small + ["-steps", 5, "-narrow_reach_steps", 0], "-narrow_reach_steps", "positive")
+    fails_with("-narrow_reach_floor above the cap", ex3, small + ["-steps", 5, "-narrow_reach_floor", 0.2, "-narrow_reach_cap", 0.1], "-narrow_reach_floor", "0.2", "0.1",
+               "floor <= cap")
     h5 = os.path.join(d, "bad.h5")
     fails_with("unknown -output_fields name leaves no snapshot file", ex3, small + ["-steps", 5, "-output_interval", 1, "-output_file", h5, "-output_fields", "velocity,speed"],
                "-output_fields", "speed", "velocity, omega", absent=[h5, os.path.join(d, "bad.xmf")])

@@ -54,6 +54,7 @@ struct InteractionSetup {
   double   E = 0, nu = 0;          // the default material: the fused kernel takes one
   bool     batch       = false;    // exact pairs of a fused kind run in the law's fused kernel
   bool     coherence   = true;     // node lists between steps (-narrow_coherence)
+  NarrowReach reach = {};          // their reach policy (-narrow_reach_*)
   const std::vector<struct NodePatches> *patches = nullptr; // per template (-contact_node_patches); null: none
   bool     record      = false;    // keep the fused kernel's per-pair results for Reports
   bool     sleep       = false;    // -sleep_velocity > 0

@@ -31,11 +31,30 @@ struct NarrowStats {
   PetscInt built  = 0; // node lists made (-narrow_coherence)
   PetscInt served = 0; // pair sides served from a list
 };
+// Reach policy of the node lists, relative to the bounding radius R of I: a new pair
+// starts with `steps` steps at its relative speed (at least `floor`); a list used up
+// in fewer than 8 steps gets at least twice its reach and `steps` steps at the rate it
+// moved (up to `cap`); one that served 256 steps with the motion under a quarter of it
+// halves (down to NARROW_REACH_MIN) -- a short list in a settled bed. A flowing
+// pair's list is remade often but stays narrow: a remake costs what the band of nodes
+// within reach costs, and so does every step, as the listed nodes are evaluated while
+// they approach (a pair passing at 0.1-3 m/s was cheapest with a reach of 3-7% of R;
+// 32 steps and up to 30% cost up to twice as much; docs/contact-cost.md). Options
+// -narrow_reach_steps, -narrow_reach_floor, -narrow_reach_cap; the records do not
+// depend on them (the lists are exact), only the cost.
+struct NarrowReach {
+  double steps = 12, floor = 3e-2, cap = 8e-2;
+};
+// The policy from -narrow_reach_steps, -narrow_reach_floor and -narrow_reach_cap
+// (defaults as above), checked: steps > 0, 0 < floor <= cap <= 1.
+PetscErrorCode NarrowReachFromOptions(MPI_Comm comm, NarrowReach *r);
+inline constexpr double NARROW_REACH_MIN = 1e-3;
 struct NarrowInput {
   std::vector<ContactPair>     *pairs;
   const std::vector<BodyState> *state; // 2 per pair: A, B
   NarrowStats                  *stats = nullptr;
-  double                        dt    = 0; // the step (s): a new list's reach from the bodies' velocities (0: the default reach)
+  double                        dt    = 0; // the step (s): a new list's reach from the bodies' velocities (0: the floor)
+  NarrowReach                   reach = {};
 };
 
 using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
@@ -94,17 +113,6 @@ struct NarrowCache {
   NarrowSide side[2]; // [dir], as the jobs
 };
 
-// Reach policy, relative to the bounding radius R of I: a new pair starts with 12
-// steps at its relative speed (at least 3%); a list used up in fewer than 8 steps
-// gets at least twice its reach and 12 steps at the rate it moved (up to 8%); one
-// that served 256 steps with the motion under a quarter of it halves (down to
-// 0.1%) -- a short list in a settled bed. A flowing pair's list is remade often
-// but stays narrow: a remake costs what the band of nodes within reach costs, and
-// so does every step, as the listed nodes are evaluated while they approach (a
-// pair passing at 0.1-3 m/s was cheapest with a reach of 3-7% of R, 32 steps and
-// up to 30% cost up to twice as much; docs/contact-cost.md).
-inline constexpr double NARROW_REACH0 = 3e-2, NARROW_REACH_MAX = 8e-2, NARROW_REACH_MIN = 1e-3;
-inline constexpr double NARROW_REACH_STEPS = 12;
 // Listed nodes per block of block_clear. A flowing bed lists ~200 nodes per side and
 // evaluates a few per step: the scan then reads one float per 16 nodes.
 inline constexpr size_t NARROW_BLOCK = 16;
@@ -363,23 +371,23 @@ void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, 
           continue;
         }
         // A list used up in fewer than 8 steps: at least twice the reach, and enough
-        // for NARROW_REACH_STEPS at the rate the pair moved.
-        reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, NARROW_REACH_STEPS * move / (co->uses + 1)) : co->reach);
+        // for in.reach.steps at the rate the pair moved.
+        reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, in.reach.steps * move / (co->uses + 1)) : co->reach);
       } else {
         co->path = 0;
         co->cluster_clear.assign(nd.clusters.size(), 0.0); // nothing known yet: every cluster is tested (a cache starts with reach 0)
-        // A new pair: enough for NARROW_REACH_STEPS at the bodies' relative speed (I's centre in
-        // O's frame and I's spin relative to O), at least the default reach.
-        reach = NARROW_REACH0 * R;
+        // A new pair: enough for in.reach.steps at the bodies' relative speed (I's centre in
+        // O's frame and I's spin relative to O), at least the floor.
+        reach = in.reach.floor * R;
         if (in.dt > 0) {
           double dv[3], dw[3], r[3];
           for (int a = 0; a < 3; ++a) dv[a] = I.v[a] - O.v[a], dw[a] = I.w[a] - O.w[a], r[a] = I.x[a] - O.x[a];
           const double wr[3] = {O.w[1] * r[2] - O.w[2] * r[1], O.w[2] * r[0] - O.w[0] * r[2], O.w[0] * r[1] - O.w[1] * r[0]};
           const double sv    = std::sqrt((dv[0] - wr[0]) * (dv[0] - wr[0]) + (dv[1] - wr[1]) * (dv[1] - wr[1]) + (dv[2] - wr[2]) * (dv[2] - wr[2]));
-          reach              = std::max(reach, NARROW_REACH_STEPS * in.dt * (sv + std::sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) * nd.rho));
+          reach              = std::max(reach, in.reach.steps * in.dt * (sv + std::sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) * nd.rho));
         }
       }
-      reach = std::min(std::max(reach, NARROW_REACH_MIN * R), NARROW_REACH_MAX * R);
+      reach = std::min(std::max(reach, NARROW_REACH_MIN * R), in.reach.cap * R);
       co->nodes.clear(), co->clear.clear(), co->block_clear.clear();
       co->reach = reach, co->uses = 0, ++built;
       for (int a = 0; a < 9; ++a) co->M0[a] = co->Mp[a] = M[a];

@@ -66,6 +66,7 @@ struct SimState {
   PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
   std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
   PetscBool coherence_ = PETSC_TRUE;
+  NarrowReach reach_;                               // the node lists' reach policy (-narrow_reach_*)
   PetscBool node_patches_ = PETSC_TRUE;             // -contact_node_patches
   std::vector<NodePatches> patches_;                // per template (empty: none)
   bool     batch_ = false;                          // the fused sphere path (the law's fused kernel)
