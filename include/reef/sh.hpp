@@ -80,6 +80,7 @@ struct SHGeometry {
   bool                use_table = false;
   int                 nt = 0, np = 0;  // cells in theta, phi
   double              dt = 0, dp = 0, pole_sin = 0;
+  double              idt = 0, idp = 0;    // 1/dt, 1/dp: the evaluator multiplies (a division costs ~4x a multiply)
   std::vector<double> tab;             // (nt+1) x np nodes x {r, r_t, r_p, r_tp}
   size_t Bytes() const;
 };
@@ -129,30 +130,32 @@ inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3]
   return R;
 }
 
-// atan2(y, x) to within 2e-11 rad at a fraction of libm's cost: the octant by
-// symmetry, then atan a = pi/6 + atan((a sqrt3 - 1)/(a + sqrt3)) for a > tan(pi/12),
-// so the series runs for |a| <= 0.268 only (its first omitted term, a^17/17, is 1e-11).
-// The table's angles: its own error (|dr| < 1e-6 r) is far above this.
+// atan2(y, x) to within 2e-11 rad: the octant by symmetry, then for a = min/max above
+// tan(pi/12) atan a = pi/6 + atan((a sqrt3 - 1)/(a + sqrt3)) (one division from min and
+// max), so the series runs for |a| <= 0.268 only (its first omitted term, a^17/17, is
+// 1e-11), summed in Estrin's order. The choices are blended arithmetically, not
+// branched on: they follow the direction, which a narrow phase draws at random, and
+// a branch on them would be mispredicted half the time (x = -0 counts as negative, as
+// in libm's atan2). The table's angles: its own error (|dr| < 1e-6 r) is far above this.
 inline double SHAtan2(double y, double x)
 {
-  const double ax = std::fabs(x), ay = std::fabs(y), mx = std::max(ax, ay);
+  const double ax = std::fabs(x), ay = std::fabs(y), mx = std::max(ax, ay), mn = std::min(ax, ay);
   if (!(mx > 0)) return 0;
-  double     a   = std::min(ax, ay) / mx;
-  const bool big = a > 0.26794919243112270; // tan(pi/12)
-  if (big) a = (a * 1.7320508075688772 - 1) / (a + 1.7320508075688772);
-  const double a2 = a * a;
-  double       r  = -1.0 / 15;
-  r = r * a2 + 1.0 / 13, r = r * a2 - 1.0 / 11, r = r * a2 + 1.0 / 9, r = r * a2 - 1.0 / 7, r = r * a2 + 1.0 / 5, r = r * a2 - 1.0 / 3;
-  r = a + a * a2 * r;
-  if (big) r += M_PI / 6;
-  if (ay > ax) r = M_PI / 2 - r;
-  if (x < 0) r = M_PI - r;
-  return y < 0 ? -r : r;
+  // Flags as 0/1 from sign bits (a compare converted to double compiles to a branch).
+  const double fb = std::signbit(0.26794919243112270 * mx - mn), k = 1 + fb * (1.7320508075688772 - 1); // mn > tan(pi/12) mx; k: sqrt3 or 1
+  const double a = (mn * k - fb * mx) / (mx * k + fb * mn), a2 = a * a, a4 = a2 * a2, a8 = a4 * a4;
+  const double p = (-1.0 / 3 + a2 * (1.0 / 5)) + a4 * (-1.0 / 7 + a2 * (1.0 / 9)) + a8 * ((-1.0 / 11 + a2 * (1.0 / 13)) + a4 * (-1.0 / 15));
+  double       r = a + a * a2 * p + fb * (M_PI / 6);
+  const double fs = std::signbit(ax - ay), fx = std::signbit(x); // ay > ax, x < 0 (x = -0: pi, as libm)
+  r = fs * (M_PI / 2) + (1 - 2 * fs) * r;
+  r = fx * M_PI + (1 - 2 * fx) * r;
+  return std::copysign(r, y);
 }
 
 // Tabulated radial function: r and its tangential gradient (Cartesian) at unit u.
-// Falls back to the series in the caps sin(theta) < pole_sin.
-inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
+// Falls back to the series in the caps sin(theta) < pole_sin. Not inlined: inside
+// SHSdf it would crowd out the series path of the exact evaluator (measured slower).
+[[gnu::noinline]] inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
 {
   const double s = std::sqrt(u[0] * u[0] + u[1] * u[1]);
   if (s < G.pole_sin) {
@@ -164,9 +167,10 @@ inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3]
   }
   const double th = SHAtan2(s, u[2]);
   double       ph = SHAtan2(u[1], u[0]);
-  if (ph < 0) ph += 2 * M_PI;
-  double ft = th / G.dt, fp = ph / G.dp;
-  int    i = (int)ft, j = (int)fp;
+  ph += std::signbit(ph) * (2 * M_PI); // into [0, 2 pi], without a branch (see SHAtan2); 2 pi lands on the last cell's end
+  const double idt = G.idt, idp = G.idp;
+  double       ft = th * idt, fp = ph * idp;
+  int          i = (int)ft, j = (int)fp;
   if (i >= G.nt) i = G.nt - 1;
   if (j >= G.np) j = G.np - 1;
   const double t = ft - i, p = fp - j;
@@ -174,9 +178,9 @@ inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3]
   // Hermite basis and derivatives in both directions.
   const double t2 = t * t, t3 = t2 * t, p2 = p * p, p3 = p2 * p;
   const double ht[4] = {2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * G.dt, -2 * t3 + 3 * t2, (t3 - t2) * G.dt};
-  const double dht[4] = {(6 * t2 - 6 * t) / G.dt, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) / G.dt, 3 * t2 - 2 * t};
+  const double dht[4] = {(6 * t2 - 6 * t) * idt, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) * idt, 3 * t2 - 2 * t};
   const double hp[4] = {2 * p3 - 3 * p2 + 1, (p3 - 2 * p2 + p) * G.dp, -2 * p3 + 3 * p2, (p3 - p2) * G.dp};
-  const double dhp[4] = {(6 * p2 - 6 * p) / G.dp, 3 * p2 - 4 * p + 1, (-6 * p2 + 6 * p) / G.dp, 3 * p2 - 2 * p};
+  const double dhp[4] = {(6 * p2 - 6 * p) * idp, 3 * p2 - 4 * p + 1, (-6 * p2 + 6 * p) * idp, 3 * p2 - 2 * p};
   const double *n00 = &G.tab[4 * ((size_t)i * G.np + j)], *n01 = &G.tab[4 * ((size_t)i * G.np + j1)];
   const double *n10 = &G.tab[4 * ((size_t)(i + 1) * G.np + j)], *n11 = &G.tab[4 * ((size_t)(i + 1) * G.np + j1)];
   // f(t,p) = sum_ab ht[a] hp[b] F[a][b]; F rows: t-node value / t-derivative, columns likewise in p.
@@ -188,7 +192,7 @@ inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3]
     r += ht[a] * fa, rt += dht[a] * fa, rp += ht[a] * fpa;
   }
   // Tangential gradient r_t e_t + r_p / s e_p.
-  const double cp = u[0] / s, sp = u[1] / s, ct = u[2], q = rp / s;
+  const double is = 1 / s, cp = u[0] * is, sp = u[1] * is, ct = u[2], q = rp * is;
   gs[0] = rt * ct * cp - q * sp;
   gs[1] = rt * ct * sp + q * cp;
   gs[2] = -rt * s;

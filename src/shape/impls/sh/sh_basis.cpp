@@ -255,7 +255,7 @@ PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const doub
   if (opt.table) {
     PetscCheck(opt.table_ntheta >= 8, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SH table needs at least 8 cells in theta, got %d", opt.table_ntheta);
     G->nt = opt.table_ntheta, G->np = 2 * opt.table_ntheta;
-    G->dt = M_PI / G->nt, G->dp = 2 * M_PI / G->np;
+    G->dt = M_PI / G->nt, G->dp = 2 * M_PI / G->np, G->idt = 1 / G->dt, G->idp = 1 / G->dp;
     G->pole_sin = std::sin(G->dt);
     PetscCallCXX(G->tab.assign(4 * (size_t)(G->nt + 1) * G->np, 0.0));
     for (int i = 0; i <= G->nt; ++i)
