@@ -6,7 +6,7 @@
 # the run with the accelerations off, the machine and the load before and after.
 # All runs must end in the same state (the accelerations are exact).
 # Usage: bench/bed_bench.sh [build-dir]
-#   env: SHAPE (ls | sh), GRAINS (300), NODES (6000 for ls, 1000 for sh), DEGREE (sh: 10), EVAL (sh: exact | table),
+#   env: SHAPE (ls | sh), LIBRARY (a shape library, FILE.h5: every grain its own template, as SHAPE; e.g. reef-rfsh -o), GRAINS (300), NODES (6000 for ls, 1000 for sh), DEGREE (sh: 10), EVAL (sh: exact | table),
 #        STEPS (200), REPS (3: each run is repeated and the fastest kept; these machines are noisy), SETTLE (0.4 s), RANKS ("1 2"), MODES ("on off"), BOX_Z (0.3 m: height of the box the grains are released into)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +21,16 @@ case "$shape" in
       tag="sh${deg}_${ev}_${nodes}" ;;
   *) echo "SHAPE must be ls or sh, got '$shape'" >&2; exit 2 ;;
 esac
+# A library in place of the one ellipsoid: the same grains as LS or SH (-shape_library_as),
+# each with its own geometry, as in a bed of scanned or generated grains.
+if [ -n "${LIBRARY:-}" ]; then
+  [ -f "$LIBRARY" ] || { echo "LIBRARY $LIBRARY: no such file" >&2; exit 2; }
+  case "$shape" in
+    ls) grain=(-shape_library "$LIBRARY" -shape_library_as ls -shape_ls_nodes "$nodes") ;;
+    sh) grain=(-shape_library "$LIBRARY" -shape_library_as sh -shape_sh_nodes "$nodes" -shape_sh_degree "$deg" -shape_sh_eval "$ev") ;;
+  esac
+  tag="$(basename "$LIBRARY" .h5)_${tag}"
+fi
 # A 0.1 x 0.08 m box as the paper's column; the bed is built once per shape and size.
 scene=("${grain[@]}" -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
        -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,"$boxz" -generator_hi 0.1,0.08,"$(/usr/bin/python3 -c "print($boxz - 0.01)")" -dt_quiet)
@@ -30,7 +40,7 @@ if [ ! -f "$bed" ]; then
   "$b/bin/ex3" "${scene[@]}" -t_final "$settle" -checkpoint "$bed" -summary "$out/settle_${n}_${tag}.json" -monitor_interval 5000 > "$out/settle_${n}_${tag}.log"
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "command: REPS=$reps SHAPE=$shape GRAINS=$n NODES=$nodes ${deg:+DEGREE=$deg EVAL=$ev }BOX_Z=$boxz STEPS=$steps RANKS=\"$ranks\" MODES=\"$modes\" bench/bed_bench.sh $b"
+echo "command: REPS=$reps SHAPE=$shape ${LIBRARY:+LIBRARY=$LIBRARY }GRAINS=$n NODES=$nodes ${deg:+DEGREE=$deg EVAL=$ev }BOX_Z=$boxz STEPS=$steps RANKS=\"$ranks\" MODES=\"$modes\" bench/bed_bench.sh $b"
 for r in $ranks; do
   for m in $modes; do
     flag=(); [ "$m" = off ] && flag=(-narrow_coherence 0)
