@@ -234,13 +234,45 @@ inline Eval NarrowEval(const ShapeTemplate &t, const BodyState &I)
   else return Eval(t);
 }
 
+// A settled bed's pair side is served from its list with a few node evaluations and
+// little arithmetic, so its cost is the memory misses of its data: the side itself
+// (heap, one per pair), its list, I's nodes and O's SDF data (one template per grain
+// in a bed of distinct grains). The kernel fetches them ahead, in two stages: the side
+// NARROW_AHEAD jobs on, then the data its vectors point to two jobs before its turn.
+// Prefetches change no result (GCC/Clang builtin; 4 ahead and 1 job gave about the same).
+inline constexpr PetscInt NARROW_AHEAD = 8;
+inline void NarrowPrefetch(const void *p, size_t bytes)
+{
+  const char *c = static_cast<const char *>(p);
+  for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(c + o);
+}
+inline void NarrowPrefetchSide(const std::vector<ContactPair> &pairs, PetscInt job)
+{
+  if (const NarrowCache *c = pairs[job >> 1].cache) NarrowPrefetch(&c->side[job & 1], sizeof(NarrowSide));
+}
+inline void NarrowPrefetchData(const NarrowInput &in, PetscInt job)
+{
+  const PetscInt k = job >> 1;
+  const int      dir = (int)(job & 1);
+  const BodyState &O = (*in.state)[2 * k + dir], &I = (*in.state)[2 * k + 1 - dir];
+  if (O.shape) NarrowPrefetch(O.shape->geometry.get(), 64);
+  if (I.shape) NarrowPrefetch(&I.shape->nodes, sizeof(SurfaceNodes));
+  if (const NarrowCache *c = (*in.pairs)[k].cache) {
+    const NarrowSide &s = c->side[dir];
+    if (!s.block_clear.empty()) __builtin_prefetch(s.block_clear.data()), __builtin_prefetch(s.clear.data()), __builtin_prefetch(s.nodes.data());
+  }
+}
+
 template <class Eval>
 void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
 {
   std::vector<ContactPair> &pairs = *in.pairs;
   size_t   evals = 0;
   PetscInt built = 0, served = 0;
+  for (PetscInt j = 0; j < std::min(njobs, NARROW_AHEAD); ++j) NarrowPrefetchSide(pairs, jobs[j]);
   for (PetscInt j = 0; j < njobs; ++j) {
+    if (j + NARROW_AHEAD < njobs) NarrowPrefetchSide(pairs, jobs[j + NARROW_AHEAD]);
+    if (j + 2 < njobs) NarrowPrefetchData(in, jobs[j + 2]);
     const PetscInt     k   = jobs[j] >> 1;
     const int          dir = (int)(jobs[j] & 1);
     const BodyState   &O   = (*in.state)[2 * k + dir];     // owner of the SDF
