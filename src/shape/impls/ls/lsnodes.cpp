@@ -2,9 +2,10 @@
 // clustered by Lloyd iterations into n nodes of about equal area, each node
 // projected onto the zero level (eq. 25) and weighted by the area it stands for.
 #include <reef/ls.hpp>
+#include <reef/shapelib.hpp>
 
 #include <algorithm>
-#include <unordered_map>
+#include <limits>
 
 namespace reef {
 namespace {
@@ -22,30 +23,55 @@ struct Rng {
   }
 };
 
-struct Hash {
-  double                                            a;
-  std::unordered_map<uint64_t, std::vector<int>>    cells;
-  uint64_t Key(int i, int j, int k) const { return ((uint64_t)(uint32_t)(i + (1 << 20)) << 42) | ((uint64_t)(uint32_t)(j + (1 << 20)) << 21) | (uint64_t)(uint32_t)(k + (1 << 20)); }
-  void     Build(const std::vector<Vec3> &c, double size)
+// Centres binned in cubes of side a over their bounding box (a dense grid in CSR form:
+// the Lloyd iterations ask it ~100,000 times per iteration, and a hash map's lookups
+// were most of a template's set-up). Nearest visits the cubes and the centres in each
+// in the order a hash of cubes would, so the answer (ties included) is the same.
+struct CubeGrid {
+  double           a = 1;
+  int              lo[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+  std::vector<int> start, items; // centres of cube q: items[start[q] .. start[q + 1])
+  void Build(const std::vector<Vec3> &c, double size)
   {
     a = size;
-    cells.clear();
-    for (int i = 0; i < (int)c.size(); ++i) cells[Key((int)std::floor(c[i][0] / a), (int)std::floor(c[i][1] / a), (int)std::floor(c[i][2] / a))].push_back(i);
+    int hi[3] = {0, 0, 0};
+    for (int d = 0; d < 3; ++d) lo[d] = std::numeric_limits<int>::max(), hi[d] = std::numeric_limits<int>::min();
+    std::vector<int> cube(c.size());
+    for (size_t i = 0; i < c.size(); ++i)
+      for (int d = 0; d < 3; ++d) {
+        const int q = (int)std::floor(c[i][d] / a);
+        lo[d] = std::min(lo[d], q), hi[d] = std::max(hi[d], q);
+      }
+    for (int d = 0; d < 3; ++d) n[d] = c.empty() ? 0 : hi[d] - lo[d] + 1;
+    start.assign((size_t)n[0] * n[1] * n[2] + 1, 0);
+    for (size_t i = 0; i < c.size(); ++i) {
+      cube[i] = Index((int)std::floor(c[i][0] / a), (int)std::floor(c[i][1] / a), (int)std::floor(c[i][2] / a));
+      ++start[cube[i] + 1];
+    }
+    for (size_t q = 1; q < start.size(); ++q) start[q] += start[q - 1];
+    items.resize(c.size());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < c.size(); ++i) items[fill[cube[i]]++] = (int)i; // ascending within a cube
   }
+  int Index(int i, int j, int k) const { return (i - lo[0]) + n[0] * ((j - lo[1]) + n[1] * (k - lo[2])); }
   int Nearest(const std::vector<Vec3> &c, const Vec3 &p) const
   {
     const int ci = (int)std::floor(p[0] / a), cj = (int)std::floor(p[1] / a), ck = (int)std::floor(p[2] / a);
     int       best = -1;
     double    bd   = 1e300;
     for (int r = 1; r < 64 && best < 0; r *= 2) {
-      for (int k = ck - r; k <= ck + r; ++k)
-        for (int j = cj - r; j <= cj + r; ++j)
-          for (int i = ci - r; i <= ci + r; ++i) {
-            auto it = cells.find(Key(i, j, k));
-            if (it == cells.end()) continue;
-            for (int q : it->second) {
-              const double d = (c[q] - p).squaredNorm();
-              if (d < bd) bd = d, best = q;
+      // Cubes outside the grid hold no centre.
+      const int k0 = std::max(ck - r, lo[2]), k1 = std::min(ck + r, lo[2] + n[2] - 1);
+      const int j0 = std::max(cj - r, lo[1]), j1 = std::min(cj + r, lo[1] + n[1] - 1);
+      const int i0 = std::max(ci - r, lo[0]), i1 = std::min(ci + r, lo[0] + n[0] - 1);
+      for (int k = k0; k <= k1; ++k)
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const int q = Index(i, j, k);
+            for (int e = start[q]; e < start[q + 1]; ++e) {
+              const int    m = items[e];
+              const double d = (c[m] - p).squaredNorm();
+              if (d < bd) bd = d, best = m;
             }
           }
     }
@@ -144,9 +170,18 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
   std::vector<Vec3> c(N);
   for (PetscInt k = 0; k < N; ++k) c[k] = s[ord[(size_t)((k + 0.5) * M / N)]];
   // Lloyd iterations on the samples; centres projected back onto the surface.
+  {
+    double cubes = 1; // the centres' grid of cubes of side a0, from the samples' box (the centres stay near it)
+    for (int d = 0; d < 3; ++d) {
+      double mn = 1e300, mx = -1e300;
+      for (const Vec3 &p : s) mn = std::min(mn, p[d]), mx = std::max(mx, p[d]);
+      cubes *= std::floor(mx / a0) - std::floor(mn / a0) + 3;
+    }
+    PetscCall(ShapeCheckAllocation(cubes * sizeof(int), "Placing " + std::to_string(N) + " surface nodes (a grid of " + std::to_string((long long)cubes) + " cubes)"));
+  }
   std::vector<int>    asg(M);
   std::vector<double> cnt(N);
-  Hash                hash;
+  CubeGrid            hash;
   for (int it = 0; it < 6; ++it) {
     hash.Build(c, a0);
     std::vector<Vec3> sum(N, Vec3::Zero());
