@@ -35,6 +35,16 @@ fi
 scene=("${grain[@]}" -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
        -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,"$boxz" -generator_hi 0.1,0.08,"$(/usr/bin/python3 -c "print($boxz - 0.01)")" -dt_quiet)
 bed="$out/bed_${n}_${tag}.h5"
+# A bed another build wrote may hold shapes that differ in the last digit (an evaluator
+# changed): the checkpoint is then refused as another scene, and the bed is built anew.
+if [ -f "$bed" ] && ! "$b/bin/ex3" "${scene[@]}" -restart "$bed" -steps 0 -t_final 100 > "$out/check_${n}_${tag}.log" 2>&1; then
+  if grep -q "another scene" "$out/check_${n}_${tag}.log"; then
+    echo "the bed $bed was written for other shapes (another build): building it again"
+    rm -f "$bed"
+  else
+    tail -20 "$out/check_${n}_${tag}.log" >&2; exit 1
+  fi
+fi
 if [ ! -f "$bed" ]; then
   echo "building the bed: $n grains ($tag), ${settle} s"
   "$b/bin/ex3" "${scene[@]}" -t_final "$settle" -checkpoint "$bed" -summary "$out/settle_${n}_${tag}.json" -monitor_interval 5000 > "$out/settle_${n}_${tag}.log"

@@ -22,7 +22,8 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 echo "command: GRAINS=$n NODES=$nodes BOX_Z=$boxz STEPS=$steps REPS=$reps bench/rank_ceiling.sh $b"
 best1=1e9 best2=1e9 bestc=1e9
 for k in $(seq "$reps"); do
-  "$b/bin/ex3" "${scene[@]}" -summary "$w/one.json" > /dev/null
+  "$b/bin/ex3" "${scene[@]}" -summary "$w/one.json" > /dev/null ||
+    { echo "ex3 failed on $bed; if it was written by another build, GRAINS=$n NODES=$nodes BOX_Z=$boxz SETTLE=0.6 MODES=on RANKS=1 bench/bed_bench.sh $b builds it again" >&2; exit 1; }
   mpiexec -n 2 "$b/bin/ex3" "${scene[@]}" -summary "$w/two.json" > /dev/null
   "$b/bin/ex3" "${scene[@]}" -summary "$w/c1.json" > /dev/null & "$b/bin/ex3" "${scene[@]}" -summary "$w/c2.json" > /dev/null & wait
   t1=$(secs "$w/one.json") t2=$(secs "$w/two.json") tc=$(/usr/bin/python3 -c "print(max($(secs "$w/c1.json"), $(secs "$w/c2.json")))")

@@ -23,7 +23,8 @@ for bed in ${pre}ls_6000 ${pre}sh10_table_1000 ${pre}sh10_exact_1000; do
 done
 run() { # name bed args...
   local name=$1 bed=$2; shift 2
-  "$b/bin/ex3" "$@" "${common[@]}" -restart "$out/$bed.h5" -steps "$steps" -t_final 100 -summary "$out/cost_$name.json" > /dev/null
+  "$b/bin/ex3" "$@" "${common[@]}" -restart "$out/$bed.h5" -steps "$steps" -t_final 100 -summary "$out/cost_$name.json" > /dev/null ||
+    { echo "ex3 failed on $out/$bed.h5; if it was written by another build, bench/bed_bench.sh (same SHAPE, EVAL, LIBRARY) builds it again" >&2; exit 1; }
   /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(f\"{sys.argv[2]:10s} {d['wall_seconds']/$steps/d['contacts']*1e6:.3f} us per contact ({d['contacts']} contacts, {d['wall_seconds']:.2f} s)\")" "$out/cost_$name.json" "$name"
 }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
