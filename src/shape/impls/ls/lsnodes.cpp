@@ -64,16 +64,17 @@ struct CubeGrid {
       const int k0 = std::max(ck - r, lo[2]), k1 = std::min(ck + r, lo[2] + n[2] - 1);
       const int j0 = std::max(cj - r, lo[1]), j1 = std::min(cj + r, lo[1] + n[1] - 1);
       const int i0 = std::max(ci - r, lo[0]), i1 = std::min(ci + r, lo[0] + n[0] - 1);
+      if (i0 > i1) continue;
       for (int k = k0; k <= k1; ++k)
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const int q = Index(i, j, k);
-            for (int e = start[q]; e < start[q + 1]; ++e) {
-              const int    m = items[e];
-              const double d = (c[m] - p).squaredNorm();
-              if (d < bd) bd = d, best = m;
-            }
+        for (int j = j0; j <= j1; ++j) {
+          // The cubes i0..i1 of a row are consecutive, so their centres are one run of items.
+          const int e1 = start[Index(i1, j, k) + 1];
+          for (int e = start[Index(i0, j, k)]; e < e1; ++e) {
+            const int    m = items[e];
+            const double d = (c[m] - p).squaredNorm();
+            if (d < bd) bd = d, best = m;
           }
+        }
     }
     if (best < 0)
       for (int q = 0; q < (int)c.size(); ++q) {
