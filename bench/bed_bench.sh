@@ -14,23 +14,25 @@ b=${1:-build}
 shape=${SHAPE:-ls} n=${GRAINS:-300} boxz=${BOX_Z:-0.3} reps=${REPS:-3} steps=${STEPS:-200} settle=${SETTLE:-0.4} ranks=${RANKS:-1 2} modes=${MODES:-on off}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 out="$b/bench-bed"; mkdir -p "$out"
-case "$shape" in
-  ls) nodes=${NODES:-6000}; grain=(-shape_type ls -shape_ls_from ellipsoid -shape_ls_axes 0.005,0.004,0.0035 -shape_ls_nodes "$nodes"); tag="ls_${nodes}" ;;
-  sh) nodes=${NODES:-1000} deg=${DEGREE:-10} ev=${EVAL:-exact}
-      grain=(-shape_type sh -shape_sh_from ellipsoid -shape_sh_axes 0.005,0.004,0.0035 -shape_sh_nodes "$nodes" -shape_sh_degree "$deg" -shape_sh_eval "$ev")
-      tag="sh${deg}_${ev}_${nodes}" ;;
-  *) echo "SHAPE must be ls or sh, got '$shape'" >&2; exit 2 ;;
-esac
-# A library in place of the one ellipsoid: the same grains as LS or SH (-shape_library_as),
-# each with its own geometry, as in a bed of scanned or generated grains.
+# The grains: one ellipsoid shared by all, or a library (the same grains as LS or SH,
+# -shape_library_as, each with its own geometry, as in a bed of scanned or generated grains).
 if [ -n "${LIBRARY:-}" ]; then
   [ -f "$LIBRARY" ] || { echo "LIBRARY $LIBRARY: no such file" >&2; exit 2; }
-  case "$shape" in
-    ls) grain=(-shape_library "$LIBRARY" -shape_library_as ls -shape_ls_nodes "$nodes") ;;
-    sh) grain=(-shape_library "$LIBRARY" -shape_library_as sh -shape_sh_nodes "$nodes" -shape_sh_degree "$deg" -shape_sh_eval "$ev") ;;
-  esac
-  tag="$(basename "$LIBRARY" .h5)_${tag}"
+  src() { echo -shape_library "$LIBRARY" -shape_library_as "$1"; }
+  lib="$(basename "$LIBRARY" .h5)_"
+else
+  src() { echo -shape_type "$1" -shape_"$1"_from ellipsoid -shape_"$1"_axes 0.005,0.004,0.0035; }
+  lib=""
 fi
+case "$shape" in
+  # shellcheck disable=SC2207
+  ls) nodes=${NODES:-6000}; grain=($(src ls) -shape_ls_nodes "$nodes"); tag="${lib}ls_${nodes}" ;;
+  sh) nodes=${NODES:-1000} deg=${DEGREE:-10} ev=${EVAL:-exact}
+      # shellcheck disable=SC2207
+      grain=($(src sh) -shape_sh_nodes "$nodes" -shape_sh_degree "$deg" -shape_sh_eval "$ev")
+      tag="${lib}sh${deg}_${ev}_${nodes}" ;;
+  *) echo "SHAPE must be ls or sh, got '$shape'" >&2; exit 2 ;;
+esac
 # A 0.1 x 0.08 m box as the paper's column; the bed is built once per shape and size.
 scene=("${grain[@]}" -contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3
        -material_density 2780 -dt 1e-5 -n_particles "$n" -wall_box_hi 0.1,0.08,"$boxz" -generator_hi 0.1,0.08,"$(/usr/bin/python3 -c "print($boxz - 0.01)")" -dt_quiet)

@@ -10,14 +10,16 @@ b=${1:?usage: bench/shape_cost.sh BUILD_DIR}
 steps=${STEPS:-3000} reps=${REPS:-5} out="$b/bench-bed"
 common=(-contact_type feng -contact_kn 2e5 -contact_kt 1e5 -contact_mu 0.7 -contact_damping_ratio 0.3 -material_density 2780 -dt 1e-5
         -n_particles 300 -wall_box_hi 0.1,0.08,0.3 -generator_hi 0.1,0.08,0.29 -dt_quiet)
-ls=(-shape_type ls -shape_ls_from ellipsoid -shape_ls_axes 0.005,0.004,0.0035 -shape_ls_nodes 6000)
-sh() { echo -shape_type sh -shape_sh_from ellipsoid -shape_sh_axes 0.005,0.004,0.0035 -shape_sh_nodes 1000 -shape_sh_degree 10 -shape_sh_eval "$1"; }
-pre=bed_300_
 if [ -n "${LIBRARY:-}" ]; then # the same grains as LS and as SH, each with its own geometry
-  ls=(-shape_library "$LIBRARY" -shape_library_as ls -shape_ls_nodes 6000)
-  sh() { echo -shape_library "$LIBRARY" -shape_library_as sh -shape_sh_nodes 1000 -shape_sh_degree 10 -shape_sh_eval "$1"; }
+  src() { echo -shape_library "$LIBRARY" -shape_library_as "$1"; }
   pre="bed_300_$(basename "$LIBRARY" .h5)_"
+else
+  src() { echo -shape_type "$1" -shape_"$1"_from ellipsoid -shape_"$1"_axes 0.005,0.004,0.0035; }
+  pre=bed_300_
 fi
+# shellcheck disable=SC2207
+ls=($(src ls) -shape_ls_nodes 6000)
+sh() { echo "$(src sh)" -shape_sh_nodes 1000 -shape_sh_degree 10 -shape_sh_eval "$1"; }
 for bed in ${pre}ls_6000 ${pre}sh10_table_1000 ${pre}sh10_exact_1000; do
   [ -f "$out/$bed.h5" ] || { echo "no $out/$bed.h5: build it with bench/bed_bench.sh (SHAPE=ls, SHAPE=sh EVAL=table, SHAPE=sh EVAL=exact${LIBRARY:+, LIBRARY=$LIBRARY})" >&2; exit 2; }
 done

@@ -80,7 +80,7 @@ struct SHGeometry {
   bool                use_table = false;
   int                 nt = 0, np = 0;  // cells in theta, phi
   double              dt = 0, dp = 0, pole_sin = 0;
-  double              idt = 0, idp = 0;    // 1/dt, 1/dp: the evaluator multiplies (a division costs ~4x a multiply)
+  double              idt = 0, idp = 0;    // 1/dt, 1/dp: the evaluator multiplies instead of dividing
   std::vector<double> tab;             // (nt+1) x np nodes x {r, r_t, r_p, r_tp}
   size_t Bytes() const;
 };

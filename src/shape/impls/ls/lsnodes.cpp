@@ -36,16 +36,16 @@ struct CubeGrid {
     a = size;
     int hi[3] = {0, 0, 0};
     for (int d = 0; d < 3; ++d) lo[d] = std::numeric_limits<int>::max(), hi[d] = std::numeric_limits<int>::min();
-    std::vector<int> cube(c.size());
+    std::vector<int> ijk(3 * c.size()), cube(c.size()); // each centre's cube: its coordinates, its index
     for (size_t i = 0; i < c.size(); ++i)
       for (int d = 0; d < 3; ++d) {
-        const int q = (int)std::floor(c[i][d] / a);
+        const int q = ijk[3 * i + d] = (int)std::floor(c[i][d] / a);
         lo[d] = std::min(lo[d], q), hi[d] = std::max(hi[d], q);
       }
     for (int d = 0; d < 3; ++d) n[d] = c.empty() ? 0 : hi[d] - lo[d] + 1;
     start.assign((size_t)n[0] * n[1] * n[2] + 1, 0);
     for (size_t i = 0; i < c.size(); ++i) {
-      cube[i] = Index((int)std::floor(c[i][0] / a), (int)std::floor(c[i][1] / a), (int)std::floor(c[i][2] / a));
+      cube[i] = Index(ijk[3 * i], ijk[3 * i + 1], ijk[3 * i + 2]);
       ++start[cube[i] + 1];
     }
     for (size_t q = 1; q < start.size(); ++q) start[q] += start[q - 1];
