@@ -200,7 +200,9 @@ PetscErrorCode Cost(const std::string &out)
   std::vector<double> pts(3 * M);
   for (int k = 0; k < M; ++k) {
     double u[3] = {N01(rng), N01(rng), N01(rng)};
-    const double l = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]), r = p.r(u) * U(rng) / l;
+    const double l = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (double &x : u) x /= l; // p.r takes a unit direction
+    const double r = p.r(u) * U(rng);
     for (int a = 0; a < 3; ++a) pts[3 * k + a] = u[a] * r;
   }
   // Baseline in the same run: the analytic sphere.
