@@ -76,18 +76,19 @@ struct SHGeometry {
   double rmax_fit = 0;  // bound of r in fit space
   double lip = 0;       // bound of |grad_s r| on the unit sphere (fit space)
   double anorm = 1;     // bound of the norm of A (Frobenius)
-  // Optional table of r(theta, phi) (fit space), bicubic Hermite.
+  // Optional table of r on a cube map (fit space), bicubic Hermite: face 2k + (u_k < 0)
+  // holds the directions whose largest component is u_k, at gnomonic coordinates
+  // a = u_{k+1} / |u_k|, b = u_{k+2} / |u_k| in [-1, 1] (indices mod 3).
   bool                use_table = false;
-  int                 nt = 0, np = 0;  // cells in theta, phi
-  double              dt = 0, dp = 0, pole_sin = 0;
-  double              idt = 0, idp = 0;    // 1/dt, 1/dp: the evaluator multiplies instead of dividing
-  std::vector<double> tab;             // (nt+1) x np nodes x {r, r_t, r_p, r_tp}
+  int                 nc = 0;       // cells per face edge
+  double              ch = 0, ich = 0; // cell width 2/nc in a and b, and its inverse
+  std::vector<float>  tab;          // 6 faces x (nc+1)^2 nodes (a-major) x {r, ch r_a, ch r_b, ch^2 r_ab}, in float: half the misses
   size_t Bytes() const;
 };
 
 struct SHGeometryOptions {
   bool   table = false;
-  int    table_ntheta = 96; // cells in theta; 2x as many in phi
+  int    table_ntheta = 96; // resolution as cells per pi of angle: the cube map has (2 ntheta + 1)/3 per face edge
   int    bound_ntheta = 0;  // grid for the bounds (0: automatic)
 };
 
@@ -130,72 +131,57 @@ inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3]
   return R;
 }
 
-// atan2(y, x) to within 2e-11 rad: the octant by symmetry, then for a = min/max above
-// tan(pi/12) atan a = pi/6 + atan((a sqrt3 - 1)/(a + sqrt3)) (one division from min and
-// max), so the series runs for |a| <= 0.268 only (its first omitted term, a^17/17, is
-// 1e-11), summed in Estrin's order. The choices are blended arithmetically, not
-// branched on: they follow the direction, which a narrow phase draws at random, and
-// a branch on them would be mispredicted half the time (x = -0 counts as negative, as
-// in libm's atan2). The table's angles: its own error (|dr| < 1e-6 r) is far above this.
-inline double SHAtan2(double y, double x)
+// Two doubles as one SSE2 register (GCC/Clang vector extension), from two floats of the table.
+typedef double SHPair __attribute__((vector_size(16)));
+typedef float  SHPairF __attribute__((vector_size(8)));
+inline SHPair  SHLoadPair(const float *p)
 {
-  const double ax = std::fabs(x), ay = std::fabs(y), mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (!(mx > 0)) return 0;
-  // Flags as 0/1 from sign bits (a compare converted to double compiles to a branch).
-  const double fb = std::signbit(0.26794919243112270 * mx - mn), k = 1 + fb * (1.7320508075688772 - 1); // mn > tan(pi/12) mx; k: sqrt3 or 1
-  const double a = (mn * k - fb * mx) / (mx * k + fb * mn), a2 = a * a, a4 = a2 * a2, a8 = a4 * a4;
-  const double p = (-1.0 / 3 + a2 * (1.0 / 5)) + a4 * (-1.0 / 7 + a2 * (1.0 / 9)) + a8 * ((-1.0 / 11 + a2 * (1.0 / 13)) + a4 * (-1.0 / 15));
-  double       r = a + a * a2 * p + fb * (M_PI / 6);
-  const double fs = std::signbit(ax - ay), fx = std::signbit(x); // ay > ax, x < 0 (x = -0: pi, as libm)
-  r = fs * (M_PI / 2) + (1 - 2 * fs) * r;
-  r = fx * M_PI + (1 - 2 * fx) * r;
-  return std::copysign(r, y);
+  SHPairF v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, SHPair);
 }
 
-// Tabulated radial function: r and its tangential gradient (Cartesian) at unit u.
-// Falls back to the series in the caps sin(theta) < pole_sin. Not inlined: inside
-// SHSdf it would crowd out the series path of the exact evaluator (measured slower).
+// Tabulated radial function: r(u/|u|) and the gradient in u of that function (at a
+// unit u, the tangential gradient), for any u != 0.
+// The cube map needs no trigonometry, has no poles, and its coarsest spacing (2/nc
+// rad at a face's centre) shrinks to half towards the edges. The face and the
+// components are chosen with selects, not branches: a narrow phase draws
+// directions at random, and a branch on them would be mispredicted most of the
+// time. The gradient is that of F(w) = r(w_k1 / |w_k|, w_k2 / |w_k|), homogeneous of
+// degree 0, hence tangential on the sphere and scaled by 1/|u| elsewhere. Not inlined: inside SHSdf it would
+// crowd out the series path of the exact evaluator.
 [[gnu::noinline]] inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
 {
-  const double s = std::sqrt(u[0] * u[0] + u[1] * u[1]);
-  if (s < G.pole_sin) {
-    double       gR[3];
-    const double r  = SHRadialExact(G, u, gR);
-    const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
-    for (int k = 0; k < 3; ++k) gs[k] = gR[k] - ug * u[k];
-    return r;
-  }
-  const double th = SHAtan2(s, u[2]);
-  double       ph = SHAtan2(u[1], u[0]);
-  ph += std::signbit(ph) * (2 * M_PI); // into [0, 2 pi], without a branch (see SHAtan2); 2 pi lands on the last cell's end
-  const double idt = G.idt, idp = G.idp;
-  double       ft = th * idt, fp = ph * idp;
-  int          i = (int)ft, j = (int)fp;
-  if (i >= G.nt) i = G.nt - 1;
-  if (j >= G.np) j = G.np - 1;
-  const double t = ft - i, p = fp - j;
-  const int    j1 = j + 1 == G.np ? 0 : j + 1;
-  // Hermite basis and derivatives in both directions.
-  const double t2 = t * t, t3 = t2 * t, p2 = p * p, p3 = p2 * p;
-  const double ht[4] = {2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * G.dt, -2 * t3 + 3 * t2, (t3 - t2) * G.dt};
-  const double dht[4] = {(6 * t2 - 6 * t) * idt, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) * idt, 3 * t2 - 2 * t};
-  const double hp[4] = {2 * p3 - 3 * p2 + 1, (p3 - 2 * p2 + p) * G.dp, -2 * p3 + 3 * p2, (p3 - p2) * G.dp};
-  const double dhp[4] = {(6 * p2 - 6 * p) * idp, 3 * p2 - 4 * p + 1, (-6 * p2 + 6 * p) * idp, 3 * p2 - 2 * p};
-  const double *n00 = &G.tab[4 * ((size_t)i * G.np + j)], *n01 = &G.tab[4 * ((size_t)i * G.np + j1)];
-  const double *n10 = &G.tab[4 * ((size_t)(i + 1) * G.np + j)], *n11 = &G.tab[4 * ((size_t)(i + 1) * G.np + j1)];
-  // f(t,p) = sum_ab ht[a] hp[b] F[a][b]; F rows: t-node value / t-derivative, columns likewise in p.
-  const double F[4][4] = {{n00[0], n00[2], n01[0], n01[2]}, {n00[1], n00[3], n01[1], n01[3]}, {n10[0], n10[2], n11[0], n11[2]}, {n10[1], n10[3], n11[1], n11[3]}};
-  double r = 0, rt = 0, rp = 0;
-  for (int a = 0; a < 4; ++a) {
-    const double fa = F[a][0] * hp[0] + F[a][1] * hp[1] + F[a][2] * hp[2] + F[a][3] * hp[3];
-    const double fpa = F[a][0] * dhp[0] + F[a][1] * dhp[1] + F[a][2] * dhp[2] + F[a][3] * dhp[3];
-    r += ht[a] * fa, rt += dht[a] * fa, rp += ht[a] * fpa;
-  }
-  // Tangential gradient r_t e_t + r_p / s e_p.
-  const double is = 1 / s, cp = u[0] * is, sp = u[1] * is, ct = u[2], q = rp * is;
-  gs[0] = rt * ct * cp - q * sp;
-  gs[1] = rt * ct * sp + q * cp;
-  gs[2] = -rt * s;
+  const double ax = std::fabs(u[0]), ay = std::fabs(u[1]), az = std::fabs(u[2]);
+  const int    kx = (ax >= ay) & (ax >= az), ky = (1 - kx) & (ay >= az);
+  const int    k = 2 - 2 * kx - ky, k1 = (0x9 >> 2 * k) & 3, k2 = (0x12 >> 2 * k) & 3; // (k+1)%3, (k+2)%3 from two-bit fields
+  const double w = u[k], iw = 1 / std::fabs(w), a = u[k1] * iw, b = u[k2] * iw;
+  const int    neg = std::signbit(w), nc = G.nc;
+  const double ich = G.ich, fa = (a + 1) * ich, fb = (b + 1) * ich;
+  int          i = (int)fa, j = (int)fb;
+  i = i < nc ? i : nc - 1, j = j < nc ? j : nc - 1;
+  // Hermite basis in cell units (the table holds its derivatives times the cell width):
+  // values h and slopes e along b, T and D along a.
+  const double t = fa - i, p = fb - j, t2 = t * t, t3 = t2 * t, p2 = p * p, p3 = p2 * p;
+  const double h0 = 2 * p3 - 3 * p2 + 1, h1 = p3 - 2 * p2 + p, h2 = 3 * p2 - 2 * p3, h3 = p3 - p2;
+  const double e0 = 6 * p2 - 6 * p, e1 = 3 * p2 - 4 * p + 1, e3 = 3 * p2 - 2 * p;
+  const double T0 = 2 * t3 - 3 * t2 + 1, T1 = t3 - 2 * t2 + t, T2 = 3 * t2 - 2 * t3, T3 = t3 - t2;
+  const double D0 = 6 * t2 - 6 * t, D1 = 3 * t2 - 4 * t + 1, D3 = 3 * t2 - 2 * t;
+  const size_t row = (size_t)nc + 1, base = (size_t)(2 * k + neg) * row * row + (size_t)i * row + j;
+  const float *n00 = &G.tab[4 * base], *n01 = n00 + 4, *n10 = n00 + 4 * row, *n11 = n10 + 4;
+  // Along b at a-nodes i and i+1, in pairs (value, a-slope): f, and its b-slope g. A node
+  // holds {r, r_a, r_b, r_ab}, so each pair is one load.
+  const SHPair f0 = SHLoadPair(n00) * h0 + SHLoadPair(n00 + 2) * h1 + SHLoadPair(n01) * h2 + SHLoadPair(n01 + 2) * h3;
+  const SHPair g0 = (SHLoadPair(n00) - SHLoadPair(n01)) * e0 + SHLoadPair(n00 + 2) * e1 + SHLoadPair(n01 + 2) * e3;
+  const SHPair f1 = SHLoadPair(n10) * h0 + SHLoadPair(n10 + 2) * h1 + SHLoadPair(n11) * h2 + SHLoadPair(n11 + 2) * h3;
+  const SHPair g1 = (SHLoadPair(n10) - SHLoadPair(n11)) * e0 + SHLoadPair(n10 + 2) * e1 + SHLoadPair(n11 + 2) * e3;
+  // Along a: r from f, r_a from f's slopes, r_b from g (per cell, then per unit of a and b).
+  const SHPair T01 = {T0, T1}, T23 = {T2, T3}, D01 = {D0, D1}, D23 = {-D0, D3};
+  const SHPair vr = T01 * f0 + T23 * f1, va = D01 * f0 + D23 * f1, vb = T01 * g0 + T23 * g1;
+  const double r = vr[0] + vr[1], ra = (va[0] + va[1]) * ich, rb = (vb[0] + vb[1]) * ich;
+  double g[3];
+  g[k1] = ra * iw, g[k2] = rb * iw, g[k] = (2 * neg - 1) * (ra * a + rb * b) * iw;
+  gs[0] = g[0], gs[1] = g[1], gs[2] = g[2];
   return r;
 }
 
@@ -208,6 +194,15 @@ inline double SHRadial(const SHGeometry &G, const double u[3], double gs[3])
   const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
   for (int k = 0; k < 3; ++k) gs[k] = gR[k] - ug * u[k];
   return r;
+}
+
+// r(y/|y|) at y, |y| = ry > 0: the table takes y itself, the series its direction.
+inline double SHRadiusAt(const SHGeometry &G, const double y[3], double ry)
+{
+  double gs[3];
+  if (G.use_table) return SHRadialTable(G, y, gs);
+  const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
+  return SHRadial(G, u, gs);
 }
 
 // Broad-sense SDF of the mapped SH shape (> 0 inside) and its gradient, body frame.
@@ -227,13 +222,19 @@ inline double SHSdf(const SHGeometry &G, const double p[3], double g[3], double 
     if (ry_out) *ry_out = 0;
     return SHRadial(G, u, gs);
   }
-  const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
-  double       gs[3];
-  const double r  = SHRadial(G, u, gs);
+  double u[3], gy[3], r; // grad_y Phi_y = grad_s r / |y| - u
+  if (G.use_table) {      // the cube map is homogeneous in y: it takes y itself, and its gradient there is grad_s r / |y|
+    const double iry = 1 / ry;
+    r                = SHRadialTable(G, y, gy);
+    for (int a = 0; a < 3; ++a) u[a] = y[a] * iry, gy[a] -= u[a];
+  } else {
+    for (int a = 0; a < 3; ++a) u[a] = y[a] / ry;
+    double gs[3];
+    r = SHRadial(G, u, gs);
+    for (int a = 0; a < 3; ++a) gy[a] = gs[a] / ry - u[a];
+  }
   const double py = r - ry;
   if (ry_out) *ry_out = ry, *rad_out = r;
-  // grad_y Phi_y = grad_s r / |y| - u
-  const double gy[3] = {gs[0] / ry - u[0], gs[1] / ry - u[1], gs[2] / ry - u[2]};
   if (!G.affine) {
     g[0] = gy[0], g[1] = gy[1], g[2] = gy[2];
     return py;
@@ -295,13 +296,10 @@ struct SHEval {
   double OutsideRadius(const double c[3]) const
   {
     const double q[3] = {c[0] - G->o[0], c[1] - G->o[1], c[2] - G->o[2]};
-    double       y[3], rad = 0, gs[3];
+    double       y[3], rad = 0;
     for (int a = 0; a < 3; ++a) y[a] = G->affine ? G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2] : q[a];
     const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
-    if (ry > 0 && G->anorm > 0) {
-      const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
-      rad               = SHRadial(*G, u, gs);
-    }
+    if (ry > 0 && G->anorm > 0) rad = SHRadiusAt(*G, y, ry);
     return ClearanceOf(c, ry, rad);
   }
   // Certainly outside when the ball misses the bounding sphere or the bounding box
@@ -323,9 +321,7 @@ struct SHEval {
     for (int a = 0; a < 3; ++a) y[a] = G->affine ? G->A[3 * a] * q[0] + G->A[3 * a + 1] * q[1] + G->A[3 * a + 2] * q[2] : q[a];
     const double ry = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]), rr = r * G->anorm;
     if (!(ry > rr)) return false;
-    const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
-    double       gs[3];
-    return ry - rr > SHRadial(*G, u, gs) + G->lip * std::asin(rr / ry);
+    return ry - rr > SHRadiusAt(*G, y, ry) + G->lip * std::asin(rr / ry);
   }
 };
 

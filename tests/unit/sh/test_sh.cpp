@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -296,22 +297,6 @@ TEST(SHEval, BallOutsideIsConservative)
   EXPECT_GT(G.rbound, 2 * 0.99);
 }
 
-// The table's angles come from SHAtan2, not libm: within 2e-11 rad of atan2 over
-// every octant and at the branch points (tan(pi/12), the diagonal, the axes).
-TEST(SHEval, FastAtan2AgreesWithLibm)
-{
-  std::mt19937                           rng(11);
-  std::uniform_real_distribution<double> U(-1, 1);
-  double                                 worst = 0;
-  auto check = [&](double y, double x) { worst = std::max(worst, std::fabs(SHAtan2(y, x) - std::atan2(y, x))); };
-  for (int k = 0; k < 200000; ++k) check(U(rng), U(rng));
-  const double t = std::tan(M_PI / 12);
-  for (double y : {0.0, 1e-300, t, t * (1 + 1e-15), 1.0, -1.0, -t})
-    for (double x : {1.0, -1.0, t, 1e-300, 0.0 + 1e-12}) check(y, x);
-  printf("|SHAtan2 - atan2| <= %.3g rad\n", worst);
-  EXPECT_LT(worst, 2e-11);
-}
-
 TEST(SHEval, TableAgreesWithSeries)
 {
   const double ax[3] = {1, 0.8, 0.6};
@@ -332,6 +317,42 @@ TEST(SHEval, TableAgreesWithSeries)
   // Hermite bicubic with exact nodal derivatives: error O(h^4) on r, O(h^3) on the gradient.
   EXPECT_LT(er, 1e-6);
   EXPECT_LT(eg, 1e-4);
+}
+
+// The cube map's seams: directions on and beside the faces' edges and corners, on
+// the axes and with negative zeros, pick a face whose patch agrees with the series
+// (a wrong face, coordinate or sign would be off by O(1)), and the gradient stays
+// tangential. Halving the cells divides the error by ~16 (O(h^4)).
+TEST(SHEval, TableSeamsAndConvergence)
+{
+  const double ax[3] = {1, 0.8, 0.6};
+  SHCoeffs     c  = FitEllipsoid(ax, 10);
+  SHGeometry   Ge = Geometry(c);
+  std::vector<std::array<double, 3>> dirs;
+  const double e = 1e-13;
+  for (double x : {-1.0, -1 + e, -0.5, -0.0, 0.0, 0.5, 1 - e, 1.0})
+    for (double y : {-1.0, -1 - e, -0.3, 0.0, 0.3, 1.0, 1 + e})
+      for (double z : {-1.0, -0.0, 0.7, 1.0}) dirs.push_back({x, y, z});
+  std::mt19937                     rng(5);
+  std::normal_distribution<double> N01;
+  for (int k = 0; k < 20000; ++k) dirs.push_back({N01(rng), N01(rng), N01(rng)});
+  double err[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    SHGeometry Gt = Geometry(c, nullptr, nullptr, true, pass ? 96 : 48);
+    for (auto d : dirs) {
+      const double l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (!(l > 0)) continue;
+      const double u[3] = {d[0] / l, d[1] / l, d[2] / l};
+      double       ge[3], gt[3];
+      const double re = SHRadial(Ge, u, ge), rt = SHRadial(Gt, u, gt);
+      err[pass]       = std::max(err[pass], std::fabs(re - rt));
+      ASSERT_NEAR(u[0] * gt[0] + u[1] * gt[1] + u[2] * gt[2], 0.0, 1e-12);
+      for (int a = 0; a < 3; ++a) ASSERT_NEAR(gt[a], ge[a], pass ? 1e-4 : 1e-3) << u[0] << " " << u[1] << " " << u[2];
+    }
+  }
+  printf("table |dr|: %.3g (48 cells per pi), %.3g (96)\n", err[0], err[1]);
+  EXPECT_LT(err[1], 1e-6);
+  EXPECT_GT(err[0] / err[1], 8.0);
 }
 
 TEST(SHFit, ElongatedParticleNeedsTheStretch)

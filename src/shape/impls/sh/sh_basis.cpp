@@ -147,7 +147,7 @@ double SHRadialHessian(const SHGeometry &G, const double u[3], double gR[3], dou
 
 size_t SHGeometry::Bytes() const
 {
-  return sizeof(SHGeometry) + sizeof(double) * (coeffs.a.size() + cc.size() + cs.size() + ra.size() + rab.size() + qmm.size() + tab.size()) +
+  return sizeof(SHGeometry) + sizeof(double) * (coeffs.a.size() + cc.size() + cs.size() + ra.size() + rab.size() + qmm.size()) + sizeof(float) * tab.size() +
          sizeof(int) * off.size();
 }
 
@@ -248,29 +248,43 @@ PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const doub
   G->rbound = xmax;
   for (int a = 0; a < 3; ++a) G->lo[a] = lo[a], G->hi[a] = hi[a];
 
-  // Table of r and its angular derivatives (exact through the Hessian of R).
+  // Cube-map table of r and its derivatives in the face coordinates, exact through the
+  // Hessian of R, times the cell width per derivative: on face (k, s) the node (a, b) is the direction of v = s e_k + a e_k1 + b e_k2,
+  // and f(v) = R(v/|v|) has, with u = v/|v|, P = I - u u^T and n = |v|,
+  //   f_j = (P gR)_j / n,  f_jl = ((P H P)_jl - (P gR)_l u_j - (P gR)_j u_l - (u.gR) P_jl) / n^2.
   G->use_table = opt.table;
   G->tab.clear();
-  G->nt = G->np = 0;
+  G->nc = 0;
   if (opt.table) {
-    PetscCheck(opt.table_ntheta >= 8, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SH table needs at least 8 cells in theta, got %d", opt.table_ntheta);
-    G->nt = opt.table_ntheta, G->np = 2 * opt.table_ntheta;
-    G->dt = M_PI / G->nt, G->dp = 2 * M_PI / G->np, G->idt = 1 / G->dt, G->idp = 1 / G->dp;
-    G->pole_sin = std::sin(G->dt);
-    PetscCallCXX(G->tab.assign(4 * (size_t)(G->nt + 1) * G->np, 0.0));
-    for (int i = 0; i <= G->nt; ++i)
-      for (int j = 0; j < G->np; ++j) {
-        const double th = i * G->dt, ph = j * G->dp, st = std::sin(th), ct = std::cos(th), sp = std::sin(ph), cp = std::cos(ph);
-        const double u[3] = {st * cp, st * sp, ct}, ut[3] = {ct * cp, ct * sp, -st}, up[3] = {-st * sp, st * cp, 0}, utp[3] = {-ct * sp, ct * cp, 0};
-        double       gR[3], H[9], Hup[3];
-        const double r = SHRadialHessian(*G, u, gR, H);
-        Mat3Vec(H, up, Hup);
-        double *t = &G->tab[4 * ((size_t)i * G->np + j)];
-        t[0] = r;
-        t[1] = gR[0] * ut[0] + gR[1] * ut[1] + gR[2] * ut[2];
-        t[2] = gR[0] * up[0] + gR[1] * up[1];
-        t[3] = ut[0] * Hup[0] + ut[1] * Hup[1] + ut[2] * Hup[2] + gR[0] * utp[0] + gR[1] * utp[1];
-      }
+    PetscCheck(opt.table_ntheta >= 8, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "SH table needs at least 8 cells per pi, got %d", opt.table_ntheta);
+    const int nc = (2 * opt.table_ntheta + 1) / 3, row = nc + 1;
+    G->nc = nc, G->ch = 2.0 / nc, G->ich = 0.5 * nc;
+    PetscCallCXX(G->tab.assign(4 * (size_t)6 * row * row, 0.0f));
+    for (int f = 0; f < 6; ++f) {
+      const int k = f / 2, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+      for (int i = 0; i <= nc; ++i)
+        for (int j = 0; j <= nc; ++j) {
+          double v[3];
+          v[k] = f % 2 ? -1 : 1, v[k1] = -1 + i * G->ch, v[k2] = -1 + j * G->ch;
+          const double n = Norm3(v), u[3] = {v[0] / n, v[1] / n, v[2] / n};
+          double       gR[3], H[9], P[9], PH[9], PHP[9], Pg[3];
+          const double r  = SHRadialHessian(*G, u, gR, H);
+          const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y) P[3 * x + y] = (x == y) - u[x] * u[y];
+          for (int x = 0; x < 3; ++x) Pg[x] = gR[x] - ug * u[x];
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y) PH[3 * x + y] = P[3 * x] * H[y] + P[3 * x + 1] * H[3 + y] + P[3 * x + 2] * H[6 + y];
+          for (int x = 0; x < 3; ++x)
+            for (int y = 0; y < 3; ++y) PHP[3 * x + y] = PH[3 * x] * P[y] + PH[3 * x + 1] * P[3 + y] + PH[3 * x + 2] * P[6 + y];
+          float       *t = &G->tab[4 * (((size_t)f * row + i) * row + j)];
+          const double h = G->ch; // derivatives per cell, as SHRadialTable's basis takes them
+          t[0] = (float)r;
+          t[1] = (float)(h * Pg[k1] / n);
+          t[2] = (float)(h * Pg[k2] / n);
+          t[3] = (float)(h * h * (PHP[3 * k1 + k2] - Pg[k2] * u[k1] - Pg[k1] * u[k2] - ug * P[3 * k1 + k2]) / (n * n));
+        }
+    }
   }
   PetscFunctionReturn(0);
 }

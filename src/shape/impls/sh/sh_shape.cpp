@@ -61,7 +61,7 @@ public:
     }
     PetscCall(PetscOptionsEnum("-shape_sh_eval", "Evaluation of r(theta, phi): exact series or bicubic table", "ShapeSH", SHEvalTypes, (PetscEnum)table_,
                                (PetscEnum *)&table_, NULL));
-    PetscCall(PetscOptionsInt("-shape_sh_table_ntheta", "Table cells in theta (twice as many in phi)", "ShapeSH", opt_.geom.table_ntheta, &opt_.geom.table_ntheta, NULL));
+    PetscCall(PetscOptionsInt("-shape_sh_table_ntheta", "Table resolution in cells per pi of angle (the cube map has (2n+1)/3 cells per face edge)", "ShapeSH", opt_.geom.table_ntheta, &opt_.geom.table_ntheta, NULL));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
@@ -76,7 +76,7 @@ public:
     PetscCheck(opt_.degree >= 0 && opt_.degree <= 60, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_degree must lie in [0, 60], got %" PetscInt_FMT, pf, (PetscInt)opt_.degree);
     PetscCheck(opt_.nodes >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_nodes must be >= 0, got %" PetscInt_FMT, pf, opt_.nodes);
     PetscCheck(opt_.per_cluster > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_nodes_per_cluster must be > 0, got %" PetscInt_FMT, pf, opt_.per_cluster);
-    PetscCheck(opt_.geom.table_ntheta >= 8, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_table_ntheta must be >= 8, got %d", pf, opt_.geom.table_ntheta);
+    PetscCheck(opt_.geom.table_ntheta >= 8, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_table_ntheta (table cells per pi of angle) must be >= 8, got %d", pf, opt_.geom.table_ntheta);
     opt_.geom.table = table_ == 1;
     opt_.name = name_;
     SHSource src;
