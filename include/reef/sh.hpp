@@ -196,11 +196,12 @@ inline double SHRadial(const SHGeometry &G, const double u[3], double gs[3])
   return r;
 }
 
-// r(y/|y|) at y, |y| = ry > 0: the table takes y itself, the series its direction.
+// r(y/|y|) at y, |y| = ry > 0: the table takes y itself (unless y is so short that
+// 1/|y_k| would overflow, as SHSdf's centre test), the series its direction.
 inline double SHRadiusAt(const SHGeometry &G, const double y[3], double ry)
 {
   double gs[3];
-  if (G.use_table) return SHRadialTable(G, y, gs);
+  if (G.use_table && ry > 1e-300) return SHRadialTable(G, y, gs);
   const double u[3] = {y[0] / ry, y[1] / ry, y[2] / ry};
   return SHRadial(G, u, gs);
 }

@@ -350,6 +350,11 @@ TEST(SHEval, TableSeamsAndConvergence)
       for (int a = 0; a < 3; ++a) ASSERT_NEAR(gt[a], ge[a], pass ? 1e-4 : 1e-3) << u[0] << " " << u[1] << " " << u[2];
     }
   }
+  // A point so near the centre that 1/|y_k| overflows: the radius along its direction.
+  SHGeometry   Gt = Geometry(c, nullptr, nullptr, true, 96);
+  const double tiny[3] = {3e-310, -1e-310, 0}, ut[3] = {3 / std::sqrt(10.0), -1 / std::sqrt(10.0), 0};
+  double       gt[3];
+  EXPECT_NEAR(SHRadiusAt(Gt, tiny, std::sqrt(10.0) * 1e-310), SHRadial(Gt, ut, gt), 1e-12);
   printf("table |dr|: %.3g (48 cells per pi), %.3g (96)\n", err[0], err[1]);
   EXPECT_LT(err[1], 1e-6);
   EXPECT_GT(err[0] / err[1], 8.0);
