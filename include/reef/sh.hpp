@@ -95,8 +95,35 @@ struct SHGeometryOptions {
 // Builds the evaluator data for coefficients c mapped by y = A (x - o) (A, o null: identity).
 PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const double o[3], const SHGeometryOptions &opt, SHGeometry *g);
 
+// Sums over n of column m of the series at x = u_z: a, b (cos and sin parts) and
+// their x-derivatives ad, bd, through Q_n = ra x Q_{n-1} - rab Q_{n-2}.
+struct SHColumn {
+  double a, b, ad, bd, q0, q1, d0, d1;
+  void   Start(const SHGeometry &G, int m, double x)
+  {
+    const int o = G.off[m];
+    q0 = G.qmm[m], d0 = 0, a = G.cc[o] * q0, b = G.cs[o] * q0, ad = 0, bd = 0, q1 = 0, d1 = 0;
+    if (m < G.coeffs.degree) {
+      q1 = G.ra[o + 1] * x * q0, d1 = G.ra[o + 1] * q0;
+      a += G.cc[o + 1] * q1, b += G.cs[o + 1] * q1, ad += G.cc[o + 1] * d1, bd += G.cs[o + 1] * d1;
+    }
+  }
+  // Term i >= 2 of the column whose packed coefficients start at c, s, r, rb.
+  void Step(const double *c, const double *s, const double *r, const double *rb, int i, double x)
+  {
+    const double q2 = r[i] * x * q1 - rb[i] * q0;
+    const double d2 = r[i] * (q1 + x * d1) - rb[i] * d0;
+    a += c[i] * q2, b += s[i] * q2, ad += c[i] * d2, bd += s[i] * d2;
+    q0 = q1, q1 = q2, d0 = d1, d1 = d2;
+  }
+};
+
 // Radial function of the fit space at unit direction u: r and the Cartesian
 // gradient of its polynomial extension R (not projected on the tangent plane).
+// Columns m and m + 1 run side by side: each recurrence is a chain of dependent
+// multiplications, and two independent chains keep the FPU busy where one would
+// wait. Every column's arithmetic, and the order of the sums over m, are those of
+// one column at a time, so the results are the same bit for bit.
 inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3])
 {
   const int     N = G.coeffs.degree;
@@ -104,28 +131,30 @@ inline double SHRadialExact(const SHGeometry &G, const double u[3], double gR[3]
   const double *cc = G.cc.data(), *cs = G.cs.data(), *ra = G.ra.data(), *rab = G.rab.data();
   double        R = 0, gx = 0, gy = 0, gz = 0;
   double        C = 1, S = 0, Cp = 0, Sp = 0; // (ux + i uy)^m and ^(m-1)
-  for (int m = 0; m <= N; ++m) {
-    const int o = G.off[m];
-    double    q0 = G.qmm[m], d0 = 0;
-    double    a = cc[o] * q0, b = cs[o] * q0, ad = 0, bd = 0;
-    if (m < N) {
-      double q1 = ra[o + 1] * x * q0, d1 = ra[o + 1] * q0;
-      a += cc[o + 1] * q1, b += cs[o + 1] * q1, ad += cc[o + 1] * d1, bd += cs[o + 1] * d1;
-      for (int i = 2; i <= N - m; ++i) {
-        const double q2 = ra[o + i] * x * q1 - rab[o + i] * q0;
-        const double d2 = ra[o + i] * (q1 + x * d1) - rab[o + i] * d0;
-        a += cc[o + i] * q2, b += cs[o + i] * q2, ad += cc[o + i] * d2, bd += cs[o + i] * d2;
-        q0 = q1, q1 = q2, d0 = d1, d1 = d2;
-      }
-    }
-    R += a * C + b * S;
-    gz += ad * C + bd * S;
+  auto add = [&](int m, const SHColumn &k) {
+    R += k.a * C + k.b * S;
+    gz += k.ad * C + k.bd * S;
     if (m > 0) {
-      gx += m * (a * Cp + b * Sp);
-      gy += m * (b * Cp - a * Sp);
+      gx += m * (k.a * Cp + k.b * Sp);
+      gy += m * (k.b * Cp - k.a * Sp);
     }
     Cp = C, Sp = S;
     C = Cp * ux - Sp * uy, S = Cp * uy + Sp * ux;
+  };
+  int m = 0;
+  for (; m < N; m += 2) { // column m has terms i = 0..N-m, column m+1 one fewer
+    SHColumn  p, q;
+    const int op = G.off[m], oq = G.off[m + 1];
+    p.Start(G, m, x), q.Start(G, m + 1, x);
+    int i = 2;
+    for (; i <= N - m - 1; ++i) p.Step(cc + op, cs + op, ra + op, rab + op, i, x), q.Step(cc + oq, cs + oq, ra + oq, rab + oq, i, x);
+    if (i <= N - m) p.Step(cc + op, cs + op, ra + op, rab + op, i, x);
+    add(m, p), add(m + 1, q);
+  }
+  if (m == N) {
+    SHColumn p;
+    p.Start(G, m, x);
+    add(m, p);
   }
   gR[0] = gx, gR[1] = gy, gR[2] = gz;
   return R;
