@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace reef;
@@ -295,6 +296,67 @@ TEST(SHEval, BallOutsideIsConservative)
   // The bounds are not loose: bounding radius within 5 % of the long semi-axis 2 (= 1 / 0.5).
   EXPECT_LT(G.rbound, 2 * 1.05);
   EXPECT_GT(G.rbound, 2 * 0.99);
+}
+
+// The series one column at a time, as SHRadialExact summed it before it ran two
+// columns side by side: the same operations in the same order.
+static double OneColumnAtATime(const SHGeometry &G, const double u[3], double gR[3])
+{
+  const int     N = G.coeffs.degree;
+  const double  x = u[2], ux = u[0], uy = u[1];
+  const double *cc = G.cc.data(), *cs = G.cs.data(), *ra = G.ra.data(), *rab = G.rab.data();
+  double        R = 0, gx = 0, gy = 0, gz = 0;
+  double        C = 1, S = 0, Cp = 0, Sp = 0; // (ux + i uy)^m and ^(m-1)
+  for (int m = 0; m <= N; ++m) {
+    const int o = G.off[m];
+    double    q0 = G.qmm[m], d0 = 0;
+    double    a = cc[o] * q0, b = cs[o] * q0, ad = 0, bd = 0;
+    if (m < N) {
+      double q1 = ra[o + 1] * x * q0, d1 = ra[o + 1] * q0;
+      a += cc[o + 1] * q1, b += cs[o + 1] * q1, ad += cc[o + 1] * d1, bd += cs[o + 1] * d1;
+      for (int i = 2; i <= N - m; ++i) {
+        const double q2 = ra[o + i] * x * q1 - rab[o + i] * q0;
+        const double d2 = ra[o + i] * (q1 + x * d1) - rab[o + i] * d0;
+        a += cc[o + i] * q2, b += cs[o + i] * q2, ad += cc[o + i] * d2, bd += cs[o + i] * d2;
+        q0 = q1, q1 = q2, d0 = d1, d1 = d2;
+      }
+    }
+    R += a * C + b * S;
+    gz += ad * C + bd * S;
+    if (m > 0) {
+      gx += m * (a * Cp + b * Sp);
+      gy += m * (b * Cp - a * Sp);
+    }
+    Cp = C, Sp = S;
+    C = Cp * ux - Sp * uy, S = Cp * uy + Sp * ux;
+  }
+  gR[0] = gx, gR[1] = gy, gR[2] = gz;
+  return R;
+}
+
+// SHRadialExact runs columns m and m + 1 side by side with each column's arithmetic
+// and the order of the sums unchanged: bit for bit what one column at a time gives,
+// at every degree (odd and even: the last column is paired or alone).
+TEST(SHEval, SeriesPairsMatchOneColumnBitwise)
+{
+  const double ax[3] = {1, 0.8, 0.6};
+  std::mt19937                     rng(2);
+  std::normal_distribution<double> N01;
+  for (int N : {0, 1, 2, 3, 4, 7, 10, 15, 20}) {
+    SHCoeffs c = FitEllipsoid(ax, std::max(N, 2));
+    c          = c.truncated(N);
+    SHGeometry G = Geometry(c);
+    long       bad = 0;
+    for (int k = 0; k < 5000; ++k) {
+      double       u[3] = {N01(rng), N01(rng), N01(rng)};
+      const double l    = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      for (double &x : u) x /= l;
+      double       g1[3], g2[3];
+      const double r1 = SHRadialExact(G, u, g1), r2 = OneColumnAtATime(G, u, g2);
+      bad += std::memcmp(&r1, &r2, sizeof r1) != 0 || std::memcmp(g1, g2, sizeof g1) != 0;
+    }
+    EXPECT_EQ(bad, 0) << "degree " << N;
+  }
 }
 
 TEST(SHEval, TableAgreesWithSeries)
