@@ -3,6 +3,7 @@
 //
 //   bench_sh -mode study -out sh_fig10.csv      degrees 1..20, lump and stick test particles
 //   bench_sh -mode cost  -out sh_cost.csv       ns per SDF evaluation and per contact job
+//            [-table_ntheta n]                  the table's resolution (-shape_sh_table_ntheta, 96)
 #include <reef/private/narrowphase.hpp>
 #include <reef/sh.hpp>
 
@@ -72,6 +73,8 @@ void Reference(const TestParticle &p, double *V, double *A)
     }
 }
 
+int table_ntheta = SHGeometryOptions().table_ntheta; // -table_ntheta
+
 PetscErrorCode Fit(const TestParticle &p, int N, double shrink, PetscInt nodes, bool table, std::shared_ptr<ShapeTemplate> *t, SHFitReport *rep = nullptr)
 {
   SHSource src;
@@ -82,7 +85,7 @@ PetscErrorCode Fit(const TestParticle &p, int N, double shrink, PetscInt nodes, 
     return SHRaySample{p.r(u), 1};
   };
   SHTemplateOptions opt;
-  opt.degree = N, opt.nodes = nodes, opt.shrink = shrink, opt.nq = 80, opt.geom.table = table;
+  opt.degree = N, opt.nodes = nodes, opt.shrink = shrink, opt.nq = 80, opt.geom.table = table, opt.geom.table_ntheta = table_ntheta;
   return SHTemplateCreateFromSource(src, opt, t, rep);
 }
 
@@ -254,6 +257,7 @@ int main(int argc, char **argv)
   char      mode[64] = "cost", out[PETSC_MAX_PATH_LEN] = "";
   PetscCall(PetscOptionsGetString(nullptr, nullptr, "-mode", mode, sizeof mode, nullptr));
   PetscCall(PetscOptionsGetString(nullptr, nullptr, "-out", out, sizeof out, nullptr));
+  PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-table_ntheta", &table_ntheta, nullptr));
   const std::string m = mode;
   if (m == "study") PetscCall(Study(out[0] ? out : "sh_fig10.csv"));
   else if (m == "cost") PetscCall(Cost(out[0] ? out : "sh_cost.csv"));

@@ -177,8 +177,9 @@ inline SHPair  SHLoadPair(const float *p)
 // components are chosen with selects, not branches: a narrow phase draws
 // directions at random, and a branch on them would be mispredicted most of the
 // time. The gradient is that of F(w) = r(w_k1 / |w_k|, w_k2 / |w_k|), homogeneous of
-// degree 0, hence tangential on the sphere and scaled by 1/|u| elsewhere. Not inlined: inside SHSdf it would
-// crowd out the series path of the exact evaluator.
+// degree 0, hence tangential on the sphere and scaled by 1/|u| elsewhere. Kept out of
+// line as the theta-phi table was, whose inlining into SHSdf slowed the series path
+// (not remeasured for the cube map).
 [[gnu::noinline]] inline double SHRadialTable(const SHGeometry &G, const double u[3], double gs[3])
 {
   const double ax = std::fabs(u[0]), ay = std::fabs(u[1]), az = std::fabs(u[2]);

@@ -49,6 +49,15 @@ SHGeometry Geometry(const SHCoeffs &c, const double *A = nullptr, const double *
 
 double Norm3Test(const double v[3]) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
+// A direction drawn uniformly on the unit sphere.
+void RandomUnit(std::mt19937 &rng, double u[3])
+{
+  std::normal_distribution<double> N01;
+  for (int a = 0; a < 3; ++a) u[a] = N01(rng);
+  const double l = Norm3Test(u);
+  for (int a = 0; a < 3; ++a) u[a] /= l;
+}
+
 double Factorial(int n) { return std::tgamma(n + 1.0); }
 
 // K_n^m P_n^m from std::assoc_legendre (no Condon-Shortley phase) and eq. 16-17.
@@ -340,17 +349,15 @@ static double OneColumnAtATime(const SHGeometry &G, const double u[3], double gR
 TEST(SHEval, SeriesPairsMatchOneColumnBitwise)
 {
   const double ax[3] = {1, 0.8, 0.6};
-  std::mt19937                     rng(2);
-  std::normal_distribution<double> N01;
+  std::mt19937 rng(2);
   for (int N : {0, 1, 2, 3, 4, 7, 10, 15, 20}) {
     SHCoeffs c = FitEllipsoid(ax, std::max(N, 2));
     c          = c.truncated(N);
     SHGeometry G = Geometry(c);
     long       bad = 0;
     for (int k = 0; k < 5000; ++k) {
-      double       u[3] = {N01(rng), N01(rng), N01(rng)};
-      const double l    = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-      for (double &x : u) x /= l;
+      double u[3];
+      RandomUnit(rng, u);
       double       g1[3], g2[3];
       const double r1 = SHRadialExact(G, u, g1), r2 = OneColumnAtATime(G, u, g2);
       bad += std::memcmp(&r1, &r2, sizeof r1) != 0 || std::memcmp(g1, g2, sizeof g1) != 0;
@@ -365,12 +372,10 @@ TEST(SHEval, TableAgreesWithSeries)
   SHCoeffs     c = FitEllipsoid(ax, 10);
   SHGeometry   Ge = Geometry(c), Gt = Geometry(c, nullptr, nullptr, true, 96);
   std::mt19937 rng(11);
-  std::normal_distribution<double> N01;
-  double er = 0, eg = 0;
+  double       er = 0, eg = 0;
   for (int k = 0; k < 20000; ++k) {
-    double u[3] = {N01(rng), N01(rng), N01(rng)};
-    const double l = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (double &x : u) x /= l;
+    double u[3];
+    RandomUnit(rng, u);
     double ge[3], gt[3];
     const double re = SHRadial(Ge, u, ge), rt = SHRadial(Gt, u, gt);
     er = std::max(er, std::fabs(re - rt));

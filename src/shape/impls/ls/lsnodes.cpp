@@ -26,7 +26,7 @@ struct Rng {
 // Centres binned in cubes of side a over their bounding box (a dense grid in CSR form:
 // the Lloyd iterations ask it ~100,000 times per iteration, and a hash map's lookups
 // were most of a template's set-up). Nearest visits the cubes and the centres in each
-// in the order a hash of cubes would, so the answer (ties included) is the same.
+// in the order a hash map of cubes would, so the answer (ties included) is the same.
 struct CubeGrid {
   double           a = 1;
   int              lo[3] = {0, 0, 0}, n[3] = {0, 0, 0};
@@ -182,13 +182,13 @@ PetscErrorCode LSSurfaceNodes(const LSGrid<double> &g, const LSNodeOptions &opt,
   }
   std::vector<int>    asg(M);
   std::vector<double> cnt(N);
-  CubeGrid            hash;
+  CubeGrid            grid;
   for (int it = 0; it < 6; ++it) {
-    hash.Build(c, a0);
+    grid.Build(c, a0);
     std::vector<Vec3> sum(N, Vec3::Zero());
     std::fill(cnt.begin(), cnt.end(), 0.0);
     for (size_t i = 0; i < M; ++i) {
-      asg[i] = hash.Nearest(c, s[i]);
+      asg[i] = grid.Nearest(c, s[i]);
       sum[asg[i]] += s[i], cnt[asg[i]] += 1;
     }
     if (it == 5) break;

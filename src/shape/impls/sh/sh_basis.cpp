@@ -267,22 +267,18 @@ PetscErrorCode SHGeometryCreate(const SHCoeffs &c, const double A[9], const doub
           double v[3];
           v[k] = f % 2 ? -1 : 1, v[k1] = -1 + i * G->ch, v[k2] = -1 + j * G->ch;
           const double n = Norm3(v), u[3] = {v[0] / n, v[1] / n, v[2] / n};
-          double       gR[3], H[9], P[9], PH[9], PHP[9], Pg[3];
+          double       gR[3], H[9], p1[3], p2[3], Hp2[3];
           const double r  = SHRadialHessian(*G, u, gR, H);
           const double ug = u[0] * gR[0] + u[1] * gR[1] + u[2] * gR[2];
-          for (int x = 0; x < 3; ++x)
-            for (int y = 0; y < 3; ++y) P[3 * x + y] = (x == y) - u[x] * u[y];
-          for (int x = 0; x < 3; ++x) Pg[x] = gR[x] - ug * u[x];
-          for (int x = 0; x < 3; ++x)
-            for (int y = 0; y < 3; ++y) PH[3 * x + y] = P[3 * x] * H[y] + P[3 * x + 1] * H[3 + y] + P[3 * x + 2] * H[6 + y];
-          for (int x = 0; x < 3; ++x)
-            for (int y = 0; y < 3; ++y) PHP[3 * x + y] = PH[3 * x] * P[y] + PH[3 * x + 1] * P[3 + y] + PH[3 * x + 2] * P[6 + y];
-          float       *t = &G->tab[4 * (((size_t)f * row + i) * row + j)];
+          for (int x = 0; x < 3; ++x) p1[x] = (x == k1) - u[k1] * u[x], p2[x] = (x == k2) - u[k2] * u[x]; // rows k1, k2 of P
+          Mat3Vec(H, p2, Hp2);
+          const double PHP = p1[0] * Hp2[0] + p1[1] * Hp2[1] + p1[2] * Hp2[2], Pg1 = gR[k1] - ug * u[k1], Pg2 = gR[k2] - ug * u[k2];
           const double h = G->ch; // derivatives per cell, as SHRadialTable's basis takes them
+          float       *t = &G->tab[4 * (((size_t)f * row + i) * row + j)];
           t[0] = (float)r;
-          t[1] = (float)(h * Pg[k1] / n);
-          t[2] = (float)(h * Pg[k2] / n);
-          t[3] = (float)(h * h * (PHP[3 * k1 + k2] - Pg[k2] * u[k1] - Pg[k1] * u[k2] - ug * P[3 * k1 + k2]) / (n * n));
+          t[1] = (float)(h * Pg1 / n);
+          t[2] = (float)(h * Pg2 / n);
+          t[3] = (float)(h * h * (PHP - Pg2 * u[k1] - Pg1 * u[k2] - ug * p1[k2]) / (n * n));
         }
     }
   }
