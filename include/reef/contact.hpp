@@ -10,6 +10,7 @@
 
 #include <reef/shape.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <unordered_map>
 #include <algorithm>
@@ -31,6 +32,7 @@ struct BodyState {
   double radius;   // equivalent radius used by radius-dependent laws (m)
   double size;     // equivalent size d (m): (6V/pi)^(1/3)
   double E, nu;    // Young's modulus and Poisson's ratio of the material (0 when unset)
+  double inertia = 0; // smallest principal moment of inertia (kg m^2); 0 for walls (immovable)
   const ShapeTemplate *shape; // walls: null, or a ShapeKind::Plane template (its SDF in the narrow phase)
   const struct NodePatches *patches = nullptr; // -contact_node_patches: the template's node patches (reef/private/patches.hpp)
 };
@@ -99,25 +101,60 @@ struct ContactHistoryEntry {
   // about B's centroid, world frame): the node-path dashpot acts on its rate.
   bool   has_wrench = false;
   double wrench[6]  = {0, 0, 0, 0, 0, 0};
-  void   Reset() { springs.clear(), has_wrench = false; }
-  // Serialisation as rows (node, v0, v1, v2): the springs, then the wrench
-  // under two reserved node ids (checkpoints and migration use these).
-  static constexpr PetscInt WRENCH_F = -(1 << 30), WRENCH_T = -(1 << 30) - 1;
+  // The rolling spring of -contact_rolling_type epsd: its torque on B (world frame).
+  bool   has_roll = false;
+  double roll[3]  = {0, 0, 0};
+  void   Reset() { springs.clear(), has_wrench = false, has_roll = false; }
+  // Serialisation as rows (node, v0, v1, v2): the springs, then the wrench and the
+  // rolling spring under reserved node ids (checkpoints and migration use these).
+  static constexpr PetscInt WRENCH_F = -(1 << 30), WRENCH_T = -(1 << 30) - 1, ROLL = -(1 << 30) - 2;
   template <class F>
   void ForEachRow(F &&row) const
   {
     for (const TangentialSpring &s : springs) row(s.node, s.s);
     if (has_wrench) row(WRENCH_F, wrench), row(WRENCH_T, wrench + 3);
+    if (has_roll) row(ROLL, roll);
   }
   void SetRow(PetscInt node, const double v[3])
   {
     if (node == WRENCH_F || node == WRENCH_T) {
       for (int k = 0; k < 3; ++k) wrench[(node == WRENCH_T ? 3 : 0) + k] = v[k];
       has_wrench = true;
+    } else if (node == ROLL) {
+      for (int k = 0; k < 3; ++k) roll[k] = v[k];
+      has_roll = true;
     } else springs.push_back({node, {v[0], v[1], v[2]}});
   }
-  PetscInt Rows() const { return (PetscInt)springs.size() + (has_wrench ? 2 : 0); }
+  PetscInt Rows() const { return (PetscInt)springs.size() + (has_wrench ? 2 : 0) + (has_roll ? 1 : 0); }
 };
+
+// Rolling resistance (-contact_rolling_type, docs/contact.md "Rolling resistance"), an option of
+// every law: a couple on the pair against the relative rolling w_r = (w_B - w_A) less its
+// twist about the normal, limited by mu_r R_r F_n with R_r the pair's reduced radius (the
+// equivalent spheres' radii for grains that are not spheres) and F_n its normal force.
+//   constant: -mu_r R_r F_n w_r/|w_r| (Ai et al. 2011 type A), at most the couple that
+//             stops the relative rolling within the step (no chatter at rest);
+//   epsd:     an elastic-plastic spring k_r (default 2.25 k_n mu_r^2 R_r^2, k_n the pair's
+//             normal stiffness) capped at mu_r R_r F_n, with a dashpot
+//             eta_r 2 sqrt(I_r k_r) while it holds (Ai et al. 2011 type C, LIGGGHTS epsd2);
+//             the spring is contact history (checkpointed, migrated with the pair).
+enum class RollingType { None, Constant, Epsd };
+struct RollingParams {
+  RollingType type = RollingType::None;
+  double      mu = 0;  // mu_r
+  double      kr = 0;  // epsd: rolling stiffness (N m/rad); 0: 2.25 kn mu_r^2 R_r^2
+  double      eta = 0; // epsd: damping ratio of the rolling dashpot
+  bool        On() const { return type != RollingType::None && mu > 0; }
+  bool        Spring() const { return type == RollingType::Epsd && mu > 0; }
+};
+// Torque on B (A takes -M) from the rolling resistance of a pair. roll: the epsd spring
+// (unused otherwise); inv_I: 1/I_A + 1/I_B of the two bodies (walls 0); n: contact normal;
+// fn: normal force (N); kn: the pair's normal stiffness (epsd's default k_r); Rr: rolling radius.
+void RollingTorque(const RollingParams &rp, double roll[3], const double wa[3], const double wb[3], double inv_I, const double n[3], double fn, double kn, double Rr, double dt,
+                   double M[3]);
+// The same for a pair of bodies, through its history entry (epsd; may be null for constant),
+// added to the pair's torques; R_r from the bodies' radii.
+void PairRolling(const RollingParams &rp, ContactHistoryEntry *he, ContactPair &pr, const BodyState &A, const BodyState &B, const double n[3], double fn, double kn, double dt);
 
 class ContactHistory {
 public:
@@ -194,6 +231,11 @@ public:
   virtual double FaceStiffness(double area, double size) const { (void)area, (void)size; return 0; }
   // -contact_point_depth smooth (point laws).
   bool SmoothDepth() const { return smooth_depth_; }
+  // -contact_rolling_*: the rolling resistance every law applies.
+  const RollingParams &Rolling() const { return rolling_; }
+  // Tangential stiffness of a flat face over its normal stiffness (FaceStiffness), for
+  // the time-step check; 0 where the law's pair tangential stiffness does not follow the face.
+  virtual double FaceTangentialRatio() const { return 0; }
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
   virtual double Friction() const = 0;
   // The fused sphere path (include/reef/private/spherebatch.hpp): laws that
@@ -210,8 +252,20 @@ protected:
   PetscErrorCode CheckDepth(double ratio, int64_t gid_a, int64_t gid_b, PetscInt step) const;
   double max_depth_ = 0.45;
   // -contact_point_depth: the depth of a node-path pair, deepest (the deepest node of each
-  // direction) or smooth (1.5 sum w d^2 / sum w d, the depth of a conservative pair potential).
+  // direction) or smooth (1.5 sum w d^2 / sum w d, the depth of a conservative pair potential;
+  // the default of the point laws: a face then rests and sticks below the friction angle,
+  // docs/contact.md). A pair of node patches keeps its patches' depth either way.
   bool smooth_depth_ = false;
+  // Rolling resistance: -contact_rolling_type, -contact_rolling_mu, -contact_rolling_kr,
+  // -contact_rolling_damping, read and checked here for every law.
+  PetscErrorCode RollingOptions(PetscOptionItems *PetscOptionsObject);
+  PetscErrorCode ViewRolling(PetscViewer v) const;
+  RollingParams  rolling_;
+  // -contact_tangential_stiffness ratio|pair: a node-path pair's tangential stiffness is
+  // k_t/k_n times its normal stiffness (ratio: a face and a point contact have the same
+  // ratio, as Mindlin's) or k_t whatever the contact (pair: the form before the ratio).
+  PetscErrorCode TangentialStiffnessOption(PetscOptionItems *PetscOptionsObject);
+  bool           kt_ratio_ = true;
 };
 
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);
@@ -231,6 +285,14 @@ PetscErrorCode ContactLawCreate_Feng(std::unique_ptr<ContactLaw> *);
 // point laws (linear, hertz) on non-spherical shapes.
 struct PointContact { double d; double n[3]; double p[3]; };
 bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContact *pc, bool smooth = false);
+// Whether any record of the pair is a node patch (Intrusions::k > 0).
+inline bool PairHasPatches(const ContactPair &pr, const Intrusions &rec)
+{
+  for (int dir = 0; dir < 2; ++dir)
+    for (PetscInt r = pr.begin[dir]; r < pr.end[dir] && (size_t)r < rec.k.size(); ++r)
+      if (rec.k[r] > 0) return true;
+  return false;
+}
 
 // Shared helpers for laws: relative velocity of B with respect to A at point p.
 inline void RelativeVelocity(const BodyState &A, const BodyState &B, const double p[3], double vr[3])
@@ -296,6 +358,35 @@ private:
 // only takes energy out).
 void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodyState &B, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt,
                        double Fd[3], double Td[3]);
+// Effective mass of a pair's sliding at point p, with the rocking it drives:
+// 1 / (1/m_A + r_A^2/I_A + 1/m_B + r_B^2/I_B), I the smallest principal moment (a lower bound).
+inline double TangentialMass(const BodyState &A, const BodyState &B, const double p[3])
+{
+  double inv = 0;
+  for (const BodyState *b : {&A, &B}) {
+    if (!(b->mass > 0) || BodyIsWall(*b)) continue;
+    const double r2 = (p[0] - b->x[0]) * (p[0] - b->x[0]) + (p[1] - b->x[1]) * (p[1] - b->x[1]) + (p[2] - b->x[2]) * (p[2] - b->x[2]);
+    inv += 1 / b->mass + (b->inertia > 0 ? r2 / b->inertia : 0);
+  }
+  return inv > 0 ? 1 / inv : 0;
+}
+// The factor c/Kt of a pair's tangential dashpot c = 2 zeta sqrt(Kt m*) (node i then gets c/Kt
+// times its stiffness), with zeta capped where the explicit step would not carry it, as
+// PairWrenchDamping caps the normal one (stable while sqrt(1 + z^2) - z >= a, a = omega dt / 2).
+// The contact point slides in every mode that rocks the pair, so omega is bounded by the
+// pair's normal and tangential stiffness together over the sliding-rocking mass mt:
+// omega^2 = (Kn + Kt) / mt (a lighter bound let a 3 mm cube chatter on its face).
+inline double TangentialDashpot(double zeta, double Kt, double Kn, double mstar, double mt, double dt)
+{
+  if (!(zeta > 0) || !(Kt > 0) || !(mstar > 0)) return 0;
+  if (!(mt > 0) || mt > mstar) mt = mstar;
+  const double a = 0.5 * dt * std::sqrt((Kt + std::max(Kn, 0.0)) / mt);
+  if (a >= 1) return 0;
+  // zeta is the ratio at (Kt, m*); in that mode the same dashpot has the ratio zeta sqrt(m* Kt / (mt (Kn + Kt))).
+  const double z = std::min(zeta, 0.9 * (1 - a * a) / (2 * a) * std::sqrt(mt * (Kt + std::max(Kn, 0.0)) / (mstar * Kt)));
+  return 2 * z * std::sqrt(mstar / Kt);
+}
+
 // Adds a force f applied at p to the pair's outputs (f acts on B, -f on A).
 inline void PairAddForce(ContactPair &pr, const BodyState &A, const BodyState &B, const double p[3], const double f[3])
 {

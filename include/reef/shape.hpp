@@ -106,7 +106,7 @@ void SphereDirections(PetscInt n, std::vector<double> &x, std::vector<double> &y
 // Area carried by the nodes within eps of a supporting plane, largest over a set
 // of directions: the flattest patch of the surface (a face of a cube; about
 // 2 pi R eps where the surface is curved with radius R). *dir receives the outward normal.
-double SurfaceNodesFlattestPatch(const SurfaceNodes &nodes, double eps, double dir[3] = nullptr);
+double SurfaceNodesFlattestPatch(const SurfaceNodes &nodes, double eps, double dir[3] = nullptr, double *spread = nullptr);
 
 // The shapes particles of a simulation are made from; particles store an index.
 class ShapeLibrary {

@@ -87,6 +87,7 @@ void Interactions::FillBody(const InteractionInput &in, PetscInt i, BodyState &b
   b.size   = t.equivalent_diameter;
   const Material &m = (*set_.mats)[(*set_.tmat)[s]];
   b.E = m.E, b.nu = m.nu;
+  b.inertia = t.volume > 0 ? in.mass[i] / t.volume * t.inertia.minCoeff() : 0; // the rolling guard's
   b.shape = &t;
 }
 

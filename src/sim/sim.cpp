@@ -325,8 +325,21 @@ PetscErrorCode Sim::CheckTimeStep()
   for (PetscInt s = 0; area_law && s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
     if (texact_[s]) continue; // one exact point: no face
-    const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter), K = law_->FaceStiffness(A, t.equivalent_diameter);
-    if (!(K > 0)) continue;
+    double       u[3], r2 = 0;
+    const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter, u, &r2), Kn = law_->FaceStiffness(A, t.equivalent_diameter);
+    if (!(Kn > 0)) continue;
+    // The face also rocks (stiffness Kn r2, r2 its in-plane second moment) and, under a law whose
+    // tangential stiffness follows the face's (feng's ratio form, Kt), slides with the rocking it
+    // drives about the face's plane h below the centroid: the larger eigenvalue of the sliding-
+    // rocking pair [[Kt/m, Kt h/m], [Kt h/I, (Kt h^2 + Kn r2)/I]], I the smallest principal moment.
+    double h = 0;
+    for (PetscInt i = 0; i < t.nodes.size(); ++i) h = std::max(h, u[0] * t.nodes.x[i] + u[1] * t.nodes.y[i] + u[2] * t.nodes.z[i]);
+    const double m = tmass_[s], I = mats_[tmat_[s]].density * t.inertia.minCoeff(), Kt = law_->FaceTangentialRatio() * Kn;
+    double       K = Kn;
+    if (I > 0) {
+      const double a11 = Kt / m, a12 = Kt * h / m, a21 = Kt * h / I, a22 = (Kt * h * h + Kn * r2) / I, tr = a11 + a22, det = a11 * a22 - a12 * a21;
+      K = std::max(K, m * 0.5 * (tr + std::sqrt(std::max(0.0, tr * tr - 4 * det))));
+    }
     const double dw = 2 * std::sqrt(tmass_[s] / K);
     if (dw < dt_face_wall_) dt_face_wall_ = dw, dt_face_pair_ = dw / std::sqrt(2.0), face_tpl = s, face_area = A, face_k = K;
   }
@@ -395,11 +408,7 @@ PetscErrorCode Sim::SetUp()
   use_history_ = law_->NeedsHistory() || (law_->Damped() && !all_exact);
   batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
   patches_.clear();
-  PetscBool patches_set = PETSC_FALSE;
-  PetscCall(PetscOptionsHasName(NULL, NULL, "-contact_node_patches", &patches_set));
-  PetscCheck(!(node_patches_ && patches_set && law_->SmoothDepth()), comm_, PETSC_ERR_ARG_INCOMP,
-             "-contact_node_patches needs -contact_point_depth deepest: the smooth depth weighs node depths by their area, a patch's depth is that of its sphere");
-  if (node_patches_ && !law_->SmoothDepth()) { // the smooth depth keeps point nodes
+  if (node_patches_) { // a pair of patches keeps its sphere's depth under either -contact_point_depth
     patches_.resize(lib_.Size());
     for (PetscInt s = 0; s < lib_.Size(); ++s)
       if (!texact_[s] && lib_[s].nodes.size() > 0) {

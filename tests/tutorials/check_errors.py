@@ -27,6 +27,18 @@ fails_with("particle outside the domain", ex2, ["-domain_lo", "1,1,1", "-domain_
 fails_with("non-finite state names step and particle", ex3, ["-n_particles", "8", "-generator_velocity", "nan,0,0", "-steps", "5"], "step 1", "not finite")
 fails_with("blow-up is reported", ex2, ["-impact_speed", "500", "-max_velocity", "100"], "unstable", "-max_velocity")
 fails_with("bad wall face", ex3, ["-n_particles", "8", "-wall_box_open", "top"], "top", "xmin, xmax")
+# Rolling resistance (every law): the option at fault and its valid range.
+for law in ("linear", "hertz", "feng"):
+    L = ["-contact_type", law, "-contact_rolling_type", "constant"]
+    fails_with(f"{law}: negative rolling mu", ex2, L + ["-contact_rolling_mu", "-0.1"], "-contact_rolling_mu must be a finite number >= 0", "-0.1")
+    fails_with(f"{law}: NaN rolling mu", ex2, L + ["-contact_rolling_mu", "nan"], "-contact_rolling_mu must be a finite number >= 0")
+fails_with("unknown rolling type", ex2, ["-contact_rolling_type", "viscous", "-contact_rolling_mu", "0.1"], "-contact_rolling_type", "viscous", "none", "constant", "epsd")
+fails_with("epsd without its coefficient", ex2, ["-contact_rolling_type", "epsd"], "-contact_rolling_type epsd needs -contact_rolling_mu > 0")
+fails_with("epsd stiffness negative", ex2, ["-contact_rolling_type", "epsd", "-contact_rolling_mu", "0.1", "-contact_rolling_kr", "-1"], "-contact_rolling_kr must be >= 0")
+fails_with("epsd damping out of range", ex2, ["-contact_rolling_type", "epsd", "-contact_rolling_mu", "0.1", "-contact_rolling_damping", "2"], "-contact_rolling_damping must be in [0, 1]")
+fails_with("epsd options with another type", ex2, ["-contact_rolling_type", "constant", "-contact_rolling_mu", "0.1", "-contact_rolling_kr", "1e-3"],
+           "-contact_rolling_kr and -contact_rolling_damping belong to -contact_rolling_type epsd")
+fails_with("unknown tangential stiffness form", ex2, ["-contact_type", "feng", "-contact_tangential_stiffness", "area"], "-contact_tangential_stiffness", "ratio", "pair")
 rc, out = run(ex2, ["-contact_mu", "0.3", "-contact_muu", "0.1", "-options_left_error"], check=False)
 check("misspelt option is reported", rc != 0 and "-contact_muu" in out and "never used" in out, out[-800:])
 rc, out = run(ex2, ["-help", "-contact_type", "hertz"], check=False)

@@ -47,6 +47,32 @@ struct SphereBatch {
 };
 
 namespace detail {
+// The normal stiffness of a point law at depth d, by a difference (epsd's default k_r).
+template <class Normal>
+inline double NormalStiffness(const Normal &law, double d, double mstar, double Rs, double Es, double Gs)
+{
+  double       kt, pe = 0;
+  const double dd = 1e-6 * d, f0 = law(d, 0, mstar, Rs, Es, Gs, &kt, &pe);
+  return (law(d + dd, 0, mstar, Rs, Es, Gs, &kt, &pe) - f0) / dd;
+}
+// The rolling couple of a sphere pair (or a sphere on a wall: ma = 0), added to the torques.
+template <class Normal>
+inline void SphereRolling(const Normal &law, const RollingParams &roll, ContactHistoryEntry *e, const double *wa, const double *wb, double ma, double ra, double mb, double rb,
+                          const double n[3], double fn, double delta, double mstar, double Rs, double Es, double Gs, double dt, double *Ta, double *Tb)
+{
+  static const double zero[3] = {0, 0, 0};
+  double              scratch[3] = {0, 0, 0}, *spring = scratch, M[3];
+  if (roll.Spring() && e) {
+    if (!e->has_roll) e->roll[0] = e->roll[1] = e->roll[2] = 0;
+    spring = e->roll, e->has_roll = true;
+  }
+  const double inv_I = (ma > 0 ? 1 / (0.4 * ma * ra * ra) : 0) + (mb > 0 ? 1 / (0.4 * mb * rb * rb) : 0);
+  const double kn    = roll.Spring() && roll.kr == 0 ? NormalStiffness(law, delta, mstar, Rs, Es, Gs) : 0;
+  RollingTorque(roll, spring, wa ? wa : zero, wb, inv_I, n, fn, kn, Rs, dt, M);
+  for (int k = 0; k < 3; ++k) Tb[k] += M[k];
+  if (Ta)
+    for (int k = 0; k < 3; ++k) Ta[k] -= M[k];
+}
 inline ContactHistoryEntry &Spring(ContactHistoryEntry *&slot, ContactHistory &t, int64_t ga, int64_t gb, PetscInt step)
 {
   if (!slot) slot = &t.Map()[ContactHistory::Key(ga, gb)];
@@ -63,8 +89,9 @@ inline void Cross(const double a[3], const double b[3], double c[3])
 } // namespace detail
 
 template <class Normal>
-void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, SphereBatch &b)
+void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, SphereBatch &b, const RollingParams &roll = RollingParams())
 {
+  const bool rolling = roll.On(), roll_spring = roll.Spring() && b.table;
   const double Ep = b.E > 0 ? b.E : Elaw, np = b.E > 0 ? b.nu : nulaw;
   const double Es_pp = 1.0 / (2 * (1 - np * np) / Ep), Gs_pp = 1.0 / (4 * (2 - np) * (1 + np) / Ep);
   double       pe = 0;
@@ -93,10 +120,10 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
     const double fn = law(delta, vn, mstar, Rs, Es_pp, Gs_pp, &kt, &pe_c);
     pe += (i < b.n_owned && j < b.n_owned) ? pe_c : 0.5 * pe_c; // a pair shared with another rank counts half here
     double       f[3] = {fn * n[0], fn * n[1], fn * n[2]};
+    ContactHistoryEntry *e = (tangential && kt > 0) || roll_spring ? &detail::Spring(b.hist[b.hist_slot[c]], *b.table, b.gid[i], b.gid[j], b.step) : nullptr;
     if (tangential && kt > 0) {
-      ContactHistoryEntry &e = detail::Spring(b.hist[b.hist_slot[c]], *b.table, b.gid[i], b.gid[j], b.step);
-      double               ft[3];
-      TangentialUpdate(e.springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
+      double ft[3];
+      TangentialUpdate(e->springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
       f[0] += ft[0], f[1] += ft[1], f[2] += ft[2];
     }
     double ta[3], tb[3], mf[3] = {-f[0], -f[1], -f[2]};
@@ -104,6 +131,7 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
     detail::Cross(pb, f, tb);
     double *Fa = b.pf + 3 * i, *Fb = b.pf + 3 * j, *Ta = b.pt + 3 * i, *Tb = b.pt + 3 * j;
     for (int k = 0; k < 3; ++k) Fa[k] -= f[k], Fb[k] += f[k], Ta[k] += ta[k], Tb[k] += tb[k];
+    if (rolling) detail::SphereRolling(law, roll, e, wa, wb, b.mass[i], ra, b.mass[j], rb, n, fn, delta, mstar, Rs, Es_pp, Gs_pp, b.dt, Ta, Tb);
     b.contacts += (i < b.n_owned && j < b.n_owned) ? 2 : 1;
     if (b.depth) {
       b.depth[c] = delta;
@@ -130,15 +158,16 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
     double       kt = 0;
     const double fn = law(delta, vn, b.mass[i], R, Es, Gs, &kt, &pe);
     double       f[3] = {fn * n[0], fn * n[1], fn * n[2]};
+    ContactHistoryEntry *e = (tangential && kt > 0) || roll_spring ? &detail::Spring(b.wall_hist[b.wall_slot[c]], *b.table, b.wall_gid[c], b.gid[i], b.step) : nullptr;
     if (tangential && kt > 0) {
-      ContactHistoryEntry &e = detail::Spring(b.wall_hist[b.wall_slot[c]], *b.table, b.wall_gid[c], b.gid[i], b.step);
-      double               ft[3];
-      TangentialUpdate(e.springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
+      double ft[3];
+      TangentialUpdate(e->springs[0].s, n, vr, b.dt, kt, fn, mu, ft);
       f[0] += ft[0], f[1] += ft[1], f[2] += ft[2];
     }
     double tb[3];
     detail::Cross(pb, f, tb);
     for (int k = 0; k < 3; ++k) b.pf[3 * i + k] += f[k], b.pt[3 * i + k] += tb[k];
+    if (rolling) detail::SphereRolling(law, roll, e, nullptr, w, 0, 0, b.mass[i], R, n, fn, delta, b.mass[i], R, Es, Gs, b.dt, nullptr, b.pt + 3 * i);
     b.contacts += 2;
     if (b.wdepth) {
       b.wdepth[c] = delta;
@@ -156,8 +185,11 @@ void SphereBatchKernel(const Normal &law, double Elaw, double nulaw, double mu, 
 // force at unit approach speed less the elastic one) and its tangent
 // stiffness K by a difference in depth, so that W_d = (c / K) dW/dt is the
 // law's own dashpot c d(delta)/dt for a point that does not move over the bodies.
+// kt_ratio (-contact_tangential_stiffness ratio): the pair's tangential stiffness follows its
+// normal one, kt S^2 where the smooth depth makes the face S^2 stiffer than the law's point.
 template <class Normal>
-void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk, bool smooth = false)
+void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool tangential, ContactWork &wk, bool smooth = false, const RollingParams &roll = RollingParams(),
+                   bool kt_ratio = false)
 {
   double                        pe = 0;
   std::vector<TangentialSpring> fresh; // scratch of NodeSprings
@@ -181,16 +213,17 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     const double fn = law(pc.d, vn, mstar, Rs, Es, Gs, &kt, &pe_c); // elastic, but for exact spheres
     double       f[3] = {fn * pc.n[0], fn * pc.n[1], fn * pc.n[2]};
     ContactHistoryEntry *he = wk.history ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
-    // Smooth depth (-contact_point_depth smooth): U(delta) with delta = 1.5 sum w d^2 / sum w d, so
-    // node i carries law(delta) dDelta/dd_i = fn w_i (3 d_i - delta) / sum w d along its normal;
-    // the pair's elastic wrench is theirs, its normal force fn Ss (Ss = 1.5 on a flat face, 1 on a
-    // paraboloid) and its stiffness about K Ss^2.
+    // Smooth depth (-contact_point_depth smooth): U(delta) with delta = 4/3 sum w d^3 / sum w d^2, so
+    // node i carries law(delta) dDelta/dd_i = fn w_i d_i (4 d_i - 2 delta) / sum w d^2 along its normal,
+    // which vanishes as the node enters or leaves (no jump for the wrench dashpot to see); the pair's
+    // elastic wrench is theirs, its normal force fn Ss (Ss = 4/3 on a flat face, 1 on a paraboloid)
+    // and its stiffness about K Ss^2.
     const Intrusions &rec         = *wk.rec;
-    const bool        smooth_pair = smooth && !pr.analytic;
-    double            Ss = 1, sw = 0; // sw: sum w d over the node records (the shares' denominator)
+    const bool        smooth_pair = smooth && !pr.analytic && !PairHasPatches(pr, rec); // a patch keeps its sphere's depth
+    double            Ss = 1, sw = 0, sw2 = 0; // sum w d and sum w d^2 over the node records (the shares' denominators)
     if (!pr.analytic)
       for (int dir = 0; dir < 2; ++dir)
-        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw += rec.w[r] * rec.d[r];
+        for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) sw += rec.w[r] * rec.d[r], sw2 += rec.w[r] * rec.d[r] * rec.d[r];
     double Fe[3] = {f[0], f[1], f[2]}, rb0[3] = {pc.p[0] - B.x[0], pc.p[1] - B.x[1], pc.p[2] - B.x[2]};
     double Te[3] = {rb0[1] * f[2] - rb0[2] * f[1], rb0[2] * f[0] - rb0[0] * f[2], rb0[0] * f[1] - rb0[1] * f[0]};
     if (smooth_pair) { // the elastic force goes on node by node; f keeps only what friction adds below
@@ -198,7 +231,7 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
       for (int k = 0; k < 3; ++k) Fe[k] = Te[k] = f[k] = 0;
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
-          const double share = rec.w[r] * (3 * rec.d[r] - pc.d) / sw, fi = fn * share, *n = &rec.n[3 * r], *p = &rec.p[3 * r];
+          const double share = rec.w[r] * rec.d[r] * (4 * rec.d[r] - 2 * pc.d) / sw2, fi = fn * share, *n = &rec.n[3 * r], *p = &rec.p[3 * r];
           const double Fi[3] = {fi * n[0], fi * n[1], fi * n[2]}, rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]};
           Ss += share;
           for (int k = 0; k < 3; ++k) Fe[k] += Fi[k];
@@ -206,15 +239,17 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
           PairAddForce(pr, A, B, p, Fi);
         }
     }
-    double fnormal = fn * Ss;
+    double fnormal = fn * Ss, K = -1, zeta = 0; // K: the pair's normal stiffness, zeta its damping ratio, where they were needed
     if (he && !pr.analytic) {
       const double c  = fn - law(pc.d, 1.0, mstar, Rs, Es, Gs, &kt1, &pe1);
-      const double dd = 1e-6 * pc.d, K = (law(pc.d + dd, 0, mstar, Rs, Es, Gs, &kt1, &pe1) - fn) / dd * Ss * Ss;
+      const double dd = 1e-6 * pc.d;
+      K               = (law(pc.d + dd, 0, mstar, Rs, Es, Gs, &kt1, &pe1) - fn) / dd * Ss * Ss;
       if (c > 0 && K > 0) {
         double Fd[3], Td[3];
+        zeta = c * Ss / (2 * std::sqrt(K * mstar));
         // (c/K) dW/dt through the shared helper: it scales by 2 zeta sqrt(m*/K), so pass zeta = c / (2 sqrt(K m*))
         // (the law's zeta: c is its dashpot at K_law, and c / sqrt(K) is the same ratio at K = K_law Ss^2 scaled by Ss).
-        PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, c * Ss / (2 * std::sqrt(K * mstar)), wk.dt, Fd, Td);
+        PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, zeta, wk.dt, Fd, Td);
         PairAddWrench(pr, A, B, Fd, Td);
         fnormal += Fd[0] * pc.n[0] + Fd[1] * pc.n[1] + Fd[2] * pc.n[2];
       }
@@ -229,21 +264,30 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
       // w_i d_i / sum w d that place the normal force at pc.p, each node with its
       // spring (stiffness kt and cap mu fn in that share). A face then resists
       // twisting and sliding as a whole; one spring at pc.p resisted no twist and
-      // let a cube spin and creep on an incline (docs/contact.md).
-      NodeSprings springs(he->springs, fresh);
+      // let a cube spin and creep on an incline (docs/contact.md). While a node sticks a
+      // dashpot 2 zeta sqrt(Kt m*) acts beside its spring, shared like it (as under feng):
+      // the normal force of an impact jumps with its dashpot, and without one the springs
+      // lagged behind mu F_n, so a sliding impact took less than mu J_n.
+      NodeSprings  springs(he->springs, fresh);
+      const double kscale = kt_ratio ? Ss * Ss : 1, Kt = kt * kscale;
+      const double ct = TangentialDashpot(zeta, Kt, K, mstar, TangentialMass(A, B, pc.p), wk.dt);
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
           const double     share = sw > 0 ? rec.w[r] * rec.d[r] / sw : 0, *p = &rec.p[3 * r];
           double           vri[3], ft[3];
           TangentialSpring sp = springs.Take(rec.node[r]);
           RelativeVelocity(A, B, p, vri);
-          TangentialUpdate(sp.s, pc.n, vri, wk.dt, kt * share, fnormal * share, mu, ft);
+          TangentialUpdate(sp.s, pc.n, vri, wk.dt, Kt * share, fnormal * share, mu, ft, ct * Kt * share);
           PairAddForce(pr, A, B, p, ft);
           springs.Keep(sp);
         }
       springs.Finish();
     }
     PairAddForce(pr, A, B, pc.p, f);
+    if (roll.On()) {
+      if (roll.Spring() && roll.kr == 0 && K < 0) K = detail::NormalStiffness(law, pc.d, mstar, Rs, Es, Gs) * Ss * Ss;
+      PairRolling(roll, he, pr, A, B, pc.n, fnormal, K, wk.dt);
+    }
     pe += pr.share * pe_c;
   }
   wk.potential_energy = pe;

@@ -65,12 +65,116 @@ PetscErrorCode ContactLaw::MaxDepthOption(PetscOptionItems *PetscOptionsObject)
                              &max_depth_, NULL));
   PetscCheck(max_depth_ > 0 && max_depth_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_max_depth must be in (0, 1] (a fraction of the particle size), got %g", prefix_.c_str(),
              max_depth_);
-  char buf[16] = "deepest";
-  PetscCall(PetscOptionsString("-contact_point_depth", "Depth of a non-spherical pair: deepest (deepest node) | smooth (conservative pair potential; faces rest and stick, docs/contact.md)", "ContactLaw",
+  char buf[16] = "smooth";
+  PetscCall(PetscOptionsString("-contact_point_depth", "Depth of a non-spherical pair: smooth (conservative pair potential; faces rest and stick, docs/contact.md) | deepest (deepest node)", "ContactLaw",
                                buf, buf, sizeof buf, NULL));
   PetscCheck(!std::strcmp(buf, "deepest") || !std::strcmp(buf, "smooth"), comm_, PETSC_ERR_ARG_WRONG, "-%scontact_point_depth %s; valid values are deepest, smooth", prefix_.c_str(), buf);
   smooth_depth_ = !std::strcmp(buf, "smooth");
   PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLaw::RollingOptions(PetscOptionItems *PetscOptionsObject)
+{
+  const char *types[] = {"none", "constant", "epsd"};
+  PetscInt    t       = (PetscInt)rolling_.type;
+  PetscBool   tset = PETSC_FALSE, muset = PETSC_FALSE, krset = PETSC_FALSE, etaset = PETSC_FALSE;
+  PetscFunctionBegin;
+  PetscCall(PetscOptionsEList("-contact_rolling_type", "Rolling resistance: none | constant (torque mu_r R_r F_n against the relative rolling) | epsd (elastic-plastic spring-dashpot)",
+                              "ContactLaw", types, 3, types[t], &t, &tset));
+  PetscCall(PetscOptionsReal("-contact_rolling_mu", "Rolling resistance coefficient mu_r (>= 0; the couple is at most mu_r R_r F_n)", "ContactLaw", rolling_.mu, &rolling_.mu, &muset));
+  PetscCall(PetscOptionsReal("-contact_rolling_kr", "epsd: rolling stiffness k_r (N m/rad); 0: 2.25 k_n mu_r^2 R_r^2 of each contact", "ContactLaw", rolling_.kr, &rolling_.kr, &krset));
+  PetscCall(PetscOptionsReal("-contact_rolling_damping", "epsd: damping ratio eta_r of the rolling dashpot 2 eta_r sqrt(I_r k_r), in [0, 1]", "ContactLaw", rolling_.eta, &rolling_.eta,
+                             &etaset));
+  rolling_.type = (RollingType)t;
+  PetscCheck(std::isfinite(rolling_.mu) && rolling_.mu >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_rolling_mu must be a finite number >= 0, got %g", prefix_.c_str(), rolling_.mu);
+  PetscCheck(std::isfinite(rolling_.kr) && rolling_.kr >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_rolling_kr must be >= 0 N m/rad (0: 2.25 k_n mu_r^2 R_r^2), got %g",
+             prefix_.c_str(), rolling_.kr);
+  PetscCheck(rolling_.eta >= 0 && rolling_.eta <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_rolling_damping must be in [0, 1], got %g", prefix_.c_str(), rolling_.eta);
+  PetscCheck(rolling_.type == RollingType::None || rolling_.mu > 0, comm_, PETSC_ERR_ARG_WRONG,
+             "-%scontact_rolling_type %s needs -%scontact_rolling_mu > 0 (the couple is at most mu_r R_r F_n)", prefix_.c_str(), types[t], prefix_.c_str());
+  PetscCheck(rolling_.type == RollingType::Epsd || !(krset || etaset), comm_, PETSC_ERR_ARG_INCOMP,
+             "-%scontact_rolling_kr and -%scontact_rolling_damping belong to -%scontact_rolling_type epsd (the type is %s)", prefix_.c_str(), prefix_.c_str(), prefix_.c_str(), types[t]);
+  if (rolling_.type == RollingType::None && muset && rolling_.mu > 0)
+    PetscCall(PetscInfo(NULL, "-contact_rolling_mu %g without -contact_rolling_type: no rolling resistance\n", rolling_.mu));
+  (void)tset;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLaw::ViewRolling(PetscViewer v) const
+{
+  PetscFunctionBegin;
+  if (rolling_.type == RollingType::Constant) PetscCall(PetscViewerASCIIPrintf(v, "  rolling resistance constant: mu_r %g\n", rolling_.mu));
+  if (rolling_.type == RollingType::Epsd) {
+    if (rolling_.kr > 0) PetscCall(PetscViewerASCIIPrintf(v, "  rolling resistance epsd: mu_r %g, k_r %g N m/rad, damping ratio %g\n", rolling_.mu, rolling_.kr, rolling_.eta));
+    else PetscCall(PetscViewerASCIIPrintf(v, "  rolling resistance epsd: mu_r %g, k_r 2.25 k_n mu_r^2 R_r^2 per contact, damping ratio %g\n", rolling_.mu, rolling_.eta));
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLaw::TangentialStiffnessOption(PetscOptionItems *PetscOptionsObject)
+{
+  const char *forms[] = {"ratio", "pair"};
+  PetscInt    f       = kt_ratio_ ? 0 : 1;
+  PetscFunctionBegin;
+  PetscCall(PetscOptionsEList("-contact_tangential_stiffness",
+                              "Tangential stiffness of a node-path contact: ratio (k_t/k_n times its normal stiffness, a face as a point) | pair (k_t whatever the contact)", "ContactLaw",
+                              forms, 2, forms[f], &f, NULL));
+  kt_ratio_ = f == 0;
+  PetscFunctionReturn(0);
+}
+
+void RollingTorque(const RollingParams &rp, double roll[3], const double wa[3], const double wb[3], double inv_I, const double n[3], double fn, double kn, double Rr, double dt,
+                   double M[3])
+{
+  M[0] = M[1] = M[2] = 0;
+  double       wr[3] = {wb[0] - wa[0], wb[1] - wa[1], wb[2] - wa[2]};
+  const double wn    = wr[0] * n[0] + wr[1] * n[1] + wr[2] * n[2];
+  for (int k = 0; k < 3; ++k) wr[k] -= wn * n[k]; // the twist about the normal is not rolling
+  const double Mmax = rp.mu * Rr * (fn > 0 ? fn : 0), len = std::sqrt(wr[0] * wr[0] + wr[1] * wr[1] + wr[2] * wr[2]);
+  if (rp.type == RollingType::Constant) {
+    if (!(len > 0) || !(Mmax > 0)) return;
+    // At most the couple that stops the relative rolling within this step: a grain at rest
+    // is not flipped back and forth by a full mu_r R_r F_n each step.
+    const double m = inv_I > 0 ? std::min(Mmax, len / (inv_I * dt)) : Mmax;
+    for (int k = 0; k < 3; ++k) M[k] = -m * wr[k] / len;
+    return;
+  }
+  if (rp.type != RollingType::Epsd) return;
+  // Carry the spring onto the current contact plane keeping its length, load it by the rolling
+  // of this step, and cap it (the plastic limit).
+  const double l0 = std::sqrt(roll[0] * roll[0] + roll[1] * roll[1] + roll[2] * roll[2]), sn = roll[0] * n[0] + roll[1] * n[1] + roll[2] * n[2];
+  for (int k = 0; k < 3; ++k) roll[k] -= sn * n[k];
+  const double l1 = std::sqrt(roll[0] * roll[0] + roll[1] * roll[1] + roll[2] * roll[2]);
+  if (l1 > 0)
+    for (int k = 0; k < 3; ++k) roll[k] *= l0 / l1;
+  const double kr = rp.kr > 0 ? rp.kr : 2.25 * kn * rp.mu * rp.mu * Rr * Rr;
+  for (int k = 0; k < 3; ++k) roll[k] -= kr * wr[k] * dt;
+  const double ls = std::sqrt(roll[0] * roll[0] + roll[1] * roll[1] + roll[2] * roll[2]);
+  if (ls > Mmax) { // fully mobilised: the limit couple, no dashpot
+    const double c = ls > 0 ? Mmax / ls : 0;
+    for (int k = 0; k < 3; ++k) roll[k] *= c, M[k] = roll[k];
+    return;
+  }
+  // Holding: spring and dashpot, the dashpot no stronger than what stops the rolling in one step.
+  double cr = 0;
+  if (rp.eta > 0 && inv_I > 0 && kr > 0) cr = std::min(rp.eta * 2 * std::sqrt(kr / inv_I), 1 / (inv_I * dt));
+  for (int k = 0; k < 3; ++k) M[k] = roll[k] - cr * wr[k];
+}
+
+void PairRolling(const RollingParams &rp, ContactHistoryEntry *he, ContactPair &pr, const BodyState &A, const BodyState &B, const double n[3], double fn, double kn, double dt)
+{
+  const bool   wall  = BodyIsWall(A);
+  const double Rr    = wall || !(A.radius > 0) ? B.radius : A.radius * B.radius / (A.radius + B.radius);
+  const double inv_I = (B.inertia > 0 ? 1 / B.inertia : 0) + (!wall && A.inertia > 0 ? 1 / A.inertia : 0);
+  double       scratch[3] = {0, 0, 0}, *roll = scratch;
+  if (rp.type == RollingType::Epsd && he) {
+    if (!he->has_roll) he->roll[0] = he->roll[1] = he->roll[2] = 0; // a new contact's spring
+    roll = he->roll, he->has_roll = true;
+  }
+  double       M[3];
+  const double zero[3] = {0, 0, 0};
+  RollingTorque(rp, roll, wall ? zero : A.w, B.w, inv_I, n, fn, kn, Rr, dt, M);
+  PairAddWrench(pr, A, B, zero, M);
 }
 
 PetscErrorCode ContactLaw::CheckDepth(double ratio, int64_t gid_a, int64_t gid_b, PetscInt step) const
@@ -166,20 +270,23 @@ bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContac
     for (int k = 0; k < 3; ++k) pc->n[k] = rec.n[3 * r + k], pc->p[k] = rec.p[3 * r + k];
     return true;
   }
-  double dmax[2] = {0, 0}, sw = 0, sw2 = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
+  double dmax[2] = {0, 0}, sw = 0, sw2 = 0, sw3 = 0, n[3] = {0, 0, 0}, p[3] = {0, 0, 0};
   bool   any[2] = {false, false};
   for (int dir = 0; dir < 2; ++dir)
     for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
       const double wd = rec.w[r] * rec.d[r];
       any[dir]        = true;
       dmax[dir]       = std::max(dmax[dir], rec.d[r]);
-      sw += wd, sw2 += wd * rec.d[r];
+      sw += wd, sw2 += wd * rec.d[r], sw3 += wd * rec.d[r] * rec.d[r];
       for (int k = 0; k < 3; ++k) n[k] += wd * rec.n[3 * r + k], p[k] += wd * rec.p[3 * r + k];
     }
   if (!any[0] && !any[1]) return false;
+  if (smooth && PairHasPatches(pr, rec)) smooth = false; // a patch's depth is its sphere's
   const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(nn > 0) || !(sw > 0)) return false;
-  pc->d = smooth ? 1.5 * sw2 / sw : (any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]));
+  // Smooth: 4/3 sum w d^3 / sum w d^2, the overlap of a paraboloid of many nodes; its derivative
+  // in a node's depth vanishes as the node enters or leaves, so the node forces are continuous.
+  pc->d = smooth ? (4.0 / 3.0) * sw3 / sw2 : (any[0] && any[1] ? 0.5 * (dmax[0] + dmax[1]) : (any[0] ? dmax[0] : dmax[1]));
   for (int k = 0; k < 3; ++k) pc->n[k] = n[k] / nn, pc->p[k] = p[k] / sw;
   return true;
 }

@@ -127,7 +127,7 @@ static double SupportBand(const SurfaceNodes &nd, const Eigen::Vector3d &u, doub
   return a;
 }
 
-double SurfaceNodesFlattestPatch(const SurfaceNodes &nd, double eps, double dir[3])
+double SurfaceNodesFlattestPatch(const SurfaceNodes &nd, double eps, double dir[3], double *spread)
 {
   if (nd.size() == 0 || !(eps > 0)) return 0;
   // Start from a spread of directions and fit the plane of the band around the
@@ -151,6 +151,10 @@ double SurfaceNodesFlattestPatch(const SurfaceNodes &nd, double eps, double dir[
     if (a > best) best = a, bu = u;
   }
   if (dir) dir[0] = bu[0], dir[1] = bu[1], dir[2] = bu[2];
+  if (spread) { // the patch's largest in-plane second moment about its centre
+    Eigen::Matrix3d C;
+    *spread = SupportBand(nd, bu, eps, &C) > 0 ? Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues().maxCoeff() : 0;
+  }
   return best;
 }
 

@@ -4,9 +4,11 @@
 // dt 1e-5 s), and no grain creeps once it has settled. The grains are large
 // enough for dt 1e-5 s to resolve the stiffness of a face (docs/contact.md: at
 // c_s 100 a face is ~80 kn stiff; 3 mm cubes face to face have omega dt > 2 and
-// chatter). An ellipsoid rolling on its flank is not damped by the model (no
-// rolling resistance, as in the paper), so the creep bound for ellipsoids is a
-// rocking amplitude; cubes must not move at all.
+// chatter). Without rolling resistance (the paper has none) an ellipsoid rocking
+// on its flank is hardly damped, so the creep bound for ellipsoids is a rocking
+// amplitude and the pile's energy is not bounded; cubes must not move at all.
+// With -contact_rolling_type epsd the rocking is damped too and the whole pile
+// must be still.
 #include <gtest/gtest.h>
 #include <reef/reef.hpp>
 
@@ -14,7 +16,7 @@
 
 using namespace reef;
 
-TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep)
+static void PourPile(const char *rolling)
 {
   ASSERT_EQ(ReefInitializePackage(), 0);
   PetscOptionsClear(NULL);
@@ -26,6 +28,8 @@ TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep)
     {"-generator_type", "lattice"}, {"-generator_n", "30"}, {"-generator_lo", "0.0015,0.0015,0.0015"}, {"-generator_hi", "0.0495,0.0495,0.1785"},
     {"-generator_jitter", "0.3"}, {"-generator_random_orientation", "1"}, {"-dt", "1e-5"}, {"-t_final", "2"}, {"-dt_quiet", "1"}};
   for (auto &o : opts) PetscOptionsSetValue(NULL, o[0], o[1]);
+  const bool rolls = rolling != nullptr;
+  if (rolls) PetscOptionsSetValue(NULL, "-contact_rolling_type", "epsd"), PetscOptionsSetValue(NULL, "-contact_rolling_mu", rolling);
   Sim sim(PETSC_COMM_WORLD);
   ASSERT_EQ(sim.SetFromOptions(), 0);
   ASSERT_EQ(sim.AddShapeFromOptions("cube_", NULL), 0);
@@ -77,17 +81,23 @@ TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep)
       printf("  grain %d (%s) moved %.3g m: x %.4g y %.4g z %.4g, |v| %.3g m/s, |w| %.3g rad/s\n", (int)i, p1[i].shape ? "ellipsoid" : "cube", d, p1[i].x[0], p1[i].x[1], p1[i].x[2], std::hypot(p1[i].v[0], p1[i].v[1], p1[i].v[2]),
              std::hypot(p1[i].w[0], p1[i].w[1], p1[i].w[2]));
   }
-  printf("pile of %zu grains (%d cubes): peak KE %.3g J; cubes under 1 um/s at %.2f s, KE then %.3g J, 0.2 s later %.3g J (weight x 1 mm = %.3g J); largest move in those 0.2 s %.3g m (cubes %.3g m); top grain at %.3g m; %d contacts\n",
-         p0.size(), ncube, ke_peak, t_rest, s0.kinetic, s1.kinetic, mg * 1e-3, dmax, dcube, zmax, (int)s1.n_contacts);
+  printf("%s: pile of %zu grains (%d cubes): peak KE %.3g J; cubes under 1 um/s at %.2f s, KE then %.3g J, 0.2 s later %.3g J (weight x 1 mm = %.3g J); largest move in those 0.2 s %.3g m (cubes %.3g m); top grain at %.3g m; %d contacts\n",
+         rolls ? "epsd rolling resistance" : "no rolling resistance", p0.size(), ncube, ke_peak, t_rest, s0.kinetic, s1.kinetic, mg * 1e-3, dmax, dcube, zmax, (int)s1.n_contacts);
   ASSERT_EQ(p0.size(), 30u);
   EXPECT_GT(ncube, 5);
   EXPECT_LT(30 - ncube, 25); // both templates drawn
   EXPECT_LT(t_rest, 4.0);              // the cubes come to rest
   EXPECT_GT(s1.n_contacts, 30);        // a pile, not a scatter
   EXPECT_LT(zmax, 0.03);               // every grain has come down
-  EXPECT_LT(s1.kinetic, 1e-5 * mg * 1e-3); // 1e-5 of the work of the weight over 1 mm
-  EXPECT_LT(s1.kinetic, 1e-5 * ke_peak);
   EXPECT_LT(dcube, 1e-6);  // no cube creeps: under a micron in 0.2 s
   EXPECT_LT(dmax, 2e-4);   // rocking ellipsoids: within 5 % of their short semi-axis
+  if (rolls) {
+    EXPECT_LT(s1.kinetic, 1e-5 * mg * 1e-3); // 1e-5 of the work of the weight over 1 mm
+    EXPECT_LT(s1.kinetic, 1e-5 * ke_peak);
+    EXPECT_LT(dmax, 1e-6); // the ellipsoids too
+  }
   PetscOptionsClear(NULL);
 }
+
+TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep) { PourPile(nullptr); }
+TEST(Pile, WithRollingResistanceTheEllipsoidsStopRockingToo) { PourPile("0.05"); }

@@ -77,7 +77,9 @@ static void SetDown(const Opts &shape, const char *law, double ke_max, double dr
   EXPECT_LT(TurnAngle(o[0].q, e.q), turn_max);
 }
 
-TEST_F(Rest, FengCubeSetDownComesToRest) { SetDown(Cube("2000"), "feng", 1e-12, 1e-7); }
+// The landing's drift (0.15 um) is the round-off of the node layout's tangential springs, now
+// k_t/k_n of the face's normal stiffness (docs/contact.md "Friction"); 25 nm with the pair's k_t.
+TEST_F(Rest, FengCubeSetDownComesToRest) { SetDown(Cube("2000"), "feng", 1e-12, 3e-7); }
 TEST_F(Rest, LinearCubeSetDownComesToRest) { SetDown(Cube("2000"), "linear", 1e-12, 1e-7); }
 TEST_F(Rest, FengSHGrainSetDownComesToRest) { SetDown(SHCube(), "feng", 1e-12, 1e-3 * h, 1e-3); }
 
@@ -92,7 +94,9 @@ TEST_F(Rest, FengSmallCubeDroppedTiltedComesToRest)
   Single s;
   s.shape = {{"-shape_type", "ls"}, {"-shape_ls_from", "box"}, {"-shape_ls_axes", "0.003,0.003,0.003"}, {"-shape_ls_nodes", "600"}};
   s.law   = Law("feng", 0.7);
-  s.x[2] = 0.008, s.t_final = 1.0;
+  // dt 6e-6 s: the face's sliding-rocking mode under the ratio tangential stiffness makes its
+  // critical step on a wall 9.7e-6 s (6.8e-6 s face to face), and 1e-5 s is refused.
+  s.x[2] = 0.008, s.t_final = 1.0, s.dt = 6e-6;
   const double h = 0.5 * std::acos(-1.0) / 5, n[3] = {0.6, 0.8, 0}; // 36 degrees about a horizontal axis
   for (int k = 0; k < 3; ++k) s.q[k] = std::sin(h) * n[k];
   s.q[3] = std::cos(h);

@@ -12,7 +12,10 @@ from reeftest import summary, close, check, finish, run  # noqa: E402
 exe, case = sys.argv[1], sys.argv[2]
 opts = os.path.join(os.path.dirname(__file__), "..", "..", "..", "share", "options")
 kn = 2.5e5
-law = ["-contact_type", "linear", "-contact_kn", kn, "-push_depth", 0.04, "-push_speed", 0.01]
+# The deepest-node depth: these check that a curved contact's force follows kn times the
+# geometric overlap (the default smooth depth, made for faces, is within about 5 % of kn on a
+# curved contact that only a few nodes touch; docs/contact.md "Normal force").
+law = ["-contact_type", "linear", "-contact_kn", kn, "-push_depth", 0.04, "-push_speed", 0.01, "-contact_point_depth", "deepest"]
 if case == "sphere_particle":
     s = summary(exe, law + ["-options_file", os.path.join(opts, "sh_sphere.opts"), "-push_target", "particle"])
     close("SH sphere pair stiffness = kn", s["stiffness_fit"], kn, rtol=0.05)

@@ -19,9 +19,13 @@
 // stiffness sum f_i / d_i (PairWrenchDamping), so zeta is the damping ratio of
 // the contact at its actual stiffness (a face is ~80 kn stiff at c_s 100) and
 // a grain rolling or sliding with a steady contact patch is not braked.
-// Tangential: node i has stiffness kt w_i / W_dir lambda, W_dir the
-// intruding area of its direction (the pair's tangential stiffness is kt
-// whatever the node count), and is capped by mu f_i.
+// Tangential (-contact_tangential_stiffness ratio, the default): node i has
+// stiffness (kt/kn) f_i/d_i, kt/kn times its share of the pair's normal secant
+// stiffness, so a face and a point contact have the same tangential-to-normal
+// ratio (as Mindlin's k_t/k_n is the material's) and the pair's tangential
+// stiffness converges with the node count as its normal force does; capped by
+// mu f_i. `pair`: node i has kt w_i / W_dir lambda (W_dir the intruding area of
+// its direction), the pair's tangential stiffness kt whatever the contact.
 #include <reef/contact.hpp>
 
 #include <algorithm>
@@ -45,6 +49,8 @@ public:
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta of the pair dashpot (0 <= zeta < 1)", "ContactFeng", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_feng_max_depth", "Largest node depth, as a fraction of the particle size, before the step is refused", "ContactFeng", dmax_,
                                &dmax_, NULL));
+    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
+    PetscCall(RollingOptions(PetscOptionsObject));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
@@ -65,11 +71,13 @@ public:
   PetscErrorCode View(PetscViewer v) const override
   {
     PetscFunctionBegin;
-    PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw feng: kn %g N/m, kt %g N/m, cs %g, mu %g, damping ratio %g (pair dashpot), max node depth %g of the size\n", kn_, kt_, cs_,
-                                     mu_, zeta_, dmax_));
+    PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw feng: kn %g N/m, kt %g N/m (%s), cs %g, mu %g, damping ratio %g (pair dashpot), max node depth %g of the size\n", kn_, kt_,
+                                     kt_ratio_ ? "kt/kn of each contact's normal stiffness" : "per pair", cs_, mu_, zeta_, dmax_));
+    PetscCall(ViewRolling(v));
     PetscFunctionReturn(0);
   }
-  bool   NeedsHistory() const override { return Tangential(); }
+  bool   NeedsHistory() const override { return Tangential() || rolling_.Spring(); }
+  double FaceTangentialRatio() const override { return kt_ratio_ && Tangential() ? kt_ / kn_ : 0; }
   bool   Damped() const override { return zeta_ > 0; }
   bool   Tangential() const { return mu_ > 0 && kt_ > 0; }
   bool   PerNode() const override { return true; }
@@ -118,7 +126,7 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     // Elastic normal forces of the nodes; the pair's elastic wrench on B and its
     // secant stiffness (sum of f_i / d_i) for the dashpot.
     fi.resize(nrec);
-    double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0, Tw[3] = {0, 0, 0};
+    double   wdir[2] = {0, 0}, Fe[3] = {0, 0, 0}, Te[3] = {0, 0, 0}, K = 0, Tw[3] = {0, 0, 0}, Pf[3] = {0, 0, 0}, Fs = 0;
     // Patch records are marked up to the last one (Intrusions::k): a pair beyond has none.
     const bool patches = (size_t)std::min(pr.begin[0], pr.begin[1]) < rec.k.size();
     PetscInt m = 0;
@@ -153,7 +161,8 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
         K += fi[m] / d;
         const double *n = &rec.n[3 * r], *p = &rec.p[3 * r];
         const double  rb[3] = {p[0] - B.x[0], p[1] - B.x[1], p[2] - B.x[2]}, F[3] = {fi[m] * n[0], fi[m] * n[1], fi[m] * n[2]};
-        for (int c3 = 0; c3 < 3; ++c3) Fe[c3] += F[c3];
+        for (int c3 = 0; c3 < 3; ++c3) Fe[c3] += F[c3], Pf[c3] += fi[m] * p[c3];
+        Fs += fi[m];
         Te[0] += rb[1] * F[2] - rb[2] * F[1], Te[1] += rb[2] * F[0] - rb[0] * F[2], Te[2] += rb[0] * F[1] - rb[1] * F[0];
       }
     }
@@ -165,6 +174,24 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
     ContactHistoryEntry      *he = hist ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
     std::optional<NodeSprings> springs;
     if (tang) springs.emplace(he->springs, fresh);
+    // The dashpot first: the friction limit is mu times the normal force applied, elastic plus
+    // damping (as the point laws have it), so that a sliding impact takes mu J_n exactly; each
+    // node's cap mu f_i is scaled by the pair's total over its elastic normal force.
+    double Fd[3] = {0, 0, 0}, Td[3] = {0, 0, 0}, cap = 1;
+    const bool damp = he && zeta_ > 0;
+    if (damp) {
+      PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
+      const double fe2 = Fe[0] * Fe[0] + Fe[1] * Fe[1] + Fe[2] * Fe[2];
+      if (fe2 > 0) cap = std::max(0.0, 1 + (Fd[0] * Fe[0] + Fd[1] * Fe[1] + Fd[2] * Fe[2]) / fe2);
+    }
+    // The pair's tangential stiffness and its dashpot 2 zeta sqrt(Kt m*), shared like the stiffness;
+    // zeta is capped where the explicit step would not carry it (as PairWrenchDamping does).
+    const double Kt = kt_ratio_ ? kt_ / kn_ * K : kt_;
+    double       ct = 0;
+    if (tang && zeta_ > 0 && Kt > 0) {
+      const double fs = Fs > 0 ? 1 / Fs : 0, pc[3] = {Pf[0] * fs, Pf[1] * fs, Pf[2] * fs}; // the centre of the normal forces
+      ct              = TangentialDashpot(zeta_, Kt, K, mstar, TangentialMass(A, B, pc), wk.dt);
+    }
     m = 0;
     for (int dir = 0; dir < 2; ++dir)
       for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
@@ -174,20 +201,22 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
           double vr[3];
           RelativeVelocity(A, B, p, vr);
           TangentialSpring sp  = springs->Take(rec.node[r]);
-          const double     kti = wdir[dir] > 0 ? lambda * kt_ * rec.w[r] / wdir[dir] : 0;
+          const double     kti = wdir[dir] > 0 ? lambda * Kt * rec.w[r] / wdir[dir] : 0;
           double           ft[3];
-          // The pair's tangential dashpot 2 zeta sqrt(kt m*), shared like the stiffness.
-          TangentialUpdate(sp.s, n, vr, wk.dt, kti, fi[m], mu_, ft, 2 * zeta_ * std::sqrt(mstar / kt_) * kti);
+          TangentialUpdate(sp.s, n, vr, wk.dt, kti, cap * fi[m], mu_, ft, ct * kti);
           for (int c = 0; c < 3; ++c) F[c] += ft[c];
           springs->Keep(sp);
         }
         PairAddForce(pr, A, B, p, F);
       }
     if (tang) springs->Finish();
-    if (he && zeta_ > 0) {
-      double       Fd[3], Td[3];
-      PairWrenchDamping(*he, A, B, Fe, Te, K, mstar, zeta_, wk.dt, Fd, Td);
-      PairAddWrench(pr, A, B, Fd, Td);
+    if (damp) PairAddWrench(pr, A, B, Fd, Td);
+    if (rolling_.On()) { // about the pair's elastic normal force
+      const double fe = std::sqrt(Fe[0] * Fe[0] + Fe[1] * Fe[1] + Fe[2] * Fe[2]);
+      if (fe > 0) {
+        const double nr[3] = {Fe[0] / fe, Fe[1] / fe, Fe[2] / fe};
+        PairRolling(rolling_, he, pr, A, B, nr, fe, K, wk.dt);
+      }
     }
   }
   wk.potential_energy = pe;
@@ -218,14 +247,16 @@ PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, co
   const double mstar = A.mass > 0 ? A.mass * B.mass / (A.mass + B.mass) : B.mass;
   const double fn    = f - 2 * zeta_ * std::sqrt(kn_ * mstar) * (vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
   double       F[3]  = {fn * n[0], fn * n[1], fn * n[2]};
-  if (wk.history && Tangential()) {
-    ContactHistoryEntry &e = PairHistory(pr, *wk.history, wk.step);
-    if (e.springs.empty()) e.springs.push_back({0, {0, 0, 0}});
+  ContactHistoryEntry *he = wk.history && (Tangential() || rolling_.Spring()) ? &PairHistory(pr, *wk.history, wk.step) : nullptr;
+  if (he && Tangential()) {
+    if (he->springs.empty()) he->springs.push_back({0, {0, 0, 0}});
     double ft[3];
-    TangentialUpdate(e.springs[0].s, n, vr, wk.dt, kt_, f, mu_, ft);
+    // ratio: kt/kn of the pair's secant normal stiffness f/d, as on the node path.
+    TangentialUpdate(he->springs[0].s, n, vr, wk.dt, kt_ratio_ ? kt_ / kn_ * f / d : kt_, fn, mu_, ft); // capped by mu times the normal force applied
     for (int c = 0; c < 3; ++c) F[c] += ft[c];
   }
   PairAddForce(pr, A, B, p, F);
+  if (rolling_.On()) PairRolling(rolling_, he, pr, A, B, n, f, f / d, wk.dt);
   PetscFunctionReturn(0);
 }
 

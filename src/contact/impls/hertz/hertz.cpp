@@ -29,6 +29,8 @@ public:
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Damping ratio zeta of the dashpot on the tangent stiffness", "ContactHertz", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactHertz", mu_, &mu_, NULL));
     PetscCall(MaxDepthOption(PetscOptionsObject));
+    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
+    PetscCall(RollingOptions(PetscOptionsObject));
     PetscReal e = -1;
     PetscBool eset;
     PetscCall(PetscOptionsReal("-contact_restitution", "Restitution coefficient; sets the damping ratio as LIGGGHTS does (zeta = -sqrt(5/6) ln e / sqrt(ln^2 e + pi^2))", "ContactHertz", e, &e, &eset));
@@ -57,9 +59,11 @@ public:
   {
     PetscFunctionBegin;
     PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw hertz: E %g Pa, nu %g, damping ratio %g, mu %g, Mindlin tangential %s\n", E_, nu_, zeta_, mu_, tangential_ ? "on" : "off"));
+    PetscCall(ViewRolling(v));
     PetscFunctionReturn(0);
   }
-  bool   NeedsHistory() const override { return mu_ > 0 && tangential_; }
+  bool   Tangential() const { return mu_ > 0 && tangential_; }
+  bool   NeedsHistory() const override { return Tangential() || rolling_.Spring(); }
   bool   Damped() const override { return zeta_ > 0; }
   double Friction() const override { return mu_; }
   // Rayleigh time step pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
@@ -84,12 +88,12 @@ public:
   }
   PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
   {
-    SphereBatchKernel(Normal(), E_, nu_, mu_, NeedsHistory() && b.table, b);
+    SphereBatchKernel(Normal(), E_, nu_, mu_, Tangential() && b.table, b, rolling_);
     return CheckDepth(b.worst_depth, b.worst_a, b.worst_b, b.step);
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PointLawPairs(Normal(), E_, nu_, mu_, NeedsHistory() && wk.history, wk, smooth_depth_);
+    PointLawPairs(Normal(), E_, nu_, mu_, Tangential() && wk.history, wk, smooth_depth_, rolling_, kt_ratio_);
     return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 

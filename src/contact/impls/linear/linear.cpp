@@ -25,6 +25,8 @@ public:
     PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta (0 <= zeta < 1)", "ContactLinear", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactLinear", mu_, &mu_, NULL));
     PetscCall(MaxDepthOption(PetscOptionsObject));
+    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
+    PetscCall(RollingOptions(PetscOptionsObject));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
@@ -44,9 +46,11 @@ public:
   {
     PetscFunctionBegin;
     PetscCall(PetscViewerASCIIPrintf(v, "ContactLaw linear: kn %g N/m, kt %g N/m, damping ratio %g, mu %g\n", kn_, kt_, zeta_, mu_));
+    PetscCall(ViewRolling(v));
     PetscFunctionReturn(0);
   }
-  bool   NeedsHistory() const override { return mu_ > 0 && kt_ > 0; }
+  bool   Tangential() const { return mu_ > 0 && kt_ > 0; }
+  bool   NeedsHistory() const override { return Tangential() || rolling_.Spring(); }
   bool   Damped() const override { return zeta_ > 0; }
   double Friction() const override { return mu_; }
   double CriticalTimeStep(double mass, double, double, double, double) const override
@@ -67,12 +71,12 @@ public:
   }
   PetscErrorCode ComputeSphereBatch(SphereBatch &b) const override
   {
-    SphereBatchKernel(Normal(), 0, 0, mu_, NeedsHistory() && b.table, b);
+    SphereBatchKernel(Normal(), 0, 0, mu_, Tangential() && b.table, b, rolling_);
     return CheckDepth(b.worst_depth, b.worst_a, b.worst_b, b.step);
   }
   PetscErrorCode ComputeForces(ContactWork &wk) const override
   {
-    PointLawPairs(Normal(), 0, 0, mu_, NeedsHistory() && wk.history, wk, smooth_depth_);
+    PointLawPairs(Normal(), 0, 0, mu_, Tangential() && wk.history, wk, smooth_depth_, rolling_, kt_ratio_);
     return CheckDepth(wk.worst_depth, wk.worst_a, wk.worst_b, wk.step);
   }
 
