@@ -28,46 +28,15 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
-from reeftest import summary, run, close, check, finish
+from reeftest import run, close, check, finish
 import chung_ooi as co
+from chung_ooi import RIGID, shape, hertz, linear
 
 exe, case = sys.argv[1], sys.argv[2]
-RIGID = ["-wall_E", 1e30, "-wall_nu", 0.3]  # the paper's rigid plane
-
-
-def shape(kind, R, prefix=""):
-    """ex2 options of a sphere of radius R as an analytic sphere, a level set or spherical harmonics."""
-    p = "-" + prefix
-    if kind == "sphere":
-        return [p + "shape_type", "sphere", p + "shape_sphere_radius", R]
-    if kind == "ls":
-        return [p + "shape_type", "ls", p + "shape_ls_from", "sphere", p + "shape_ls_radius", R, p + "shape_ls_nodes", 500]
-    return [p + "shape_type", "sh", p + "shape_sh_from", "sphere", p + "shape_sh_radius", R, p + "shape_sh_nodes", 500]
-
-
-def hertz(mat, mu=0.0, e=None):
-    E, nu, rho = co.MATERIALS[mat]
-    a = ["-contact_type", "hertz", "-contact_E", E, "-contact_nu", nu, "-contact_mu", mu, "-material_density", rho]
-    return a + (["-contact_restitution", e] if e is not None else [])
-
-
-def linear(mat, kn, mu=0.0, e=1.0):
-    """Linear spring-dashpot with restitution e; k_t = 2/7 k_n (the default) makes no difference in gross sliding."""
-    return ["-contact_type", "linear", "-contact_kn", kn, "-contact_damping_ratio", co.linear_zeta(e) if e < 1 else 0,
-            "-contact_mu", mu, "-material_density", co.MATERIALS[mat][2]]
 
 
 def summaries(arglists):
-    """Runs ex2 once per argument list, four at a time (a run mostly waits on MPI start-up)."""
-    with ThreadPoolExecutor(4) as pool:
-        return list(pool.map(lambda a: summary(exe, a), arglists))
-
-
-def model(a, b, mat, mu, e, target_mat=None):
-    """chung_ooi.model_impact with the hertz law of material mat (b: INF mass is the rigid plane)."""
-    E, nu, _ = co.MATERIALS[mat]
-    Es, Gs = co.moduli(E, nu, co.INF) if b.m == co.INF else co.moduli(E, nu)
-    return co.model_impact(a, b, "hertz", mu, co.hertz_zeta(e) if e < 1 else 0.0, Es, Gs)
+    return co.summaries(exe, arglists)
 
 
 def spin(s):
@@ -85,10 +54,9 @@ def check_hertz_normal(label, s, mstar, Rstar, Estar, v):
 
 def check_force_time(label, csv_path, mstar, Rstar, Estar, v):
     """The force history against Hertz's, integrated from m* d'' = -4/3 E* sqrt(R*) d^1.5."""
-    rows = [list(map(float, l.split(","))) for l in open(csv_path).read().split("\n")[1:] if l]
-    ref = co.model_impact(co.Body(mstar, Rstar, vz=-v), co.Body(co.INF, 0), "hertz", 0, 0, Estar, 1.0, series=True)
+    rows, t0 = co.read_series(csv_path, v)
+    ref = co.hertz_history(mstar, Rstar, Estar, v)
     ts, fs = [r[0] for r in ref["series"]], [r[2] for r in ref["series"]]
-    t0 = rows[0][0] - rows[0][1] / v  # contact start, from the first overlap at the approach speed
     worst = 0.0
     for t, _, f, _ in rows:
         k = bisect.bisect_left(ts, t - t0)
@@ -114,12 +82,7 @@ def check_oblique(label, s, a, b, mat, law, mu, e, kn=0.0):
     dashpot that pulls at the end of the contact (e = 0.5 here) the cap mu max(F_n, 0) lets the
     friction impulse exceed mu J_n, up to mu times the compressive part of J_n: the model
     integration has the same cap and is the reference; the excess is printed (docs/validation.md)."""
-    E, nu, _ = co.MATERIALS[mat]
-    Es, Gs = co.moduli(E, nu, co.INF) if b.m == co.INF else co.moduli(E, nu)
-    if law == "hertz":
-        ref = co.model_impact(a, b, "hertz", mu, co.hertz_zeta(e) if e < 1 else 0.0, Es, Gs)
-    else:
-        ref = co.model_impact(a, b, "linear", mu, co.linear_zeta(e) if e < 1 else 0.0, kn=kn, kt=2.0 / 7.0 * kn)
+    ref = co.reference(a, b, mat, law, mu, e, kn)
     rig = co.rigid_impact(a, b, e, mu)
     Vn = b.vz - a.vz
     mn = 1.0 / (a.inv_m() + b.inv_m())
@@ -209,7 +172,7 @@ elif case == "4":
         return co.Body(m, R, vx=v * math.sin(t), vz=-v * math.cos(t))
 
     # the least e_t of the integrated model, on a 1-degree sweep
-    sweep = [(th, model(body(m_ox, th), co.Body(co.INF, 0), "al_oxide", mu, e)["vx"] / body(m_ox, th).vx) for th in range(2, int(th_c) + 1)]
+    sweep = [(th, co.reference(body(m_ox, th), co.Body(co.INF, 0), "al_oxide", "hertz", mu, e)["vx"] / body(m_ox, th).vx) for th in range(2, int(th_c) + 1)]
     th_min = min(sweep, key=lambda p: p[1])[0]
     print(f"model: e_t is least at theta = {th_min} deg (sliding from {th_c:.2f} deg)")
     micro = sorted({10, th_min, 30})

@@ -24,6 +24,7 @@ Three levels of reference:
                       there and this integration is the reference.
 """
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 INF = float("inf")
 
@@ -180,3 +181,58 @@ def model_impact(a, b, law, mu, zeta, Estar=0.0, Gstar=0.0, kn=0.0, kt=0.0, step
     out["slip_after"] = (v1 - a.R * w1) - (v2 + (b.R * w2 if b.m != INF else 0.0))
     out.update(duration=t - h + (d - h * u_half) / -u_half, max_overlap=dmax, max_force=fmax, Jn=Jn, Jn_compressive=Jc, series=out_series)
     return out
+
+
+def hertz_history(mstar, Rstar, Estar, v):
+    """The elastic Hertz impact at approach speed v, its force history in 'series'."""
+    return model_impact(Body(mstar, Rstar, vz=-v), Body(INF, 0), "hertz", 0.0, 0.0, Estar, 1.0, series=True)
+
+
+def read_series(path, v):
+    """Rows (time, overlap, F_n, F_t) of ex2's -impact_csv, and the contact start (the first
+    overlap traced back at the approach speed v)."""
+    rows = [list(map(float, line.split(","))) for line in open(path).read().split("\n")[1:] if line]
+    return rows, rows[0][0] - rows[0][1] / v
+
+
+def reference(a, b, mat, law, mu, e, kn=0.0):
+    """model_impact for material mat (b of INF mass: the rigid plane) under the hertz law with
+    -contact_restitution e, or the linear law with k_n = kn, k_t = 2/7 k_n (ReefDEM's default)."""
+    E, nu, _ = MATERIALS[mat]
+    Es, Gs = moduli(E, nu, INF) if b.m == INF else moduli(E, nu)
+    if law == "hertz":
+        return model_impact(a, b, "hertz", mu, hertz_zeta(e) if e < 1 else 0.0, Es, Gs)
+    return model_impact(a, b, "linear", mu, linear_zeta(e) if e < 1 else 0.0, kn=kn, kt=2.0 / 7.0 * kn)
+
+
+# ex2 options of the benchmarks.
+RIGID = ["-wall_E", 1e30, "-wall_nu", 0.3]  # the paper's rigid plane
+
+
+def shape(kind, R, prefix=""):
+    """ex2 options of a sphere of radius R as an analytic sphere, a level set or spherical harmonics."""
+    p = "-" + prefix
+    if kind == "sphere":
+        return [p + "shape_type", "sphere", p + "shape_sphere_radius", R]
+    if kind == "ls":
+        return [p + "shape_type", "ls", p + "shape_ls_from", "sphere", p + "shape_ls_radius", R, p + "shape_ls_nodes", 500]
+    return [p + "shape_type", "sh", p + "shape_sh_from", "sphere", p + "shape_sh_radius", R, p + "shape_sh_nodes", 500]
+
+
+def hertz(mat, mu=0.0, e=None):
+    E, nu, rho = MATERIALS[mat]
+    a = ["-contact_type", "hertz", "-contact_E", E, "-contact_nu", nu, "-contact_mu", mu, "-material_density", rho]
+    return a + (["-contact_restitution", e] if e is not None else [])
+
+
+def linear(mat, kn, mu=0.0, e=1.0):
+    """Linear spring-dashpot with restitution e and the default k_t = 2/7 k_n."""
+    return ["-contact_type", "linear", "-contact_kn", kn, "-contact_damping_ratio", linear_zeta(e) if e < 1 else 0,
+            "-contact_mu", mu, "-material_density", MATERIALS[mat][2]]
+
+
+def summaries(exe, arglists, workers=4):
+    """Runs ex2 once per argument list, a few at a time (a run mostly waits on MPI start-up)."""
+    from reeftest import summary
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda a: summary(exe, a), arglists))
