@@ -222,6 +222,15 @@ elif case == "5":
             close(f"{label}: R w'/(mu v_n) = 2.5(1+e)", spin(s) * R / (mu * vn), 2.5 * (1 + e), rtol=0.02)
         elif psi >= 1:
             check(f"{label}: the contact slip reverses (V_ct' < 0, tangential compliance)", recoil < 0, f"({recoil:.4f})")
+        if psi == 2.0 and (law, kind) == ("hertz", "sphere"):
+            # Mindlin's k_t = 8 G* a: the rebound slip here moves by about 1 % of mu(1+e) v_n per 1 % of k_t,
+            # so it must lie nearer the model with 8 G* a than the models with k_t 3 % off either way.
+            E, nu, _ = co.MATERIALS[mat]
+            Es, Gs = co.moduli(E, nu, co.INF)
+            got = s["contact_tangential_velocity_after"]
+            off = {f: abs(got - co.model_impact(a, co.Body(co.INF, 0), "hertz", mu, 0.0, Es, f * Gs)["slip_after"]) for f in (0.97, 1.0, 1.03)}
+            check(f"{label}: k_t = 8 G* a (nearer than k_t x 0.97, x 1.03)", off[1.0] < min(off[0.97], off[1.03]),
+                  ", ".join(f"x{f}: {d:.3g} m/s" for f, d in off.items()))
 elif case == "6":
     # A sphere with spin meets a rigid plane at v_n = 0.2 m/s, no tangential velocity of its centre;
     # R = 0.1 m, mu = 0.4, e = 0.5; Al alloy and nylon. The spin w = -V_ct/R sets the contact slip
