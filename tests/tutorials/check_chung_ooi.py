@@ -9,15 +9,21 @@ Coulomb friction in gross sliding (tests 4-8: e.g. e_t = 1 - mu (1+e) cot(theta)
 and R w' = 2.5 mu (1+e) v_n on a plane), and, between sticking and gross
 sliding where tangential compliance reverses the contact slip (Maw, Barber &
 Fawcett 1976, 1981) and rigid-body theory has no answer, the same contact
-model (Hertz normal force, Mindlin's no-slip k_t = 8 G* a capped at mu F_n)
+model (Hertz normal force, Mindlin's no-slip k_t = 8 G* a capped at mu max(F_n, 0))
 integrated in chung_ooi.model_impact on a step 10 times finer than ex2's.
 The plane is rigid (-wall_E 1e30): E* = E/(1-nu^2), G* = E/(2(2-nu)(1+nu)).
 
 Tolerances: 2 % where a closed form exists (measured deviations are printed;
-docs/validation.md lists them). Against the model integration: 1 % of the
-quantity's gross-sliding scale (mu (1+e) v_n for velocities, 2.5 mu (1+e) v_n / R
-for spins), since the rebound slip crosses zero there; the difference is ex2's
-time step (about 500 steps a contact) resolving the onset of sliding.
+docs/validation.md lists them); 2 % of the friction-induced change where the
+value crosses zero. Against the model integration: 1 % of the quantity's
+gross-sliding change (mu (1+e) V_n m_n/m1 for velocities, 2.5 times that for
+R w, mu (1+e) V_n m_n/m_t for the slip); the difference left is ex2's time
+step (300-3000 steps a contact) resolving the onset of sliding.
+
+In gross sliding with e = 0.5 (tests 6-8) ReefDEM's friction impulse exceeds
+rigid-body theory's mu J_n by up to 3.35 % (the dashpot pulls at the end of the
+contact and the cap is mu max(F_n, 0)): there the magnitude is held to the
+model, the impulse-independent ratios to theory, and the excess is printed.
 
 LS and SH spheres (-shape_ls_from sphere, -shape_sh_from sphere) meet the plane
 and each other through node patches that become analytic sphere contacts, so

@@ -17,7 +17,8 @@ Three levels of reference:
   model_impact        the contact model ReefDEM implements (Hertz or linear
                       normal force with its dashpot; an incremental tangential
                       spring, Mindlin's k_t = 8 G* a for Hertz, capped at
-                      mu F_n) integrated here on a step 10 times finer than ex2's default.
+                      mu max(F_n, 0)) integrated here on a step ten times
+                      finer than ex2's default.
                       Between sticking and gross sliding the tangential
                       compliance makes the contact slip reverse (Maw, Barber &
                       Fawcett 1976, 1981); rigid-body theory has no answer
@@ -60,7 +61,7 @@ def hertz_normal(mstar, Rstar, Estar, v):
     """Elastic Hertz impact at approach speed v: (delta_max, F_max, t_c)."""
     dmax = (15 * mstar * v * v / (16 * Estar * math.sqrt(Rstar))) ** 0.4
     fmax = 4.0 / 3.0 * Estar * math.sqrt(Rstar) * dmax**1.5
-    return dmax, fmax, 2.94328 * dmax / v  # 2.94328 = 2 sqrt(pi) G(2/5) / (5/2 G(9/10)) ... Johnson (1985)
+    return dmax, fmax, 2.94328 * dmax / v  # 2 sqrt(pi) Gamma(2/5) / (2.5 Gamma(9/10)) = 2.94328 (Johnson 1985)
 
 
 def linear_zeta(e):
