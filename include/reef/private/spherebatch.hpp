@@ -219,7 +219,8 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     // elastic wrench is theirs, its normal force fn Ss (Ss = 4/3 on a flat face, 1 on a paraboloid)
     // and its stiffness about K Ss^2.
     const Intrusions &rec         = *wk.rec;
-    const bool        smooth_pair = smooth && !pr.analytic && !PairHasPatches(pr, rec); // a patch keeps its sphere's depth
+    const bool        patch_pair  = !pr.analytic && PairHasPatches(pr, rec);
+    const bool        smooth_pair = smooth && !pr.analytic && !patch_pair; // a patch keeps its sphere's depth
     double            Ss = 1, sw = 0, sw2 = 0; // sum w d and sum w d^2 over the node records (the shares' denominators)
     if (!pr.analytic)
       for (int dir = 0; dir < 2; ++dir)
@@ -270,7 +271,8 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
       // lagged behind mu F_n, so a sliding impact took less than mu J_n.
       NodeSprings  springs(he->springs, fresh);
       const double kscale = kt_ratio ? Ss * Ss : 1, Kt = kt * kscale;
-      const double ct = TangentialDashpot(zeta, Kt, K, mstar, TangentialMass(A, B, pc.p), wk.dt);
+      // (none for node patches: they are a sphere's exact contact, and keep the sphere kernels' law)
+      const double ct = patch_pair ? 0 : TangentialDashpot(zeta, Kt, K, mstar, TangentialMass(A, B, pc.p), wk.dt);
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
           const double     share = sw > 0 ? rec.w[r] * rec.d[r] / sw : 0, *p = &rec.p[3 * r];
