@@ -67,8 +67,8 @@ static PetscErrorCode Run()
 
 int main(int argc, char **argv)
 {
-  PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  PetscCall(reef::ReefInitialize(&argc, &argv, NULL, help)); // checks the files and option files first
   PetscCall(Run());
-  PetscCall(PetscFinalize());
+  PetscCall(reef::ReefFinalize());
   return 0;
 }

@@ -6,6 +6,7 @@ static const char help[] = "Synthetic coral-sand CT volumes (lump-like and stick
                            "  -output PREFIX  [-format raw|tiff|hdf5]  -ctgen_* options (see -help)\n";
 
 #include <reef/ctsynth.hpp>
+#include <reef/sys.hpp>
 
 #include <chrono>
 
@@ -40,8 +41,8 @@ static PetscErrorCode Run()
 
 int main(int argc, char **argv)
 {
-  PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  PetscCall(reef::ReefInitialize(&argc, &argv, NULL, help)); // checks the files and option files first
   PetscCall(Run());
-  PetscCall(PetscFinalize());
+  PetscCall(reef::ReefFinalize());
   return 0;
 }

@@ -100,10 +100,10 @@ static PetscErrorCode Run(AppCtx *ctx)
 int main(int argc, char **argv)
 {
   AppCtx ctx;
-  PetscCall(PetscInitialize(&argc, &argv, NULL, help));
+  PetscCall(reef::ReefInitialize(&argc, &argv, NULL, help)); // checks the files and option files first
   PetscCall(ProcessOptions(&ctx));
   PetscCall(Run(&ctx));
-  PetscCall(PetscFinalize());
+  PetscCall(reef::ReefFinalize());
   return 0;
 }
 

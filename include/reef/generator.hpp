@@ -25,7 +25,8 @@ public:
   {
     for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
   }
-  void SetSeed(PetscInt seed) { seed_ = seed; }
+  void     SetSeed(PetscInt seed) { seed_ = seed; }
+  PetscInt Seed() const { return seed_; } // -generator_seed
   // Particles the last Generate() of the insert generator made (it may make fewer than Count()).
   PetscInt Placed() const { return placed_; }
   // The generator's state between Generate() calls (random numbers, calls made) as text,

@@ -148,7 +148,8 @@ public:
   std::array<double, 3> DomainLo() const { return lo_; }
   std::array<double, 3> DomainHi() const { return hi_; }
   PetscErrorCode   Stats(SimStats *s);
-  // All particles on every rank, sorted by global id (small scenes only).
+  // All particles on every rank, sorted by global id (small scenes only); before SetUp(),
+  // those added so far (AddParticles, a generator).
   PetscErrorCode   Gather(std::vector<ParticleRecord> &parts);
   // Every contact of the last step, on every rank, sorted by (gid_a, gid_b) (small scenes only).
   PetscErrorCode   Contacts(std::vector<PairReport> &pairs);
@@ -186,6 +187,9 @@ public:
   PetscErrorCode WriteStateCSV(const std::string &path);
   // Steps taken by the last Run() (after a restart: not counting the steps before it).
   PetscInt StepsTaken() const { return steps_taken_; }
+  // What a run stopped by a signal continues from, for the message Run() prints then (a
+  // driver that keeps its own state, e.g. a fill in progress); default: the -checkpoint file.
+  void SetResumeNote(const std::string &note) { resume_note_ = note; }
   // Whether the last Run() was stopped early by SIGTERM or SIGINT.
   bool     Interrupted() const { return InterruptSignal() != 0; }
 
@@ -237,7 +241,8 @@ public:
 
 private:
   PetscErrorCode AddDriverShape(const char prefix[], std::unique_ptr<Shape> s, PetscInt *index);
-  PetscErrorCode GetFields();
+  PetscErrorCode GetFields(); // the swarm's fields; an error before SetUp() (there is no swarm yet)
+  PetscErrorCode AllGatherSorted(const std::vector<ParticleRecord> &mine, std::vector<ParticleRecord> &parts) const;
   PetscErrorCode RestoreFields();
   PetscErrorCode CreateSwarm();
   PetscErrorCode Rebuild();          // migrate, ghosts, neighbour list
@@ -252,12 +257,18 @@ private:
   PetscErrorCode ComputeForces();
   PetscErrorCode CheckState();
   PetscErrorCode CheckTimeStep();
+  PetscErrorCode CheckContactNodes(); // every template can carry a contact on the path it takes
   PetscInt       OwnerRank(const double x[3]) const;
   InteractionInput PairInput(); // the particles as the pair pipeline reads them, this step
   void           UpdateDerived();
   ParticleArrays Arrays();
   PetscErrorCode Monitor();
+  PetscErrorCode KeepOutputFailure(PetscErrorCode ierr);
+  PetscErrorCode WriteSnapshotNow();                          // WriteSnapshot without the named error
+  PetscErrorCode WriteCheckpointNow(const std::string &path); // WriteCheckpoint without the named error
   PetscErrorCode ReadCheckpoint(const std::string &path);
+  PetscErrorCode CheckCheckpointContents(const std::string &path, const std::vector<double> &st, const std::vector<double> &calm, const std::vector<double> &hs,
+                                         const std::vector<double> &fz, double next, double dt, PetscInt nstored);
   PetscErrorCode RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject);
   PetscErrorCode CheckScene(const std::string &path, const std::vector<std::pair<std::string, std::string>> &stored, PetscInt n_stored);
   PetscErrorCode CheckRunLength();

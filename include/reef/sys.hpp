@@ -5,6 +5,7 @@
 #include <petscviewer.h>
 #include <petscversion.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,13 +16,22 @@
 
 namespace reef {
 PetscErrorCode OptionsIntChecked(PetscOptionItems *, const char[], const char[], const char[], PetscInt, PetscInt *, PetscBool *, PetscInt, PetscInt);
+PetscErrorCode OptionsRealArrayChecked(PetscOptionItems *, const char[], const char[], const char[], PetscReal[], PetscInt *, PetscBool *);
+PetscErrorCode OptionsIntArrayChecked(PetscOptionItems *, const char[], const char[], const char[], PetscInt[], PetscInt *, PetscBool *);
+PetscErrorCode OptionsStringArrayChecked(PetscOptionItems *, const char[], const char[], const char[], char *[], PetscInt *, PetscBool *);
 }
 #undef PetscOptionsInt
 #undef PetscOptionsBoundedInt
 #undef PetscOptionsRangeInt
+#undef PetscOptionsRealArray
+#undef PetscOptionsIntArray
+#undef PetscOptionsStringArray
 #define PetscOptionsInt(a, b, c, d, e, f)            ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, PETSC_MIN_INT, PETSC_MAX_INT)
 #define PetscOptionsBoundedInt(a, b, c, d, e, f, g)  ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, g, PETSC_MAX_INT)
 #define PetscOptionsRangeInt(a, b, c, d, e, f, g, h) ::reef::OptionsIntChecked(PetscOptionsObject, a, b, c, d, e, f, g, h)
+#define PetscOptionsRealArray(a, b, c, d, e, f)      ::reef::OptionsRealArrayChecked(PetscOptionsObject, a, b, c, d, e, f)
+#define PetscOptionsIntArray(a, b, c, d, e, f)       ::reef::OptionsIntArrayChecked(PetscOptionsObject, a, b, c, d, e, f)
+#define PetscOptionsStringArray(a, b, c, d, e, f)    ::reef::OptionsStringArrayChecked(PetscOptionsObject, a, b, c, d, e, f)
 
 namespace reef {
 
@@ -51,16 +61,52 @@ PetscErrorCode WriteFileAtFinalize(MPI_Comm comm, const std::string &path, const
 // Checks, before any work, that the output file `path` given by option `option`
 // can be written: its folder exists and is writable and the path is not a folder.
 PetscErrorCode CheckOutputPath(MPI_Comm comm, const char option[], const std::string &path);
-// Checks every output file named in the options database by one of the options
-// every ReefDEM program writes with (-summary, -final_state, -csv, -checkpoint,
-// -output_file); ReefInitialize calls it, so a bad path fails at start.
+// Checks every file named in the options database by a file option of any ReefDEM
+// program or tool (outputs such as -summary, -checkpoint, -output_file and its .xmf,
+// -collapse_profile, -collapse_plot PREFIX; inputs such as -restart, -shape_library):
+// output folders exist and are writable, inputs exist, and no output is the same
+// file as another output or an input (-restart and -checkpoint may be one file).
+// ReefInitialize calls it, so a bad set of paths fails at start.
 PetscErrorCode CheckOutputOptions(MPI_Comm comm);
+
+// The first message, in rank order, of those the ranks hold ("" on a rank with none):
+// every rank gets it (collective). For checks whose failure one rank alone sees.
+PetscErrorCode FirstMessage(MPI_Comm comm, const std::string &mine, std::string *first);
+
+// Runs fn without PETSc's report of an error it raises: *message gets the error's first
+// message, and its code is returned, so that the caller can say it with its context
+// (the file, the group, the dataset) in one error of its own.
+PetscErrorCode CallQuietly(const std::function<PetscErrorCode()> &fn, std::string *message);
 
 // Integer options are parsed through a range check: PETSc's own conversion
 // wraps values beyond PetscInt (4294967297 -> 1). Used by PetscOptionsInt and
 // PetscOptionsBoundedInt/RangeInt below, so every ReefDEM object gets it.
 PetscErrorCode OptionsIntChecked(PetscOptionItems *items, const char opt[], const char text[], const char man[], PetscInt current, PetscInt *value, PetscBool *set,
                                  PetscInt lb, PetscInt ub);
+
+// Array options (PetscOptionsRealArray/IntArray/StringArray above): *n on entry is the
+// most values the option takes; more is an error (PETSc drops the rest without a word),
+// and so is an integer beyond PetscInt.
+
+// With -options_left_error: an error now, naming them, if options were set that nothing
+// has read (misspelt, or not read by the types chosen). Sim::Run calls it before its
+// first step, so a misspelt option stops the run before the work, not after it.
+PetscErrorCode CheckUnusedOptions(MPI_Comm comm);
+
+// Temporary files in progress (a .tmp before its rename): removed at exit, also on an
+// error, an uncaught exception or an allocation failure, wherever code still runs; so
+// are the lock files Open MPI's shared file pointers keep beside them (FILE-N-M.lock).
+void TempFileAdd(const std::string &path);
+void TempFileDone(const std::string &path);
+void RemoveLockFiles(const std::string &path);
+// Installs the error handler that removes them at the first error (ReefInitialize calls it).
+PetscErrorCode InstallCleanUpOnError();
+
+// A write that failed during a run (a snapshot, a checkpoint on a full disk): Sim::Run
+// stops after it as after a signal, the summary says so ("complete": false,
+// "output_error"), and ReefFinalize exits with PETSC_ERR_FILE_WRITE.
+void               SetOutputFailure(const std::string &message);
+const std::string &OutputFailure();
 
 // Runs stopped by SIGTERM or SIGINT (Sim::Run finishes the step, writes the
 // checkpoint and returns): 0 while none came, else the signal number.

@@ -28,8 +28,8 @@ double PeakRSSGB()
 // A list of up to 64 reals; -help shows the current list (PetscOptionsRealArray would show 64 values).
 PetscErrorCode RealList(PetscOptionItems *PetscOptionsObject, const char name[], const char text[], std::vector<double> *v)
 {
-  PetscReal buf[64];
-  PetscInt  n = 64;
+  PetscReal buf[65];
+  PetscInt  n = 65; // one more than the list takes: a longer list is refused, not cut
   PetscBool set;
   PetscFunctionBegin;
   if (PetscOptionsObject->printhelp && PetscOptionsObject->count == 1) {
@@ -39,6 +39,7 @@ PetscErrorCode RealList(PetscOptionItems *PetscOptionsObject, const char name[],
                                  v->empty() ? "none" : d.str().c_str(), text));
   }
   PetscCall(PetscOptionsGetRealArray(PetscOptionsObject->options, PetscOptionsObject->prefix, name, buf, &n, &set));
+  PetscCheck(!set || n <= 64, PetscOptionsObject->comm, PETSC_ERR_ARG_SIZ, "%s takes at most 64 values", name);
   if (set) v->assign(buf, buf + n);
   PetscFunctionReturn(0);
 }
@@ -67,7 +68,9 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   PetscCall(str("-ct_library", "Shape library (HDF5) to write", &o->library));
   PetscCall(str("-ct_csv", "Morphology table (CSV) to write", &o->csv));
   PetscCall(str("-ct_morph", "Full morphology report (JSON) to write", &o->morph_json));
-  PetscCall(PetscOptionsReal("-voxel_size", "Voxel size (m), overrides the file's", "", o->voxel_size, &o->voxel_size, NULL));
+  PetscCall(PetscOptionsReal("-voxel_size", "Voxel size (m), overrides the file's", "", o->voxel_size, &o->voxel_size, &set));
+  PetscCheck(!set || (o->voxel_size > 0 && std::isfinite(o->voxel_size)), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "-voxel_size %g; give a positive voxel size in m (or leave it out for the file's)", o->voxel_size);
   PetscBool b = o->wiener ? PETSC_TRUE : PETSC_FALSE;
   PetscCall(PetscOptionsBool("-ct_wiener", "Adaptive Wiener filter", "", b, &b, NULL));
   o->wiener = b;
@@ -119,8 +122,8 @@ PetscErrorCode PipelineOptionsFromOptions(const char prefix[], PipelineOptions *
   for (double s : o->ls_spacing)
     PetscCheck(s >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ct_ls_spacing %g; spacings are >= 0 (m; 0 = scan resolution)", s);
   for (double f : o->porosity_curve)
-    PetscCheck(f >= 1 && std::fabs(f - std::round(f)) < 1e-9, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-               "-ct_porosity_factors %g; factors are integers >= 1", f);
+    PetscCheck(f >= 1 && f <= 4096 && std::fabs(f - std::round(f)) < 1e-9, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "-ct_porosity_factors %.17g; factors are integers from 1 to 4096 (a downsampling of the scan)", f);
   // Output files are checked before any work (a bad path would otherwise fail after the whole pipeline).
   const std::pair<const char *, const std::string *> outs[] = {{"-summary", &o->summary}, {"-ct_csv", &o->csv}, {"-ct_morph", &o->morph_json}, {"-ct_library", &o->library}};
   for (const auto &q : outs)

@@ -523,8 +523,8 @@ PetscErrorCode SynthOptionsFromOptions(const char prefix[], SynthOptions *o)
 {
   PetscFunctionBegin;
   PetscOptionsBegin(PETSC_COMM_SELF, prefix, "Synthetic coral-sand CT volume", "SynthGenerate");
-  PetscCall(PetscOptionsInt("-ctgen_nlump", "Lump-like particles", "", o->nlump, &o->nlump, NULL));
-  PetscCall(PetscOptionsInt("-ctgen_nstick", "Stick-like particles", "", o->nstick, &o->nstick, NULL));
+  PetscCall(PetscOptionsBoundedInt("-ctgen_nlump", "Lump-like particles", "", o->nlump, &o->nlump, NULL, 0));
+  PetscCall(PetscOptionsBoundedInt("-ctgen_nstick", "Stick-like particles", "", o->nstick, &o->nstick, NULL, 0));
   PetscCall(PetscOptionsReal("-ctgen_voxel", "Voxel size (m)", "", o->voxel, &o->voxel, NULL));
   PetscCall(PetscOptionsReal("-ctgen_cylinder_diameter", "Container diameter (m), 0: fit the particles", "", o->cylinder_diameter, &o->cylinder_diameter, NULL));
   PetscCall(PetscOptionsReal("-ctgen_height", "Container height (m), 0: one column of particles", "", o->height, &o->height, NULL));
@@ -547,6 +547,7 @@ PetscErrorCode SynthOptionsFromOptions(const char prefix[], SynthOptions *o)
   PetscCall(PetscOptionsInt("-ctgen_seed", "Random seed", "", seed, &seed, NULL));
   o->seed = (unsigned long)seed;
   PetscOptionsEnd();
+  PetscCheck(o->voxel > 0 && std::isfinite(o->voxel), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_voxel %g; the voxel size must be a positive length (m)", o->voxel);
   PetscCheck(o->noise >= 0 && o->blur >= 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_noise %g -ctgen_blur %g: both must be >= 0", o->noise, o->blur);
   PetscCheck(o->porosity >= 0 && o->porosity < 0.6, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_porosity %g; valid values are 0 <= porosity < 0.6", o->porosity);
   PetscFunctionReturn(0);

@@ -8,10 +8,16 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
+#include <chrono>
 #include <cstdio>
+#include <functional>
+#include <sys/statvfs.h>
 #include <map>
+#include <random>
+#include <unistd.h>
 #include <sstream>
 #include <unordered_map>
 
@@ -20,12 +26,20 @@ namespace reef {
 namespace {
 
 // Writes n rows of bs values (row-major, from `get`) as dataset `name` of the current group.
+extern std::string io_dataset;
+
 template <class Get>
 PetscErrorCode WriteRows(MPI_Comm comm, PetscViewer v, const char name[], PetscInt n, PetscInt bs, Get get)
 {
   Vec          x;
   PetscScalar *a;
   PetscFunctionBegin;
+  {
+    char *g = nullptr;
+    PetscCall(PetscViewerHDF5GetGroup(v, NULL, &g));
+    io_dataset = std::string("dataset ") + (g && std::strcmp(g, "/") ? g : "") + "/" + name;
+    PetscCall(PetscFree(g));
+  }
   PetscCall(VecCreate(comm, &x));
   PetscCall(VecSetSizes(x, n * bs, PETSC_DETERMINE));
   PetscCall(VecSetBlockSize(x, bs));
@@ -75,6 +89,41 @@ PetscErrorCode AllGatherRows(MPI_Comm comm, const std::vector<double> &mine, std
   PetscFunctionReturn(0);
 }
 
+// Why a row of /checkpoint/state is not one ReefDEM writes ("" if it is one):
+// x v w q f t (19 reals), shape, flags, gid.
+std::string BadStateRow(const double *r, PetscInt nshapes, double next_gid)
+{
+  static const char *what[] = {"position", "velocity", "angular velocity", "quaternion", "force", "torque"};
+  static const int   first[] = {0, 3, 6, 9, 13, 16, 19};
+  char               b[256];
+  for (int g = 0; g < 6; ++g)
+    for (int k = first[g]; k < first[g + 1]; ++k)
+      if (!std::isfinite(r[k])) return std::string("its ") + what[g] + " is not finite";
+  const double nq = std::sqrt(r[9] * r[9] + r[10] * r[10] + r[11] * r[11] + r[12] * r[12]);
+  if (!(std::fabs(nq - 1) <= 1e-6)) {
+    std::snprintf(b, sizeof b, "its orientation quaternion (%g, %g, %g, %g) has norm %g, not 1", r[9], r[10], r[11], r[12], nq);
+    return b;
+  }
+  auto integer = [](double x) { return std::isfinite(x) && x == std::floor(x); };
+  if (!integer(r[19]) || r[19] < 0) {
+    std::snprintf(b, sizeof b, "its shape index %g is not an integer >= 0", r[19]);
+    return b;
+  }
+  if (r[19] >= (double)nshapes) {
+    std::snprintf(b, sizeof b, "it refers to shape %.0f, but this run defines %" PetscInt_FMT " shapes", r[19], nshapes);
+    return b;
+  }
+  if (!integer(r[20]) || r[20] < 0 || ((long long)r[20] & ~(long long)PARTICLE_FIXED)) {
+    std::snprintf(b, sizeof b, "its flags %g are not a known combination (0: free, %d: fixed)", r[20], (int)PARTICLE_FIXED);
+    return b;
+  }
+  if (!integer(r[21]) || r[21] < 0 || r[21] >= next_gid) {
+    std::snprintf(b, sizeof b, "its gid %g is not an integer id in [0, %.0f) (next_gid)", r[21], next_gid);
+    return b;
+  }
+  return "";
+}
+
 std::string Basename(const std::string &p)
 {
   const size_t s = p.find_last_of('/');
@@ -112,6 +161,33 @@ bool H5Write2(hid_t loc, const char name[], hid_t file, hid_t mem, hsize_t rows,
   if (d >= 0) H5Dclose(d);
   H5Sclose(sp);
   return ok;
+}
+
+// A string attribute of loc ("" if it has none or it is not a string).
+std::string H5ReadStringAttr(hid_t loc, const char name[])
+{
+  std::string v;
+  if (H5Aexists(loc, name) <= 0) return v;
+  const hid_t a = H5Aopen(loc, name, H5P_DEFAULT), ty = a >= 0 ? H5Aget_type(a) : -1;
+  if (ty >= 0 && H5Tget_class(ty) == H5T_STRING && !H5Tis_variable_str(ty)) {
+    std::vector<char> b(H5Tget_size(ty) + 1, 0);
+    const hid_t       mt = H5Tcopy(ty);
+    if (H5Aread(a, mt, b.data()) >= 0) v = b.data();
+    H5Tclose(mt);
+  }
+  if (ty >= 0) H5Tclose(ty);
+  if (a >= 0) H5Aclose(a);
+  return v;
+}
+
+// A new series id: 16 hex digits from the clock, the process and the random device.
+std::string NewSeriesId()
+{
+  std::random_device rd;
+  const uint64_t     h = ((uint64_t)rd() << 32 ^ (uint64_t)rd()) ^ (uint64_t)std::chrono::steady_clock::now().time_since_epoch().count() * 1099511628211ull ^ (uint64_t)getpid();
+  char               b[17];
+  std::snprintf(b, sizeof b, "%016llx", (unsigned long long)h);
+  return b;
 }
 
 bool H5WriteStringAttr(hid_t loc, const char name[], const std::string &v)
@@ -246,17 +322,133 @@ static std::vector<std::string> SnapshotFields(const std::vector<std::string> &a
   return f;
 }
 
+namespace {
+
+std::string io_dataset; // what a write was at when it failed
+
+// Why writing `path` may have failed: a full file system, permissions, or else an I/O error.
+std::string LikelyCause(const std::string &path)
+{
+  const size_t      s   = path.find_last_of('/');
+  const std::string dir = s == std::string::npos ? "." : s == 0 ? "/" : path.substr(0, s);
+  struct statvfs    fs;
+  char              b[PETSC_MAX_PATH_LEN + 128];
+  if (statvfs(dir.c_str(), &fs) == 0 && (double)fs.f_bavail * fs.f_frsize < 1048576.0) {
+    std::snprintf(b, sizeof b, "the file system of %s is full (%.0f bytes free): free space or write elsewhere", dir.c_str(), (double)fs.f_bavail * fs.f_frsize);
+    return b;
+  }
+  if (access(dir.c_str(), W_OK | X_OK) != 0) return "the folder " + dir + " is not writable (permissions)";
+  if (access(path.c_str(), F_OK) == 0 && access(path.c_str(), W_OK) != 0) return path + " is not writable (permissions)";
+  return "an I/O error of the file system (a quota, a network file system, a damaged disk)";
+}
+
+// Closes a viewer that a failed write left open (its errors are the failure's, already kept).
+struct ViewerGuard {
+  PetscViewer *v;
+  ~ViewerGuard()
+  {
+    if (!*v) return;
+    PetscPushErrorHandler(PetscReturnErrorHandler, NULL);
+    PetscViewerDestroy(v);
+    PetscPopErrorHandler();
+  }
+};
+
+// Runs one write of `path` (given by `option`) of about `bytes` bytes; a failure on any rank
+// is one error that names the file, the dataset it was at and the likely cause, instead of
+// HDF5's trace. A write that cannot fit the free space is refused before it starts: an HDF5
+// file that fails half-way cannot even be closed on a full disk.
+PetscErrorCode NamedWrite(MPI_Comm comm, const char what[], const char option[], const std::string &path, double bytes, const std::function<PetscErrorCode()> &write)
+{
+  H5E_auto2_t fn;
+  void       *data;
+  PetscMPIInt rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  {
+    double free_bytes = PETSC_MAX_REAL;
+    if (rank == 0) {
+      const size_t      s   = path.find_last_of('/');
+      const std::string dir = s == std::string::npos ? "." : s == 0 ? "/" : path.substr(0, s);
+      struct statvfs    fs;
+      if (statvfs(dir.c_str(), &fs) == 0) free_bytes = (double)fs.f_bavail * fs.f_frsize;
+    }
+    PetscCallMPI(MPI_Bcast(&free_bytes, 1, MPI_DOUBLE, 0, comm));
+    if (free_bytes < 1.1 * bytes + 65536) {
+      char b[PETSC_MAX_PATH_LEN + 256];
+      PetscCall(PetscSNPrintf(b, sizeof b, "writing %s to %s (%s) needs about %.0f bytes, but its file system has %.0f free (disk full?): nothing was written; free space or write elsewhere",
+                              what, path.c_str(), option, bytes, free_bytes));
+      SetOutputFailure(b);
+      SETERRQ(comm, PETSC_ERR_FILE_WRITE, "%s", b);
+    }
+  }
+  std::string          first_error;
+  PetscCall(PetscLogEventBegin(REEF_Output, 0, 0, 0, 0));
+  io_dataset.clear();
+  H5Eget_auto2(H5E_DEFAULT, &fn, &data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const PetscErrorCode ierr = CallQuietly(write, &first_error);
+  H5Eset_auto2(H5E_DEFAULT, fn, data);
+  PetscCall(PetscLogEventEnd(REEF_Output, 0, 0, 0, 0));
+  int bad = ierr != 0, any = 0;
+  PetscCallMPI(MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm));
+  if (!any) PetscFunctionReturn(0);
+  std::string mine, msg;
+  if (bad) mine = "writing " + std::string(what) + " to " + path + " (" + option + ") failed" + (io_dataset.empty() ? "" : " at " + io_dataset) + ": " + first_error + ". Likely cause: " + LikelyCause(path);
+  PetscCall(FirstMessage(comm, mine, &msg));
+  SetOutputFailure(msg); // a run stops after it (Sim::Run), its summary says why
+  SETERRQ(comm, PETSC_ERR_FILE_WRITE, "%s", msg.c_str());
+}
+
+} // namespace
+
 PetscErrorCode Sim::WriteSnapshot()
 {
-  PetscViewer v;
+  PetscFunctionBegin;
+  PetscInt n = n_owned_, ntot = 0, width = 3;
+  PetscCallMPI(MPI_Allreduce(&n, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
+  for (const std::string &f : SnapshotFields(output_fields_, lib_)) width += OutputFieldWidth(f);
+  PetscCall(NamedWrite(comm_, "a snapshot", "-output_file", output_file_, 8.0 * width * ntot + 16384, [&]() { return WriteSnapshotNow(); }));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
+{
+  PetscFunctionBegin;
+  double rows[2] = {(double)n_owned_, 0}, tot[2];
+  for (auto &kv : history_.Map()) kv.second.ForEachRow([&](PetscInt, const double *) { rows[1] += 1; });
+  PetscCallMPI(MPI_Allreduce(rows, tot, 2, MPI_DOUBLE, MPI_SUM, comm_));
+  PetscCall(NamedWrite(comm_, "the checkpoint", "-checkpoint", path + ".tmp", 8.0 * (24 * tot[0] + 7 * tot[1]) + 65536, [&]() {
+    const PetscErrorCode ierr = WriteCheckpointNow(path);
+    if (ierr && rank_ == 0) { // the previous checkpoint stays; the broken new one goes
+      std::remove((path + ".tmp").c_str());
+      RemoveLockFiles(path + ".tmp");
+      TempFileDone(path + ".tmp");
+    }
+    return ierr;
+  }));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Sim::WriteSnapshotNow()
+{
+  PetscViewer v = nullptr;
+  ViewerGuard vg{&v};
   char        grp[64];
   PetscInt    ntot;
   PetscFunctionBegin;
-  PetscCall(PetscLogEventBegin(REEF_Output, 0, 0, 0, 0));
   if (!held_) PetscCall(GetFields());
   PetscCall(PetscSNPrintf(grp, sizeof(grp), "/snapshot_%06" PetscInt_FMT, step_));
   const std::vector<std::string> fields = SnapshotFields(output_fields_, lib_);
   PetscCall(PetscViewerHDF5Open(comm_, output_file_.c_str(), snapshot_list_.empty() ? FILE_MODE_WRITE : FILE_MODE_APPEND, &v));
+  if (snapshot_list_.empty()) { // a new file: it records the series it holds
+    if (series_.empty()) {
+      if (rank_ == 0) PetscCallCXX(series_ = NewSeriesId());
+      series_.resize(16);
+      PetscCallMPI(MPI_Bcast(&series_[0], 16, MPI_CHAR, 0, comm_));
+    }
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "series", PETSC_STRING, series_.c_str()));
+  }
   PetscCall(PetscViewerHDF5PushGroup(v, grp));
   const PetscInt n = n_owned_;
   PetscCall(WriteRows(comm_, v, "position", n, 3, [&](PetscInt i, PetscInt k) { return fl_.x[3 * i + k]; }));
@@ -282,22 +474,42 @@ PetscErrorCode Sim::WriteSnapshot()
   if (WantSurfaces()) PetscCall(WriteSurfaces(grp, &sn));
   snapshot_list_.push_back(sn);
   PetscCall(WriteXdmf());
-  PetscCall(PetscLogEventEnd(REEF_Output, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }
 
 // After a restart: the snapshots of -output_file up to the checkpoint's step
 // stay (later ones, from a run that went on past the checkpoint, are unlinked),
-// and new snapshots are appended to the same file and XDMF series.
+// and new snapshots are appended to the same file and XDMF series. A file of
+// another series (another run's snapshots) is refused before anything changes.
 PetscErrorCode Sim::ReadSnapshotList()
 {
   std::string packed; // group \t time \t n \t field,field \n ...
   PetscFunctionBegin;
   snapshot_list_.clear();
+  std::string other; // why the file is not this series'
   if (rank_ == 0) {
     PetscBool exists;
     PetscCall(PetscTestFile(output_file_.c_str(), 'r', &exists));
     if (exists) {
+      H5E_auto2_t fn;
+      void       *data;
+      H5Eget_auto2(H5E_DEFAULT, &fn, &data);
+      H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+      const hid_t fr = H5Fis_hdf5(output_file_.c_str()) > 0 ? H5Fopen(output_file_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
+      std::string there;
+      if (fr >= 0) {
+        there = H5ReadStringAttr(fr, "series");
+        H5Fclose(fr);
+      }
+      H5Eset_auto2(H5E_DEFAULT, fn, data);
+      if (fr < 0) other = "it is not an HDF5 file";
+      else if (there.empty()) other = "it records no snapshot series (not written by this ReefDEM)";
+      else if (there != restart_series_)
+        other = "it holds the snapshots of another run (series " + there + "), while the checkpoint " +
+                (restart_series_.empty() ? std::string("continues a run that wrote no snapshots") : "continues series " + restart_series_ + (restart_output_.empty() ? "" : ", written to " + restart_output_));
+      else series_ = there;
+    }
+    if (exists && other.empty()) {
       const hid_t f = H5Fopen(output_file_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
       PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-restart: cannot open the snapshot file %s (-output_file) to append to it", output_file_.c_str());
       std::vector<std::string> names;
@@ -361,6 +573,18 @@ PetscErrorCode Sim::ReadSnapshotList()
       H5Fclose(f);
       packed = o.str();
     }
+  }
+  PetscCall(FirstMessage(comm_, other, &other));
+  PetscCheck(other.empty(), comm_, PETSC_ERR_FILE_UNEXPECTED,
+             "-restart %s with -output_file %s: %s. Appending to it would drop its later snapshots and mix two runs in one series; nothing was changed. Give a new -output_file, "
+             "or the one the run that wrote the checkpoint wrote to",
+             restart_file_.c_str(), output_file_.c_str(), other.c_str());
+  if (series_.empty()) series_ = restart_series_;
+  {
+    long long sl = (long long)series_.size();
+    PetscCallMPI(MPI_Bcast(&sl, 1, MPI_LONG_LONG, 0, comm_));
+    series_.resize((size_t)sl);
+    if (sl) PetscCallMPI(MPI_Bcast(&series_[0], (int)sl, MPI_CHAR, 0, comm_));
   }
   int len = (int)packed.size();
   PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm_));
@@ -435,13 +659,14 @@ PetscErrorCode Sim::WriteXdmf()
 // Everything needed to continue bit for bit: the state, the forces of the
 // current state (the next step's first half kick uses them), and the
 // tangential springs. Written to a temporary file, then renamed.
-PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
+PetscErrorCode Sim::WriteCheckpointNow(const std::string &path)
 {
-  PetscViewer v;
+  PetscViewer v = nullptr;
+  ViewerGuard vg{&v};
   PetscFunctionBegin;
-  PetscCall(PetscLogEventBegin(REEF_Output, 0, 0, 0, 0));
   if (!held_) PetscCall(GetFields());
   const std::string tmp = path + ".tmp";
+  if (rank_ == 0) TempFileAdd(tmp);
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
   PetscCall(PetscViewerHDF5PushGroup(v, "/checkpoint"));
   const PetscInt n = n_owned_;
@@ -484,6 +709,10 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "step", PETSC_INT, &step_));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, &next));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "dt", PETSC_REAL, &dt_));
+  if (!series_.empty()) { // the snapshot series a restart from it continues
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_series", PETSC_STRING, series_.c_str()));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_file", PETSC_STRING, output_file_.c_str()));
+  }
   // The scene it belongs to: a restart compares these (Sim::AllowRestartChanges).
   std::vector<std::pair<std::string, std::string>> scene;
   PetscInt                                         ntot;
@@ -497,8 +726,66 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   if (rank_ == 0) PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename checkpoint %s to %s", tmp.c_str(), path.c_str());
+  if (rank_ == 0) TempFileDone(tmp);
   PetscCallMPI(MPI_Barrier(comm_));
-  PetscCall(PetscLogEventEnd(REEF_Output, 0, 0, 0, 0));
+  PetscFunctionReturn(0);
+}
+
+// A checkpoint is read as strictly as a shape library: every row and attribute must be
+// one ReefDEM writes (finite, unit quaternions, known flags, ids unique and in range),
+// else the restart stops, naming the file, the dataset, the row and the value.
+PetscErrorCode Sim::CheckCheckpointContents(const std::string &path, const std::vector<double> &st, const std::vector<double> &calm, const std::vector<double> &hs,
+                                            const std::vector<double> &fz, double next, double dt, PetscInt nstored)
+{
+  std::string bad, first;
+  char        b[512];
+  PetscFunctionBegin;
+  // Attributes (the same on every rank).
+  if (!(std::isfinite(time_) && time_ >= 0)) std::snprintf(b, sizeof b, "its time %g is not a finite time >= 0 s", time_), bad = b;
+  else if (step_ < 0) std::snprintf(b, sizeof b, "its step %" PetscInt_FMT " is negative", step_), bad = b;
+  else if ((step_ == 0) != (time_ == 0)) std::snprintf(b, sizeof b, "its step %" PetscInt_FMT " and time %g s do not go together (one is 0, the other not)", step_, time_), bad = b;
+  else if (!(std::isfinite(dt) && dt > 0)) std::snprintf(b, sizeof b, "its dt %g is not a positive time step", dt), bad = b;
+  else if (!(std::isfinite(next) && next >= 0 && next == std::floor(next) && next < 9.0e15)) std::snprintf(b, sizeof b, "its next_gid %g is not an integer id", next), bad = b;
+  PetscCheck(bad.empty(), comm_, PETSC_ERR_FILE_UNEXPECTED, "-restart: checkpoint %s is damaged: in /checkpoint, %s. Restart from another checkpoint, or run anew", path.c_str(), bad.c_str());
+  // Rows: this rank's share of /checkpoint/state, numbered as in the file.
+  const PetscInt nrow = (PetscInt)(st.size() / 22);
+  PetscInt       off = 0, total = 0;
+  PetscCallMPI(MPI_Exscan(&nrow, &off, 1, MPIU_INT, MPI_SUM, comm_));
+  if (rank_ == 0) off = 0;
+  PetscCallMPI(MPI_Allreduce(&nrow, &total, 1, MPIU_INT, MPI_SUM, comm_));
+  for (PetscInt i = 0; i < nrow && bad.empty(); ++i) {
+    const std::string why = BadStateRow(&st[22 * (size_t)i], lib_.Size(), next);
+    if (!why.empty()) std::snprintf(b, sizeof b, "/checkpoint/state row %" PetscInt_FMT ": %s", off + i, why.c_str()), bad = b;
+    else if ((size_t)i < calm.size() && !(calm[i] >= 0 && calm[i] == std::floor(calm[i]) && calm[i] < 1e15))
+      std::snprintf(b, sizeof b, "/checkpoint/calm row %" PetscInt_FMT ": %g is not a count of steps >= 0", off + i, calm[i]), bad = b;
+  }
+  auto gid_ok = [&](double g) { return std::isfinite(g) && g < next && g == std::floor(g); }; // a wall is -1 - its plane
+  for (size_t r = 0; r + 7 <= hs.size() && bad.empty(); r += 7) {
+    bool ok = gid_ok(hs[r]) && gid_ok(hs[r + 1]) && hs[r + 3] == std::floor(hs[r + 3]); // the node key may be any integer (a pair's own state)
+    for (int k = 2; k < 7; ++k) ok = ok && std::isfinite(hs[r + k]);
+    if (!ok) std::snprintf(b, sizeof b, "/checkpoint/history: a row (gids %g, %g, node key %g) is not a contact state of two particles", hs[r], hs[r + 1], hs[r + 3]), bad = b;
+  }
+  for (size_t r = 0; r + FROZEN_ROW <= fz.size() && bad.empty(); r += FROZEN_ROW) {
+    bool ok = true;
+    for (PetscInt k = 0; k < FROZEN_ROW; ++k) ok = ok && std::isfinite(fz[r + k]);
+    if (!ok) std::snprintf(b, sizeof b, "/checkpoint/frozen: a row (gids %g, %g) is not finite", fz[r], fz[r + 1]), bad = b;
+  }
+  PetscCall(FirstMessage(comm_, bad, &first));
+  PetscCheck(first.empty(), comm_, PETSC_ERR_FILE_UNEXPECTED, "-restart: checkpoint %s is damaged: %s. Restart from another checkpoint, or run anew", path.c_str(), first.c_str());
+  PetscCheck(nstored <= 0 || nstored == total, comm_, PETSC_ERR_FILE_UNEXPECTED,
+             "-restart: checkpoint %s is damaged: /checkpoint/state holds %" PetscInt_FMT " rows, but its n_particles says %" PetscInt_FMT ". Restart from another checkpoint, or run anew", path.c_str(),
+             total, nstored);
+  // Ids are unique over the whole file.
+  std::vector<double> mine(nrow), all;
+  for (PetscInt i = 0; i < nrow; ++i) mine[i] = st[22 * (size_t)i + 21];
+  PetscCall(AllGatherRows(comm_, mine, all));
+  std::vector<size_t> order(all.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t c) { return all[a] < all[c] || (all[a] == all[c] && a < c); });
+  for (size_t k = 1; k < order.size(); ++k)
+    PetscCheck(all[order[k]] != all[order[k - 1]], comm_, PETSC_ERR_FILE_UNEXPECTED,
+               "-restart: checkpoint %s is damaged: /checkpoint/state rows %zu and %zu both hold gid %.0f (ids are unique). Restart from another checkpoint, or run anew", path.c_str(),
+               order[k - 1], order[k], all[order[k]]);
   PetscFunctionReturn(0);
 }
 
@@ -549,6 +836,16 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "step", PETSC_INT, NULL, &step_));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, NULL, &next));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "dt", PETSC_REAL, NULL, &dt));
+  restart_series_.clear(), restart_output_.clear();
+  for (auto [key, dst] : {std::make_pair("output_series", &restart_series_), std::make_pair("output_file", &restart_output_)}) {
+    PetscBool has;
+    PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", key, &has));
+    if (!has) continue;
+    char *text = nullptr;
+    PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", key, PETSC_STRING, NULL, &text));
+    *dst = text;
+    PetscCall(PetscFree(text));
+  }
   std::vector<std::pair<std::string, std::string>> scene, stored;
   PetscInt                                         nstored = 0;
   PetscCall(SceneDescription(&scene));
@@ -569,6 +866,7 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
   }
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
+  PetscCall(CheckCheckpointContents(path, st, calm, hs, fz, next, dt, nstored));
   PetscCheck(dt == dt_ || restart_allow_.count("dt") || restart_allow_.count("all"), comm_, PETSC_ERR_ARG_WRONG,
              "Checkpoint %s was written with dt %g s, but this run has -dt %g s: an exact restart needs the same dt (-restart_allow dt to change it on purpose)", path.c_str(), dt, dt_);
   PetscCall(CheckScene(path, stored, nstored));
@@ -579,8 +877,6 @@ PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
     for (int k = 0; k < 4; ++k) p.q[k] = st[r + 9 + k];
     p.shape = (PetscInt)st[r + 19], p.flags = (PetscInt)st[r + 20], p.gid = (int64_t)st[r + 21];
     if (r / 22 < calm.size()) p.calm = (PetscInt)calm[r / 22];
-    PetscCheck(p.shape >= 0 && p.shape < lib_.Size(), comm_, PETSC_ERR_FILE_UNEXPECTED, "Checkpoint %s refers to shape %" PetscInt_FMT ", but this run defines %" PetscInt_FMT " shapes", path.c_str(),
-               p.shape, lib_.Size());
     pending_.push_back(p);
   }
   next_gid_ = (int64_t)next;

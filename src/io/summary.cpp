@@ -26,8 +26,9 @@ PetscErrorCode SummaryWrite(MPI_Comm comm, const json &j)
   PetscCheck(file[0], comm, PETSC_ERR_ARG_WRONG, "-summary needs a file name");
   json out = j;
   // A run stopped by SIGTERM/SIGINT still writes its summary, marked incomplete.
-  out["complete"] = InterruptSignal() == 0 && out.value("complete", true); // a driver may say it stopped early on purpose
+  out["complete"] = InterruptSignal() == 0 && OutputFailure().empty() && out.value("complete", true); // a driver may say it stopped early on purpose
   if (InterruptSignal()) out["stopped_by_signal"] = InterruptSignal();
+  if (!OutputFailure().empty()) out["output_error"] = OutputFailure();
   PetscCall(CheckFinite(out, "summary"));
   std::string text;
   PetscCallCXX(text = out.dump(2) + "\n");

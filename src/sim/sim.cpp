@@ -51,6 +51,8 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCall(PetscOptionsBoundedInt("-sleep_steps", "Steps in a row at rest before a grain falls asleep", "Sim", sleep_steps_, &sleep_steps_, NULL, 2));
   PetscCall(PetscOptionsBool("-sleep_cache", "Keep the forces of pairs of two sleeping grains instead of recomputing them (off: a check of the cache)", "Sim", sleep_cache_, &sleep_cache_, NULL));
   PetscCall(PetscOptionsReal("-dt_safety", "Largest allowed dt as a fraction of the critical time step", "Sim", dt_safety_, &dt_safety_, NULL));
+  PetscCheck(dt_safety_ > 0 && dt_safety_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-dt_safety must be a fraction of the critical time step in (0, 1], got %g (beyond 1 the run is unstable: -dt_force runs a larger dt on purpose)", dt_safety_);
   PetscCall(PetscOptionsBool("-dt_force", "Run even with dt above the safe fraction of the critical step", "Sim", dt_force_, &dt_force_, NULL));
   n = 3;
   PetscCall(PetscOptionsRealArray("-gravity", "Gravity x,y,z (m/s^2)", "Sim", gravity_, &n, &set));
@@ -369,6 +371,58 @@ PetscErrorCode Sim::CheckTimeStep()
   PetscFunctionReturn(0);
 }
 
+// Grains that go through the node path (every template but an exact sphere) touch walls
+// and grains only through their surface nodes. Nodes that cannot carry a contact are
+// refused here: none at all, or so few that a wall coming from some direction gets more
+// than halfway from the surface to the centre before it meets one (one node: the grain
+// turns and sinks through the floor).
+PetscErrorCode Sim::CheckContactNodes()
+{
+  std::vector<double> dx, dy, dz;
+  PetscFunctionBegin;
+  SphereDirections(200, dx, dy, dz);
+  for (PetscInt s = 0; s < lib_.Size(); ++s) {
+    if (texact_[s]) continue;
+    const ShapeTemplate &t    = lib_[s];
+    const char          *name = t.name.empty() ? t.type.c_str() : t.name.c_str();
+    const bool           ball = t.kind == ShapeKind::Sphere;
+    PetscCheck(t.nodes.size() > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "Shape %" PetscInt_FMT " (%s, type %s) has no surface nodes, so its grains could never touch anything%s: give -shape_%s_nodes N with N > 0%s", s, name, t.type.c_str(),
+               ball ? " on the node path (-contact_sphere_analytic 0)" : "", t.type.c_str(), ball ? ", or leave -contact_sphere_analytic on" : "");
+    double worst = PETSC_MAX_REAL, hn_w = 0, rho_w = 0;
+    size_t kw    = 0;
+    for (size_t k = 0; k < dx.size(); ++k) {
+      double hn = -PETSC_MAX_REAL; // how far the nodes reach along this direction
+      for (PetscInt i = 0; i < t.nodes.size(); ++i) hn = std::max(hn, dx[k] * t.nodes.x[i] + dy[k] * t.nodes.y[i] + dz[k] * t.nodes.z[i]);
+      if (hn >= 0.5 * t.bounding_radius) continue; // no surface point is farther than the bounding radius
+      // How far the surface reaches: its outermost point along the ray, from the SDF (> 0 inside).
+      double rho = t.bounding_radius;
+      if (t.sdf) {
+        const int n = 64;
+        double    lo = -1, hi = t.bounding_radius;
+        for (int j = n; j >= 0 && lo < 0; --j) {
+          const double r = t.bounding_radius * j / n, p[3] = {r * dx[k], r * dy[k], r * dz[k]};
+          if (t.sdf(t, p, nullptr) > 0) lo = r;
+          else hi = r;
+        }
+        if (lo < 0) continue; // the ray misses the solid (a hollow or a bend): nothing to carry there
+        for (int it = 0; it < 30; ++it) {
+          const double r = 0.5 * (lo + hi), p[3] = {r * dx[k], r * dy[k], r * dz[k]};
+          (t.sdf(t, p, nullptr) > 0 ? lo : hi) = r;
+        }
+        rho = lo;
+      }
+      if (rho > 0 && hn / rho < worst) worst = hn / rho, kw = k, hn_w = hn, rho_w = rho;
+    }
+    PetscCheck(worst >= 0.5, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "Shape %" PetscInt_FMT " (%s, type %s): its %" PetscInt_FMT " surface nodes cannot carry a contact. Along the direction (%.3f, %.3f, %.3f) the surface lies %g m from the centre, "
+               "but the nodes reach only %g m, so a wall or grain coming from there gets %.0f%% of the way to the centre before it touches a node (grains would sink through floors). "
+               "Give more nodes (-shape_%s_nodes; at least 50 for a convex grain)",
+               s, name, t.type.c_str(), t.nodes.size(), dx[kw], dy[kw], dz[kw], rho_w, hn_w, 100 * (1 - hn_w / rho_w), t.type.c_str());
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Sim::SetUp()
 {
   PetscFunctionBegin;
@@ -402,6 +456,7 @@ PetscErrorCode Sim::SetUp()
     all_exact               = all_exact && texact_[s];
     all_isotropic           = all_isotropic && ops.isotropic;
   }
+  PetscCall(CheckContactNodes());
   // Spheres without friction feel no torque: no rotation is integrated.
   rotate_      = !(all_isotropic && law_->Friction() <= 0);
   // History: tangential springs, and the damping state of pairs that go through the node path.
@@ -539,11 +594,22 @@ PetscErrorCode Sim::ComputeForces()
   PetscFunctionReturn(0);
 }
 
+// A snapshot or checkpoint that could not be written (reported, and kept by OutputFailure)
+// ends the run, not the program: any other error goes on up.
+PetscErrorCode Sim::KeepOutputFailure(PetscErrorCode ierr)
+{
+  PetscFunctionBegin;
+  if (ierr == PETSC_ERR_FILE_WRITE && !OutputFailure().empty()) PetscFunctionReturn(0);
+  PetscFunctionReturn(ierr);
+}
+
 PetscErrorCode Sim::Run()
 {
   PetscLogStage stage;
   PetscFunctionBegin;
   PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before Run()");
+  if (!options_checked_) PetscCall(CheckUnusedOptions(comm_)); // every option is read by now: a misspelt one stops the run before its work
+  options_checked_ = true;
   PetscCall(PetscLogStageGetId("ReefTimeLoop", &stage)); // Run() may be called once per phase
   if (stage < 0) PetscCall(PetscLogStageRegister("ReefTimeLoop", &stage));
   PetscCall(PetscLogStagePush(stage));
@@ -563,8 +629,11 @@ PetscErrorCode Sim::Run()
     PetscCall(Step());
     if (hook_) PetscCall(hook_(*this));
     if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor());
-    if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(WriteSnapshot());
-    if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0) PetscCall(WriteCheckpoint(checkpoint_file_));
+    // A write that fails (a full disk) stops the run here, as a signal would: its error
+    // is reported, the previous checkpoint stays, and the driver still writes its summary.
+    if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(KeepOutputFailure(WriteSnapshot()));
+    if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0 && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(checkpoint_file_)));
+    if (!OutputFailure().empty()) break;
     if (stop_signal_) {
       interrupted = true;
       break;
@@ -577,11 +646,12 @@ PetscErrorCode Sim::Run()
   }
   steps_taken_  = step_ - step0;
   wall_seconds_ = MPI_Wtime() - t0;
-  if (!checkpoint_file_.empty()) PetscCall(WriteCheckpoint(checkpoint_file_));
+  if (!checkpoint_file_.empty() && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(checkpoint_file_)));
   PetscCall(CatchSignals(false));
   if (interrupted)
-    PetscCall(PetscPrintf(comm_, "Signal %d: stopped after step %" PetscInt_FMT " (t = %.6e s)%s%s\n", InterruptSignal(), step_, time_, checkpoint_file_.empty() ? "; no -checkpoint given, nothing to restart from" : "; checkpoint written to ",
-                          checkpoint_file_.c_str()));
+    PetscCall(PetscPrintf(comm_, "Signal %d: stopped after step %" PetscInt_FMT " (t = %.6e s)%s%s\n", InterruptSignal(), step_, time_,
+                          !resume_note_.empty()           ? "; " : checkpoint_file_.empty() ? "; no -checkpoint given, nothing to restart from" : "; checkpoint written to ",
+                          !resume_note_.empty() ? resume_note_.c_str() : checkpoint_file_.c_str()));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -639,6 +709,11 @@ PetscErrorCode Sim::Stats(SimStats *s)
 PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
 {
   PetscFunctionBegin;
+  if (!sw_) { // before SetUp (a generator looking at the particles added so far): those still to insert
+    std::vector<ParticleRecord> mine = pending_;
+    PetscCall(AllGatherSorted(mine, parts));
+    PetscFunctionReturn(0);
+  }
   if (!held_) PetscCall(GetFields());
   std::vector<ParticleRecord> mine(n_owned_);
   for (PetscInt i = 0; i < n_owned_; ++i) {
@@ -650,11 +725,19 @@ PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
     }
     for (int k = 0; k < 4; ++k) p.q[k] = fl_.q[4 * i + k];
   }
+  PetscCall(AllGatherSorted(mine, parts));
+  PetscFunctionReturn(0);
+}
+
+// Every rank's records on every rank, sorted by global id.
+PetscErrorCode Sim::AllGatherSorted(const std::vector<ParticleRecord> &mine, std::vector<ParticleRecord> &parts) const
+{
+  PetscFunctionBegin;
   int              nb = (int)(mine.size() * sizeof(ParticleRecord));
   std::vector<int> counts(size_), displs(size_ + 1, 0);
   PetscCallMPI(MPI_Allgather(&nb, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_));
   for (int r = 0; r < size_; ++r) displs[r + 1] = displs[r] + counts[r];
-  parts.resize(displs[size_] / sizeof(ParticleRecord));
+  PetscCallCXX(parts.resize(displs[size_] / sizeof(ParticleRecord)));
   PetscCallMPI(MPI_Allgatherv(mine.data(), nb, MPI_BYTE, parts.data(), counts.data(), displs.data(), MPI_BYTE, comm_));
   std::sort(parts.begin(), parts.end(), [](const ParticleRecord &a, const ParticleRecord &b) { return a.gid < b.gid; });
   PetscFunctionReturn(0);

@@ -91,6 +91,7 @@ PetscErrorCode Sim::GetFields()
 {
   PetscFunctionBegin;
   if (held_) PetscFunctionReturn(0);
+  PetscCheck(sw_, comm_, PETSC_ERR_ORDER, "The particles are not set up yet: call Sim::SetUp() before stepping, writing output or asking for statistics");
   PetscCall(DMSwarmGetField(sw_, field::X, NULL, NULL, (void **)&fl_.x));
   PetscCall(DMSwarmGetField(sw_, field::V, NULL, NULL, (void **)&fl_.v));
   PetscCall(DMSwarmGetField(sw_, field::W, NULL, NULL, (void **)&fl_.w));

@@ -93,6 +93,11 @@ struct SimState {
   PetscInt steps_taken_ = 0;
   int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction
   std::vector<SnapshotInfo> snapshot_list_;
+  // The snapshot series: an id in the -output_file root, carried by checkpoints, so that a
+  // restart appends only to the file of the run it continues.
+  std::string series_, restart_series_, restart_output_;
+  std::string resume_note_; // Sim::SetResumeNote
+  bool        options_checked_ = false; // -options_left_error looked at before the first step
   std::vector<double>      rot_; // 9 per particle (owned + ghost): body -> world, this step
 
   std::vector<ParticleRecord> pending_;

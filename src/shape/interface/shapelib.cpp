@@ -162,9 +162,15 @@ PetscErrorCode ReadGrid(hid_t g, const std::string &where, bool data, ShapeLibra
   std::vector<hsize_t> dims;
   PetscCheck(GetData(g, "phi", H5T_NATIVE_FLOAT, &L->phi, (hssize_t)n, &dims), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
              "%s: dataset phi does not hold the %lld x %lld x %lld values its dims attribute announces", where.c_str(), L->dims[0], L->dims[1], L->dims[2]);
-  for (size_t i = 0; i < L->phi.size(); ++i)
+  size_t inside = 0;
+  for (size_t i = 0; i < L->phi.size(); ++i) {
     PetscCheck(std::isfinite(L->phi[i]), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: phi value %zu is %g; level-set values must be finite", where.c_str(), i,
                (double)L->phi[i]);
+    inside += L->phi[i] > 0;
+  }
+  PetscCheck(inside > 0 && inside < L->phi.size(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+             "%s: the %zu phi values are all %s: the grid holds no surface (phi > 0 inside the grain, < 0 outside)", where.c_str(), L->phi.size(),
+             inside ? "positive" : "zero or negative");
   PetscFunctionReturn(0);
 }
 
@@ -379,6 +385,10 @@ static PetscErrorCode ReadEntry(hid_t f, const std::string &path, const std::str
     }
     bool has_ls;
     PetscCall(ReadGrid(g, where, data, &e->ls, &has_ls));
+    const double size = e->equivalent_diameter > 0 ? e->equivalent_diameter : 2 * e->bounding_radius;
+    PetscCheck(!has_ls || !(size > 0) || e->ls.spacing < size, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
+               "%s: level-set spacing %g m is not below the grain's size %g m (equivalent diameter): the grid cannot hold the grain; the library is damaged", where.c_str(),
+               e->ls.spacing, size);
     if (!data && has_ls) e->ls.phi.assign(1, 0.0f); // marks the grid as present
     if (e->type == SHAPE_SH) PetscCheck(e->HasSH(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sh but no sh_coeffs dataset", where.c_str());
     if (e->type == SHAPE_LS) PetscCheck(has_ls, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type ls but no phi dataset", where.c_str());
@@ -508,7 +518,10 @@ PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::s
       if (b.first == rep) fn = b.second;
     PetscCheck(fn, comm, PETSC_ERR_SUP, "Shape library %s, group %s: no builder for representation %s in this build", path.c_str(), e.name.c_str(), rep.c_str());
     std::shared_ptr<ShapeTemplate> t;
-    PetscCall(fn(comm, prefix, e, &t));
+    std::string                    why;
+    // A template that cannot be built is said with its file and group (the builder knows neither).
+    const PetscErrorCode ierr = CallQuietly([&]() { return fn(comm, prefix, e, &t); }, &why);
+    PetscCheck(!ierr, comm, ierr, "Shape library %s, group %s (built as %s): %s", path.c_str(), e.name.c_str(), rep.c_str(), why.c_str());
     t->name = path + ":/" + e.name;
     in.geometry_bytes += t->geometry_bytes;
     in.node_count += (size_t)t->nodes.size();
