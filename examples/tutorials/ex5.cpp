@@ -472,6 +472,50 @@ PetscErrorCode CpuSeconds(MPI_Comm comm, double *all)
   PetscFunctionReturn(0);
 }
 
+// A path stored in FILE.fill.json is relative to that file's folder (the fill moves with its files).
+std::string BesideFile(const std::string &file, const std::string &path)
+{
+  if (path.empty() || path[0] == '/') return path;
+  const size_t s = file.find_last_of('/');
+  return s == std::string::npos ? path : file.substr(0, s + 1) + path;
+}
+
+std::string FileName(const std::string &path)
+{
+  const size_t s = path.find_last_of('/');
+  return s == std::string::npos ? path : path.substr(s + 1);
+}
+
+// The options a fill goes by: a fill continues with its own, or the packing mixes two fills.
+json FillOptions(const AppCtx &c, const Generator &gen)
+{
+  json o;
+  o["-collapse_pack"]              = gen.Count(); // grains per pack, as the fill inserts them
+  o["-collapse_fill_speed"]        = c.fill_speed;
+  o["-collapse_fill_interval"]     = c.fill_interval;
+  o["-collapse_fill_min_interval"] = c.fill_min_interval;
+  o["-collapse_sample_interval"]   = c.sample;
+  o["-collapse_box_height"]        = c.box_height;
+  o["-collapse_insert_thickness"]  = c.insert_thickness;
+  o["-generator_seed"]             = gen.Seed();
+  return o;
+}
+
+// Refuses to continue a fill under other fill options than those it was started with.
+PetscErrorCode CheckFillOptions(MPI_Comm comm, const std::string &fill_json, const json &stored, const json &now)
+{
+  PetscFunctionBeginUser;
+  for (auto it = now.begin(); it != now.end(); ++it) {
+    if (!stored.contains(it.key())) continue;
+    const double a = stored[it.key()].get<double>(), b = it.value().get<double>();
+    PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
+               "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
+               "or delete %s to fill anew",
+               fill_json.c_str(), it.key().c_str(), a, b, it.key().c_str(), a, fill_json.c_str());
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode Run(AppCtx *c)
 {
   MPI_Comm    comm = PETSC_COMM_WORLD;
@@ -577,7 +621,13 @@ PetscErrorCode Run(AppCtx *c)
       }
       PetscCheck(fill_state.contains("checkpoint") && fill_state.contains("packs") && fill_state.contains("generator"), comm, PETSC_ERR_FILE_UNEXPECTED,
                  "%s lacks checkpoint, packs or generator: delete it to fill anew", fill_json.c_str());
-      const std::string ck = fill_state["checkpoint"].get<std::string>();
+      PetscCheck(fill_state["checkpoint"].is_string(), comm, PETSC_ERR_FILE_UNEXPECTED, "%s: \"checkpoint\" is not a file name: delete it to fill anew", fill_json.c_str());
+      const std::string ck = BesideFile(fill_json, fill_state["checkpoint"].get<std::string>());
+      PetscBool         there;
+      PetscCall(PetscTestFile(ck.c_str(), 'r', &there));
+      PetscCheck(there, comm, PETSC_ERR_FILE_OPEN,
+                 "%s continues the fill from the state %s, which is not there (moved or deleted?): put it back beside %s, or delete %s to fill anew", fill_json.c_str(), ck.c_str(),
+                 fill_json.c_str(), fill_json.c_str());
       PetscCall(PackingSceneOf(sim, *c, &ps));
       PetscCall(PackingCheckScene(comm, ck.c_str(), ps, &t_packing, &dt_packing)); // the same column, law type and dt
       sim.SetRestartFile(ck);
@@ -601,7 +651,7 @@ PetscErrorCode Run(AppCtx *c)
     PetscCall(PetscPrintf(comm, "%s: stopped by signal %d at t = %.4f s (step %" PetscInt_FMT "), %zu grains; %s, the summary is incomplete\n", phase, InterruptSignal(), sim.Time(),
                           sim.StepIndex(), parts.size(),
                           packing_ready ? "the packing is complete, the collapse did not run"
-                          : !fill_json.empty() && packs > 1 ? "no packing written (the next run continues the fill from its last pack boundary, FILE.fill.json)"
+                          : !fill_json.empty() && packs > 1 ? ("no packing written (the next run continues the fill from " + fill_json + ", its last pack boundary)").c_str()
                                                             : "no packing written"));
     json j;
     j["interrupted_phase"] = phase;
@@ -639,6 +689,7 @@ PetscErrorCode Run(AppCtx *c)
     // Default pack: bounding spheres filling a quarter of the insertion layer.
     gen->SetCount(c->pack > 0 ? c->pack : std::max<PetscInt>(1, (PetscInt)(0.25 * c->L * c->D * c->insert_thickness / vmean)));
     PetscCall(GeneratorSetFromOptions(*gen));
+    if (resume) PetscCall(CheckFillOptions(comm, fill_json, fill_state.value("options", json::object()), FillOptions(*c, *gen))); // before any pack
     PetscCall(PetscPrintf(comm, "fill: packs of up to %" PetscInt_FMT " grains into [0, %g] x [0, %g] x [%g, %g] m until the surface passes H_i = %g m\n", gen->Count(), c->L, c->D, glo[2],
                           ghi[2], c->H));
     t0_fill = sim.Time();
@@ -649,9 +700,16 @@ PetscErrorCode Run(AppCtx *c)
       t0_fill = fill_state.value("t0_fill", 0.0);
       for (auto &h : fill_state.value("history", json::array())) history.push_back({h[0].get<double>(), h[1].get<double>(), h[2].get<double>()});
       PetscCall(sim.Gather(parts));
-      PetscCall(PetscPrintf(comm, "fill: continuing from %s after pack %" PetscInt_FMT " (%zu grains, t %.4f s)\n", fill_state["checkpoint"].get<std::string>().c_str(), packs,
+      PetscCall(PetscPrintf(comm, "fill: continuing from %s after pack %" PetscInt_FMT " (%zu grains, t %.4f s)\n", BesideFile(fill_json, fill_state["checkpoint"].get<std::string>()).c_str(), packs,
                             parts.size(), sim.Time()));
     }
+    // What a signal in the fill or the relax leaves for the next run (Sim::Run says it).
+    auto fill_note = [&](bool saved) {
+      sim.SetResumeNote(fill_json.empty() ? "no -collapse_packing given, nothing to continue from"
+                        : saved           ? "the next run with -collapse_packing " + std::string(c->packing) + " continues the fill from " + fill_json + " (its last pack boundary)"
+                                          : "no pack boundary saved yet: the next run with -collapse_packing " + std::string(c->packing) + " fills anew");
+    };
+    fill_note(resume);
     // The fill state at a pack boundary (rank 0 writes the JSON; every rank the checkpoint).
     auto save_fill = [&]() -> PetscErrorCode {
       PetscFunctionBeginUser;
@@ -661,9 +719,11 @@ PetscErrorCode Run(AppCtx *c)
       PetscCall(PackingWriteScene(comm, ck, ps));
       json j, h = json::array();
       for (auto &x : history) h.push_back({x[0], x[1], x[2]});
-      j["checkpoint"] = ck, j["packs"] = packs, j["generator"] = gen->State(), j["wall_seconds"] = wall, j["t0_fill"] = t0_fill, j["history"] = h;
+      j["checkpoint"] = FileName(ck), j["packs"] = packs, j["generator"] = gen->State(), j["wall_seconds"] = wall, j["t0_fill"] = t0_fill, j["history"] = h; // beside the JSON
+      j["options"] = FillOptions(*c, *gen);
       j["n_particles"] = (PetscInt)parts.size(), j["time"] = sim.Time(), j["step"] = sim.StepIndex();
       PetscCall(WriteFileAtomic(comm, fill_json, j.dump(1) + "\n"));
+      fill_note(true);
       if (rank == 0 && packs > 1) std::remove((std::string(c->packing) + ".fill-" + std::to_string((long long)(packs - 1)) + ".h5").c_str()); // the one before
       PetscFunctionReturn(0);
     };
@@ -822,6 +882,8 @@ PetscErrorCode Run(AppCtx *c)
     PetscFunctionReturn(0);
   });
   sim.SetFinalTime(t_gate + c->t_collapse);
+  sim.SetResumeNote(packing_ready ? "the packing " + std::string(c->packing) + " is complete: the next run with it runs the collapse again"
+                                  : "no -collapse_packing given, nothing to continue from");
   PetscCall(Signalled(comm, &signalled));
   if (signalled) PetscCall(stopped("collapse"));
   if (signalled) PetscFunctionReturn(0);

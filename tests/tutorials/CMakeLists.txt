@@ -58,6 +58,7 @@ reef_pytest(ex3_sleep check_sleep.py $<TARGET_FILE:ex3>)
 set_tests_properties(ex3_sleep PROPERTIES PROCESSORS 2)
 # Bad files and inputs, faults (docs/validation.md, "Bad input and faults").
 reef_pytest(reliability_inputs check_reliability.py $<TARGET_FILE_DIR:ex3> ${PROJECT_SOURCE_DIR}/share/options)
+reef_pytest(reliability_collapse check_reliability_ex5.py $<TARGET_FILE:ex5>)
 # Mounts a 2 MB tmpfs (root); skipped (77) where it cannot.
 reef_pytest(faults_full_disk check_full_disk.py $<TARGET_FILE:ex3>)
 set_tests_properties(faults_full_disk PROPERTIES SKIP_RETURN_CODE 77)

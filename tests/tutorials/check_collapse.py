@@ -19,16 +19,10 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from reeftest import ENV, check, close, finish, run  # noqa: E402
+from reeftest import ENV, TINY_COLLAPSE, check, close, finish, run  # noqa: E402
 
 ex5 = sys.argv[1]
-# 3 mm spheres in a 30 x 15 x 30 mm column (aspect ratio a = 1), linear springs soft
-# enough for dt = 4e-5 s (0.27 of the critical step), friction 0.5.
-SCENE = ["-collapse_length", 0.03, "-collapse_depth", 0.015, "-collapse_height", 0.03, "-collapse_runout", 0.09,
-         "-shape_type", "sphere", "-shape_sphere_radius", 0.0015, "-material_density", 2780,
-         "-contact_type", "linear", "-contact_kn", 2000, "-contact_mu", 0.5, "-contact_damping_ratio", 0.3,
-         "-integrator_local_damping", 0.3, "-dt", 4e-5, "-collapse_relax", 0.2, "-collapse_time", 1.5,
-         "-collapse_pack", 60, "-collapse_profile_times", "0,0.2"]
+SCENE = TINY_COLLAPSE  # 3 mm spheres in a 30 x 15 x 30 mm column (reeftest.py)
 # Keys that describe the collapse; they must not depend on the rank count or on reusing the packing.
 PHYSICS = ["n_particles", "initial_height", "final_height", "runout_length", "repose_angle", "repose_fit_r2",
            "rest_time", "steps", "lost", "mass_initial", "mass_final", "contact_pairs", "wall_contacts"]

@@ -8,6 +8,15 @@ import tempfile
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
            OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl_vader_single_copy_mechanism="none")
 
+# The tiny column collapse of ex5 (check_collapse.py, check_reliability_ex5.py): 3 mm spheres
+# in a 30 x 15 x 30 mm column (aspect ratio a = 1), linear springs soft enough for
+# dt = 4e-5 s (0.27 of the critical step), friction 0.5.
+TINY_COLLAPSE = ["-collapse_length", 0.03, "-collapse_depth", 0.015, "-collapse_height", 0.03, "-collapse_runout", 0.09,
+                 "-shape_type", "sphere", "-shape_sphere_radius", 0.0015, "-material_density", 2780,
+                 "-contact_type", "linear", "-contact_kn", 2000, "-contact_mu", 0.5, "-contact_damping_ratio", 0.3,
+                 "-integrator_local_damping", 0.3, "-dt", 4e-5, "-collapse_relax", 0.2, "-collapse_time", 1.5,
+                 "-collapse_pack", 60, "-collapse_profile_times", "0,0.2"]
+
 
 def run(exe, args, np=1, check=True, mpiexec="mpiexec"):
     """Runs exe with args (list); returns (returncode, stdout+stderr)."""
