@@ -303,7 +303,11 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
                         {"roundness", r.m.roundness}, {"r_ins", r.m.r_ins}};
       }
       for (size_t s = 0; s < o.ls_spacing.size(); ++s) {
-        const int k = o.ls_spacing[s] <= 0 ? 1 : std::max(1, (int)std::round(o.ls_spacing[s] / h));
+        // The largest whole number of voxels not above the spacing asked (2e-4 m of 8e-5 m voxels:
+        // 2, a 160 um grid), so that a run may still ask for that spacing (-shape_ls_spacing coarsens).
+        const int k = o.ls_spacing[s] <= 0 ? 1 : std::max(1, (int)std::floor(o.ls_spacing[s] / h * (1 + 1e-9)));
+        if (o.ls_spacing[s] > 0 && std::fabs(k * h - o.ls_spacing[s]) > 1e-9 * o.ls_spacing[s] && res->empty())
+          PetscCall(PetscPrintf(PETSC_COMM_SELF, "reef-ct: -ct_ls_spacing %g is not a whole number of %g m voxels: the grid is %d voxels, %g m\n", o.ls_spacing[s], h, k, k * h));
         Field     phi;
         Mask      mk;
         if (k == 1) mk = use;

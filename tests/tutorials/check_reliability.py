@@ -228,4 +228,17 @@ with tempfile.TemporaryDirectory() as d:
     lib = library("onevoxel", one, h)
     refused("N14: a 1-voxel grain that no coarser grid can hold names the file and group", lsrun + ["-shape_library", lib, "-shape_ls_spacing", 0.003, "-dt", 1e-8],
             "Shape library", "onevoxel.h5", "group g1", "no interior")
+
+    # N14: reef-ct's default -ct_ls_spacing 2e-4 on 80 um voxels makes a 160 um grid (not 240 um),
+    # says so, and a run may then ask for -shape_ls_spacing 2e-4.
+    scan = P("scan")
+    run(ctgen, ["-output", scan, "-ctgen_nlump", 1, "-ctgen_nstick", 0, "-ctgen_voxel", 8e-5, "-ctgen_dmin", 0.004, "-ctgen_dmax", 0.004, "-ctgen_seed", 1])
+    ctlib = P("ctlib.h5")
+    _, out = run(reefct, ["-input", scan + ".json", "-scheme", "filled", "-ct_library", ctlib, "-morph_pores", 0, "-morph_roundness", 0])
+    with h5py.File(ctlib, "r") as f:
+        sp = float(f["p0001"].attrs["spacing"])
+    check("N14: reef-ct makes the 2-voxel grid (160 um) and says why", abs(sp - 1.6e-4) < 1e-12 and "not a whole number of 8e-05 m voxels" in out, f"spacing {sp}")
+    rc, out = run(ex3, ["-shape_library", ctlib, "-shape_library_as", "ls", "-shape_ls_spacing", 2e-4, "-shape_ls_nodes", 200, "-contact_type", "feng", "-contact_kn", 2e3,
+                        "-n_particles", 2, "-steps", 2, "-dt", 1e-6, "-dt_quiet"], check=False)
+    check("N14: -shape_ls_spacing 2e-4 on that library is accepted", rc == 0 and "deposited 2 grains" in out, out[-600:])
 finish()
