@@ -268,6 +268,12 @@ protected:
   bool           kt_ratio_ = true;
 };
 
+// The cure for a contact found deeper than a law allows, from how fast it is closing: at vn
+// (m/s, > 0 approaching) over a step dt it deepens by vn dt; where that is a sizeable part of
+// the depth the step is too large for the impact, otherwise a smaller -dt would not help (the
+// grains were placed overlapping, or a wall or load presses them through a contact too soft).
+void OverlapCure(double vn, double dt, double depth, char buf[], size_t len);
+
 using ContactLawCreateFn = PetscErrorCode (*)(std::unique_ptr<ContactLaw> *);
 PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create);
 PetscErrorCode ContactLawCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<ContactLaw> *law);

@@ -27,6 +27,9 @@ fails_with("particle outside the domain", ex2, ["-domain_lo", "1,1,1", "-domain_
 fails_with("non-finite state names step and particle", ex3, ["-n_particles", "8", "-generator_velocity", "nan,0,0", "-steps", "5"], "step 1", "not finite")
 fails_with("blow-up is reported", ex2, ["-impact_speed", "500", "-max_velocity", "100"], "unstable", "-max_velocity")
 fails_with("bad wall face", ex3, ["-n_particles", "8", "-wall_box_open", "top"], "top", "xmin, xmax")
+# A contact deeper than the law allows says whether the step is the cause.
+fails_with("grains placed overlapping: a smaller dt would not help", ex2, ["-contact_type", "feng", "-impact_target", "particle", "-impact_gap", "-0.95"],
+           "overlap by", "a smaller -dt would not stop it", "placed overlapping")
 # Rolling resistance (every law): the option at fault and its valid range.
 for law in ("linear", "hertz", "feng"):
     L = ["-contact_type", law, "-contact_rolling_type", "constant"]

@@ -169,7 +169,7 @@ with tempfile.TemporaryDirectory() as d:
     # N13: the restart's scene check knows how pairs reach the law.
     refused("N13: restart with -contact_sphere_analytic 0", small + ["-steps", 10, "-restart", ck, "-contact_sphere_analytic", 0], "law differ",
             "-contact_sphere_analytic", untouched=[ck])
-    refused("N13: restart with -contact_point_depth smooth", small + ["-steps", 10, "-restart", ck, "-contact_point_depth", "smooth"], "law differ", "-contact_point_depth",
+    refused("N13: restart with -contact_point_depth deepest (the default is smooth)", small + ["-steps", 10, "-restart", ck, "-contact_point_depth", "deepest"], "law differ", "-contact_point_depth",
             untouched=[ck])
 
     # N11: -options_left_error stops before the run, not after it.

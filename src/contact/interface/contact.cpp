@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace reef {
@@ -123,6 +124,18 @@ PetscErrorCode ContactLaw::TangentialStiffnessOption(PetscOptionItems *PetscOpti
   PetscFunctionReturn(0);
 }
 
+void OverlapCure(double vn, double dt, double depth, char buf[], size_t len)
+{
+  if (vn * dt > 0.01 * depth)
+    snprintf(buf, len, "it closes at %g m/s, %.3g of its depth per step: the time step is too large for this impact; lower -dt (below %.3g s keeps it under 1 %% a step)", vn,
+             vn * dt / depth, 0.01 * depth / vn);
+  else
+    snprintf(buf, len,
+             "it closes at %g m/s, only %.3g of its depth per step, so a smaller -dt would not stop it: the grains were placed overlapping (a generator or packing), or a wall or a "
+             "load presses them through a contact too soft for it (raise -contact_kn)",
+             vn, vn > 0 ? vn * dt / depth : 0.0);
+}
+
 void RollingTorque(const RollingParams &rp, double roll[3], const double wa[3], const double wb[3], double inv_I, const double n[3], double fn, double kn, double Rr, double dt,
                    double M[3])
 {
@@ -184,11 +197,11 @@ PetscErrorCode ContactLaw::CheckDepth(double ratio, int64_t gid_a, int64_t gid_b
   if (gid_a < 0)
     SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
             "Contact law %s at step %" PetscInt_FMT ": particle %" PetscInt64_FMT " overlaps wall plane %" PetscInt64_FMT " by %g of its size (limit -contact_max_depth %g): the time step is "
-            "too large for this impact (or the particle was placed inside the wall); lower -dt",
+            "too large for this impact (lower -dt), or, where a smaller -dt fails as well, the particle was placed inside the wall or is pressed into it by a load the contact is too soft for (raise -contact_kn)",
             type_.c_str(), step, (PetscInt64)gid_b, (PetscInt64)(-1 - gid_a), ratio, max_depth_);
   SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
           "Contact law %s at step %" PetscInt_FMT ": particles %" PetscInt64_FMT " and %" PetscInt64_FMT " overlap by %g of the smaller size (limit -contact_max_depth %g): the time step is too "
-          "large for this impact (they would pass through each other), or they were placed overlapping; lower -dt",
+          "large for this impact (they would pass through each other: lower -dt), or, where a smaller -dt fails as well, they were placed overlapping or are pressed together by a load the contact is too soft for (raise -contact_kn)",
           type_.c_str(), step, (PetscInt64)gid_a, (PetscInt64)gid_b, ratio, max_depth_);
 }
 

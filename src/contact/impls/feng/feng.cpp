@@ -134,11 +134,16 @@ PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const
       const double dn = dir == 0 ? B.size : A.size; // size of the particle owning the nodes
       for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r, ++m) {
         const double d = rec.d[r];
-        if (!(d <= dmax_ * dn))
+        if (!(d <= dmax_ * dn)) {
+          double vr[3];
+          char   cure[320];
+          RelativeVelocity(A, B, &rec.p[3 * r], vr);
+          const double vn = -(vr[0] * rec.n[3 * r] + vr[1] * rec.n[3 * r + 1] + vr[2] * rec.n[3 * r + 2]);
+          OverlapCure(vn, wk.dt, d, cure, sizeof cure);
           SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
-                  "Contact law feng: a node of particle %" PetscInt64_FMT " is %g deep in %s %" PetscInt64_FMT ", %g of its size (limit -contact_feng_max_depth %g): the time step is too large for "
-                  "this impact, or the particles were placed overlapping; lower -dt",
-                  (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_);
+                  "Contact law feng at step %" PetscInt_FMT ": a node of particle %" PetscInt64_FMT " is %g m deep in %s %" PetscInt64_FMT ", %g of its size (limit -contact_feng_max_depth %g); %s",
+                  wk.step, (PetscInt64)(dir == 0 ? pr.gid_b : pr.gid_a), d, wall ? "wall" : "particle", (PetscInt64)(dir == 0 ? pr.gid_a : pr.gid_b), d / dn, dmax_, cure);
+        }
         const double x = cs_ * d / dn, q = 1 / std::sqrt(1 + x * x), S = x * q;
         const double c = lambda * 2 * kn_ * rec.w[r] / (M_PI * dn);
         if (patches && rec.k[r] > 0) {
@@ -235,9 +240,14 @@ PetscErrorCode ContactFeng::AnalyticPair(ContactPair &pr, const BodyState &A, co
   double       f = 0;
   for (int dir = 0; dir < (wall ? 1 : 2); ++dir) {
     const double dn = dir == 0 ? B.size : A.size, lam = wall ? 1.0 : 0.5;
-    PetscCheck(d <= dmax_ * dn, PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED,
-               "Contact law feng: overlap %g is %g of the particle size (limit -contact_feng_max_depth %g): the time step is too large for this impact, or the particles were placed overlapping; lower -dt", d,
-               d / dn, dmax_);
+    if (!(d <= dmax_ * dn)) {
+      double vr[3];
+      char   cure[320];
+      RelativeVelocity(A, B, p, vr);
+      OverlapCure(-(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]), wk.dt, d, cure, sizeof cure);
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_NOT_CONVERGED, "Contact law feng at step %" PetscInt_FMT ": particles %" PetscInt64_FMT " and %" PetscInt64_FMT " overlap by %g m, %g of the size (limit -contact_feng_max_depth %g); %s",
+              wk.step, (PetscInt64)pr.gid_a, (PetscInt64)pr.gid_b, d, d / dn, dmax_, cure);
+    }
     const double g = lam * 4 * Rs / dn * kn_, X = cs_ * d / dn;
     f += g * d * X / std::sqrt(1 + X * X);
     *pe += pr.share * g * (dn / cs_) * (dn / cs_) * 0.5 * (X * std::sqrt(1 + X * X) - std::asinh(X));
