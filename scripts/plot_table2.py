@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Table 2 over several packings, for one or more builds side by side.
 
-usage: scripts/plot_table2.py --set LABEL DIR [DIR ...] [--set LABEL DIR ...] [-o FIG.png] [--md TABLE.md]
+usage: scripts/plot_table2.py --set LABEL DIR [DIR ...] [--set LABEL DIR ...] [-o FIG.png] [--md TABLE.md] [--title T]
 
 Each DIR is the output folder of one `scripts/calibrate` sweep (its table.csv), one packing
 each (e.g. the same sweep with -- -generator_seed 2, 3). For every set the script prints, per
@@ -28,6 +28,7 @@ def main():
     ap.add_argument("--set", nargs="+", action="append", required=True, metavar=("LABEL", "DIR"))
     ap.add_argument("-o", "--output", help="figure (PNG)")
     ap.add_argument("--md", help="write the table as markdown here too")
+    ap.add_argument("--title", default="Table 2 with the quick grains, three packings per case")
     a = ap.parse_args()
     sets = []
     for s in a.set:
@@ -59,7 +60,7 @@ def main():
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(8, 4.2))
+        fig, ax = plt.subplots(figsize=(8, 4.8))
         x = range(len(cases))
         w = 0.8 / (len(sets) + 1)
         paper = [float(sets[0][1][0][c]["paper_repose_angle"] or "nan") for c in cases]
@@ -71,8 +72,8 @@ def main():
         ax.set_xticks(list(x))
         ax.set_xticklabels([f"{c}\n{sets[0][1][0][c]['changed']}".replace(", ", "\n") for c in cases], fontsize=7)
         ax.set_ylabel("repose angle (deg)")
-        ax.legend(fontsize=8, loc="lower right")
-        ax.set_title("Table 2 with the quick grains, three packings per case")
+        ax.legend(fontsize=8, loc="upper center", ncol=len(sets) + 1, bbox_to_anchor=(0.5, -0.22))
+        ax.set_title(a.title)
         fig.tight_layout()
         fig.savefig(a.output, dpi=120)
         print(f"wrote {a.output}")
