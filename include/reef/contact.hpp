@@ -203,14 +203,19 @@ struct ContactWork {
 
 class ContactLaw : public Object {
 public:
-  virtual PetscErrorCode SetUp() { return 0; }
+  // The options every law has (-contact_mu, -contact_damping_ratio, -contact_kt where the law
+  // has a kt spring, the point laws' -contact_max_depth and -contact_point_depth,
+  // -contact_tangential_stiffness, -contact_rolling_*), read here once for every type, as
+  // KSPSetFromOptions reads -ksp_rtol for every KSP; the type's own in SetFromOptionsType.
+  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) final;
+  virtual PetscErrorCode SetUp() { return CheckCommon(); }
   // Driver setters, PETSc style: called between ContactLawCreateType and
   // ContactLawSetFromOptions, whose options override them. A law takes the
   // values it has a parameter for and ignores the others, so a driver gives
   // its scene's defaults whatever -contact_type the user picks.
   virtual void SetStiffness(double kn, double kt) { (void)kn, (void)kt; } // N/m; kt < 0: the law's default from kn
-  virtual void SetFriction(double mu) { (void)mu; }
-  virtual void SetDampingRatio(double zeta) { (void)zeta; }
+  void         SetFriction(double mu) { mu_ = mu; }
+  void         SetDampingRatio(double zeta) { zeta_ = zeta; }
   virtual void SetElasticModuli(double E, double nu) { (void)E, (void)nu; } // laws derived from the moduli (hertz)
   virtual void SetRestitution(double e) { (void)e; }                        // laws whose damping follows it (hertz)
   // Forces, torques and history update for every pair, once per step.
@@ -237,13 +242,25 @@ public:
   // the time-step check; 0 where the law's pair tangential stiffness does not follow the face.
   virtual double FaceTangentialRatio() const { return 0; }
   // Friction coefficient (0 when frictionless), used to skip rotations that cannot arise.
-  virtual double Friction() const = 0;
+  double Friction() const { return mu_; }
   // The fused sphere path (include/reef/private/spherebatch.hpp): laws that
   // support it return true and fill the batch's outputs.
   virtual bool           HasSphereBatch() const { return false; }
   virtual PetscErrorCode ComputeSphereBatch(struct SphereBatch &) const { return PETSC_ERR_SUP; }
 
 protected:
+  // The type's own options (inside the type's heading), read between the common friction and
+  // damping options and the common ones that take the type's defaults (kt from kn).
+  virtual PetscErrorCode SetFromOptionsType(PetscOptionItems *PetscOptionsObject) { (void)PetscOptionsObject; return 0; }
+  // The default kt (N/m) of a law with a kt spring (2/7 kn); < 0: no -contact_kt (hertz: Mindlin's).
+  virtual double DefaultKt() const { return -1; }
+  // Whether the law reduces a node-path pair to a point (-contact_max_depth, -contact_point_depth).
+  virtual bool PointLaw() const { return false; }
+  // Checks of the common values (setters included), for the laws' SetUp.
+  PetscErrorCode CheckCommon() const;
+  double mu_ = 0.5, zeta_ = 0; // -contact_mu, -contact_damping_ratio
+  double kt_ = -1;             // -contact_kt (laws with a DefaultKt)
+  bool   kt_set_ = false;      // kt given by SetStiffness (else the default)
   // Point laws: -contact_max_depth, the largest overlap (a fraction of the smaller
   // particle's size) before a step is refused, so that an impact too fast for the
   // time step stops the run instead of passing the particles through each other.

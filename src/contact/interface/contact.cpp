@@ -59,6 +59,35 @@ PetscErrorCode NarrowReachFromOptions(MPI_Comm comm, NarrowReach *r)
 const ShapeKindOps &NarrowPhaseKindOps(ShapeKind kind) { return KindOps[(int)kind]; }
 IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind) { return KindOps[(int)kind].kernel; }
 
+PetscErrorCode ContactLaw::SetFromOptions(PetscOptionItems *PetscOptionsObject)
+{
+  PetscFunctionBegin;
+  PetscOptionsHeadBegin(PetscOptionsObject, "Contact law options of every type");
+  PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactLaw", mu_, &mu_, NULL));
+  PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta of the contact dashpot (0 <= zeta < 1)", "ContactLaw", zeta_, &zeta_, NULL));
+  PetscOptionsHeadEnd();
+  PetscCall(SetFromOptionsType(PetscOptionsObject));
+  PetscOptionsHeadBegin(PetscOptionsObject, "Contact law options of every type (tangential, rolling)");
+  if (DefaultKt() >= 0) {
+    if (!kt_set_) kt_ = DefaultKt();
+    PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness of a contact (N/m), default 2/7 kn", "ContactLaw", kt_, &kt_, NULL));
+  }
+  if (PointLaw()) PetscCall(MaxDepthOption(PetscOptionsObject));
+  PetscCall(TangentialStiffnessOption(PetscOptionsObject));
+  PetscCall(RollingOptions(PetscOptionsObject));
+  PetscOptionsHeadEnd();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ContactLaw::CheckCommon() const
+{
+  PetscFunctionBegin;
+  PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
+  PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
+  PetscCheck(DefaultKt() < 0 || (kt_ >= 0 && std::isfinite(kt_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kt must be >= 0 N/m, got %g", prefix_.c_str(), kt_);
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ContactLaw::MaxDepthOption(PetscOptionItems *PetscOptionsObject)
 {
   PetscFunctionBegin;

@@ -37,34 +37,26 @@ namespace {
 
 class ContactFeng : public ContactLaw {
 public:
-  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
+  PetscErrorCode SetFromOptionsType(PetscOptionItems *PetscOptionsObject) override
   {
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Feng energy-conserving contact options");
     PetscCall(PetscOptionsReal("-contact_kn", "Equivalent normal stiffness (N/m)", "ContactFeng", kn_, &kn_, NULL));
-    if (!kt_set_) kt_ = 2.0 / 7.0 * kn_;
-    PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness of a contact (N/m), default 2/7 kn", "ContactFeng", kt_, &kt_, NULL));
     PetscCall(PetscOptionsReal("-contact_cs", "Sigmoid constant c_s of eq. 9", "ContactFeng", cs_, &cs_, NULL));
-    PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactFeng", mu_, &mu_, NULL));
-    PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta of the pair dashpot (0 <= zeta < 1)", "ContactFeng", zeta_, &zeta_, NULL));
     PetscCall(PetscOptionsReal("-contact_feng_max_depth", "Largest node depth, as a fraction of the particle size, before the step is refused", "ContactFeng", dmax_,
                                &dmax_, NULL));
-    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
-    PetscCall(RollingOptions(PetscOptionsObject));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
-  void SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
-  void SetFriction(double mu) override { mu_ = mu; }
-  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
+  double DefaultKt() const override { return 2.0 / 7.0 * kn_; }
+  void   SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
     PetscCheck(kn_ > 0 && std::isfinite(kn_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kn must be a positive stiffness in N/m, got %g", prefix_.c_str(), kn_);
-    PetscCheck(kt_ >= 0 && std::isfinite(kt_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kt must be >= 0 N/m, got %g", prefix_.c_str(), kt_);
+    if (!kt_set_ && kt_ < 0) kt_ = DefaultKt(); // set up without options
+    PetscCall(CheckCommon());
     PetscCheck(cs_ > 0 && std::isfinite(cs_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_cs must be positive, got %g", prefix_.c_str(), cs_);
-    PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
-    PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
     PetscCheck(dmax_ > 0 && dmax_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_feng_max_depth must be in (0, 1], got %g", prefix_.c_str(), dmax_);
     PetscFunctionReturn(0);
   }
@@ -81,7 +73,6 @@ public:
   bool   Damped() const override { return zeta_ > 0; }
   bool   Tangential() const { return mu_ > 0 && kt_ > 0; }
   bool   PerNode() const override { return true; }
-  double Friction() const override { return mu_; }
   // Stiffest curved contact: d/d delta [kn delta S(delta)] <= 1.1 kn for a pair of
   // equal spheres (reduced mass m/2), 2.2 kn on a plane (mass m); both give
   // 2 sqrt(m / (2.2 kn)). The tangential spring adds kt.
@@ -98,8 +89,7 @@ private:
   PetscErrorCode AnalyticPair(ContactPair &pr, const BodyState &A, const BodyState &B, const Intrusions &rec, PetscInt r, ContactWork &wk, double *pe) const;
 
 private:
-  double kn_ = 1e5, kt_ = 2.0 / 7.0 * 1e5, cs_ = 100, mu_ = 0.5, zeta_ = 0, dmax_ = 0.45;
-  bool   kt_set_ = false; // kt given by a setter (else 2/7 kn)
+  double kn_ = 1e5, cs_ = 100, dmax_ = 0.45;
 };
 
 PetscErrorCode ContactFeng::ComputeForces(ContactWork &wk) const

@@ -20,17 +20,12 @@ double DampingRatioFromRestitution(double e)
 
 class ContactHertz : public ContactLaw {
 public:
-  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
+  PetscErrorCode SetFromOptionsType(PetscOptionItems *PetscOptionsObject) override
   {
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Hertz-Mindlin options");
     PetscCall(PetscOptionsReal("-contact_E", "Young's modulus (Pa), used where the material gives none", "ContactHertz", E_, &E_, NULL));
     PetscCall(PetscOptionsReal("-contact_nu", "Poisson's ratio", "ContactHertz", nu_, &nu_, NULL));
-    PetscCall(PetscOptionsReal("-contact_damping_ratio", "Damping ratio zeta of the dashpot on the tangent stiffness", "ContactHertz", zeta_, &zeta_, NULL));
-    PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactHertz", mu_, &mu_, NULL));
-    PetscCall(MaxDepthOption(PetscOptionsObject));
-    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
-    PetscCall(RollingOptions(PetscOptionsObject));
     PetscReal e = -1;
     PetscBool eset;
     PetscCall(PetscOptionsReal("-contact_restitution", "Restitution coefficient; sets the damping ratio as LIGGGHTS does (zeta = -sqrt(5/6) ln e / sqrt(ln^2 e + pi^2))", "ContactHertz", e, &e, &eset));
@@ -42,8 +37,7 @@ public:
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
-  void SetFriction(double mu) override { mu_ = mu; }
-  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
+  bool PointLaw() const override { return true; }
   void SetElasticModuli(double E, double nu) override { E_ = E, nu_ = nu; }
   void SetRestitution(double e) override { zeta_ = e > 0 && e <= 1 ? DampingRatioFromRestitution(e) : -1; } // SetUp reports a bad e
   PetscErrorCode SetUp() override
@@ -51,8 +45,7 @@ public:
     PetscFunctionBegin;
     PetscCheck(E_ > 0 && std::isfinite(E_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_E must be a positive modulus in Pa, got %g", prefix_.c_str(), E_);
     PetscCheck(nu_ > -1 && nu_ < 0.5, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_nu must be in (-1, 0.5), got %g", prefix_.c_str(), nu_);
-    PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
-    PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
+    PetscCall(CheckCommon());
     PetscFunctionReturn(0);
   }
   PetscErrorCode View(PetscViewer v) const override
@@ -65,7 +58,6 @@ public:
   bool   Tangential() const { return mu_ > 0 && tangential_; }
   bool   NeedsHistory() const override { return Tangential() || rolling_.Spring(); }
   bool   Damped() const override { return zeta_ > 0; }
-  double Friction() const override { return mu_; }
   // Rayleigh time step pi R sqrt(rho/G) / (0.1631 nu + 0.8766).
   double CriticalTimeStep(double mass, double R, double E, double nu, double) const override
   {
@@ -99,7 +91,7 @@ public:
 
 
 private:
-  double    E_ = 1e7, nu_ = 0.3, zeta_ = 0, mu_ = 0.5;
+  double    E_ = 1e7, nu_ = 0.3;
   PetscBool tangential_ = PETSC_TRUE;
 };
 

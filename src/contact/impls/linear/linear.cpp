@@ -15,31 +15,23 @@ namespace {
 
 class ContactLinear : public ContactLaw {
 public:
-  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject) override
+  PetscErrorCode SetFromOptionsType(PetscOptionItems *PetscOptionsObject) override
   {
     PetscFunctionBegin;
     PetscOptionsHeadBegin(PetscOptionsObject, "Linear spring-dashpot options");
     PetscCall(PetscOptionsReal("-contact_kn", "Normal stiffness (N/m)", "ContactLinear", kn_, &kn_, NULL));
-    if (!kt_set_) kt_ = 2.0 / 7.0 * kn_;
-    PetscCall(PetscOptionsReal("-contact_kt", "Tangential stiffness (N/m), default 2/7 kn", "ContactLinear", kt_, &kt_, NULL));
-    PetscCall(PetscOptionsReal("-contact_damping_ratio", "Normal damping ratio zeta (0 <= zeta < 1)", "ContactLinear", zeta_, &zeta_, NULL));
-    PetscCall(PetscOptionsReal("-contact_mu", "Coulomb friction coefficient", "ContactLinear", mu_, &mu_, NULL));
-    PetscCall(MaxDepthOption(PetscOptionsObject));
-    PetscCall(TangentialStiffnessOption(PetscOptionsObject));
-    PetscCall(RollingOptions(PetscOptionsObject));
     PetscOptionsHeadEnd();
     PetscFunctionReturn(0);
   }
-  void SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
-  void SetFriction(double mu) override { mu_ = mu; }
-  void SetDampingRatio(double zeta) override { zeta_ = zeta; }
+  double DefaultKt() const override { return 2.0 / 7.0 * kn_; }
+  bool   PointLaw() const override { return true; }
+  void   SetStiffness(double kn, double kt) override { kn_ = kn, kt_ = kt, kt_set_ = kt >= 0; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
     PetscCheck(kn_ > 0 && std::isfinite(kn_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kn must be a positive stiffness in N/m, got %g", prefix_.c_str(), kn_);
-    PetscCheck(kt_ >= 0 && std::isfinite(kt_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_kt must be >= 0 N/m, got %g", prefix_.c_str(), kt_);
-    PetscCheck(zeta_ >= 0 && zeta_ < 1, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_damping_ratio must be in [0, 1), got %g", prefix_.c_str(), zeta_);
-    PetscCheck(mu_ >= 0 && std::isfinite(mu_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%scontact_mu must be >= 0, got %g", prefix_.c_str(), mu_);
+    if (!kt_set_ && kt_ < 0) kt_ = DefaultKt(); // set up without options
+    PetscCall(CheckCommon());
     PetscFunctionReturn(0);
   }
   PetscErrorCode View(PetscViewer v) const override
@@ -52,7 +44,6 @@ public:
   bool   Tangential() const { return mu_ > 0 && kt_ > 0; }
   bool   NeedsHistory() const override { return Tangential() || rolling_.Spring(); }
   bool   Damped() const override { return zeta_ > 0; }
-  double Friction() const override { return mu_; }
   double CriticalTimeStep(double mass, double, double, double, double) const override
   {
     const double mstar = 0.5 * mass, w = std::sqrt(kn_ / mstar);
@@ -82,8 +73,7 @@ public:
 
 
 private:
-  double kn_ = 1e5, kt_ = 0, zeta_ = 0, mu_ = 0.5;
-  bool   kt_set_ = false; // kt given by a setter (else 2/7 kn)
+  double kn_ = 1e5;
 };
 
 } // namespace
