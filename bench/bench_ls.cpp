@@ -234,10 +234,10 @@ static PetscErrorCode Run()
   PetscCheck(diam > 0 && overlap > -0.4 && overlap < 0.4 && overlap != 0 && reps > 0 && norient > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "-diam (m) and -reps, -orientations must be positive and -overlap in (-0.4, 0.4), not 0 (< 0: a gap, a candidate pair that does not touch); got %g, %d, %d, %g", diam,
              (int)reps, (int)norient, overlap);
-  PetscCall(PetscOptionsSetValue(NULL, "-contact_type", "feng"));
-  PetscCall(PetscOptionsSetValue(NULL, "-contact_mu", "0"));
-  std::unique_ptr<ContactLaw> law;
-  PetscCall(ContactLawCreate(PETSC_COMM_SELF, NULL, &law));
+  std::unique_ptr<ContactLaw> law; // frictionless feng unless -contact_type or -contact_mu say otherwise
+  PetscCall(ContactLawCreateType(PETSC_COMM_SELF, NULL, CONTACT_FENG, &law));
+  law->SetFriction(0);
+  PetscCall(ContactLawSetFromOptions(*law));
   PetscCall(law->SetUp());
   std::ostringstream js, cs;
   cs << "series,void_nodes,cells,nodes,records,us_per_contact,force_N,force_error\n";

@@ -17,16 +17,14 @@ Shape options are those of -shape_type sh (-shape_sh_from, -shape_sh_file, -shap
 
 using namespace reef;
 
+// The fit of the -shape_sh_* options; degree >= 0 (the degree study) replaces
+// -shape_sh_degree and takes no surface nodes.
 static PetscErrorCode Fit(PetscInt degree, std::unique_ptr<Shape> *shape)
 {
   PetscFunctionBeginUser;
-  if (degree >= 0) {
-    char v[32];
-    std::snprintf(v, sizeof v, "%d", (int)degree);
-    PetscCall(PetscOptionsSetValue(NULL, "-shape_sh_degree", v));
-  }
   PetscCall(ShapeCreateFromType(PETSC_COMM_WORLD, NULL, SHAPE_SH, shape));
   PetscCheck((*shape)->Type() == SHAPE_SH, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "reef-shfit fits -shape_type sh only, got -shape_type %s", (*shape)->Type().c_str());
+  if (degree >= 0) ShapeSHSetDegree(**shape, (int)degree), ShapeSHSetNodes(**shape, 0);
   PetscCall((*shape)->SetUp());
   PetscFunctionReturn(0);
 }
@@ -82,7 +80,6 @@ static PetscErrorCode Run()
     s << "degree,volume,area,volume_ref,area_ref\n";
     for (PetscInt N = 1; N <= study; ++N) {
       std::unique_ptr<Shape> sN;
-      PetscCall(PetscOptionsSetValue(NULL, "-shape_sh_nodes", "0"));
       PetscCall(Fit(N, &sN));
       char line[256];
       std::snprintf(line, sizeof line, "%d,%.10g,%.10g,%.10g,%.10g\n", (int)N, sN->Template()->volume, sN->Template()->surface_area, Vref, Aref);

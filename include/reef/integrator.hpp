@@ -32,6 +32,9 @@ public:
   virtual PetscErrorCode Correct(ParticleArrays &p, double dt, bool rotate) const = 0;
   // Cundall's non-viscous local damping coefficient (0: none).
   double LocalDamping() const { return local_damping_; }
+  // Driver setter (between IntegratorCreateType and IntegratorSetFromOptions,
+  // whose -integrator_local_damping overrides it).
+  void SetLocalDamping(double alpha) { local_damping_ = alpha; }
   // Applies local damping to the forces in place, once per step.
   void DampForces(ParticleArrays &p) const;
 
@@ -44,6 +47,10 @@ protected:
 using IntegratorCreateFn = PetscErrorCode (*)(std::unique_ptr<Integrator> *);
 PetscErrorCode IntegratorRegister(const char name[], IntegratorCreateFn create);
 PetscErrorCode IntegratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Integrator> *integ);
+// Life cycle in pieces: the type (-integrator_type under prefix, default deftype),
+// then setters, then IntegratorSetFromOptions, whose options override the setters.
+PetscErrorCode IntegratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Integrator> *integ);
+PetscErrorCode IntegratorSetFromOptions(Integrator &integ);
 PetscErrorCode IntegratorCreate_Verlet(std::unique_ptr<Integrator> *);
 PetscErrorCode IntegratorCreate_Euler(std::unique_ptr<Integrator> *);
 

@@ -454,6 +454,12 @@ PetscErrorCode SHLibraryEntry(const ShapeTemplate &t, ShapeLibraryEntry *e);
 // Reads the -shape_sh_* options under prefix into opt, as -shape_type sh does.
 PetscErrorCode SHTemplateOptionsFromOptions(MPI_Comm comm, const char prefix[], SHTemplateOptions *opt, PetscBool *degree_set = nullptr);
 
+// Type setters of -shape_type sh (no-ops on shapes of another type), for drivers:
+// the degree (as -shape_sh_degree given) and the surface node count. Called
+// before SetUp; after ShapeSetFromOptions they take precedence over the options.
+void ShapeSHSetDegree(Shape &shape, int degree);
+void ShapeSHSetNodes(Shape &shape, PetscInt nodes);
+
 PetscErrorCode ShapeCreate_SH(std::unique_ptr<Shape> *);
 
 } // namespace reef

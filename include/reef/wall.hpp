@@ -56,6 +56,8 @@ PetscErrorCode WallSetFromOptions(Wall &wall);
 // Type setters: no-ops on walls of another type.
 void WallBoxSetBounds(Wall &w, const double lo[3], const double hi[3]);
 void WallPlaneSetPlane(Wall &w, const double point[3], const double normal[3]);
+// Faces of a box left open (xmin, xmax, ymin, ymax, zmin, zmax); -wall_box_open replaces them.
+PetscErrorCode WallBoxSetOpen(Wall &w, const std::vector<std::string> &faces);
 // A wall made in code from the given planes (drivers: e.g. a box with a gate, several walls).
 PetscErrorCode WallCreateFromPlanes(MPI_Comm comm, const std::string &name, const std::vector<WallPlane> &planes, std::unique_ptr<Wall> *wall);
 PetscErrorCode WallCreate_Plane(std::unique_ptr<Wall> *);

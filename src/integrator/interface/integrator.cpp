@@ -17,6 +17,12 @@ PetscErrorCode IntegratorRegister(const char name[], IntegratorCreateFn create)
 PetscErrorCode IntegratorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Integrator> *integ)
 { return ObjectCreate(comm, prefix, "-integrator_type", INTEGRATOR_VERLET, "Time integrator", IntegratorList, integ); }
 
+PetscErrorCode IntegratorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Integrator> *integ)
+{ return ObjectCreateType(comm, prefix, "-integrator_type", deftype, "Time integrator", IntegratorList, integ); }
+
+PetscErrorCode IntegratorSetFromOptions(Integrator &integ)
+{ return ObjectSetFromOptions(integ, "Time integrator"); }
+
 PetscErrorCode Integrator::LocalDampingOption(PetscOptionItems *PetscOptionsObject)
 {
   PetscFunctionBegin;

@@ -69,6 +69,8 @@ public:
   const SHTemplateOptions &Options() const { return opt_; }
   PetscBool                DegreeSet() const { return degree_set_; }
   bool                     Table() const { return table_ == 1; }
+  void                     SetDegree(int degree) { opt_.degree = degree, degree_set_ = PETSC_TRUE; }
+  void                     SetNodes(PetscInt nodes) { opt_.nodes = nodes; }
   PetscErrorCode SetUp() override
   {
     PetscFunctionBegin;
@@ -191,6 +193,16 @@ PetscErrorCode SHTemplateOptionsFromOptions(MPI_Comm comm, const char prefix[], 
   PetscCheck(opt->nodes >= 0 && opt->per_cluster > 0, comm, PETSC_ERR_ARG_OUTOFRANGE, "-%sshape_sh_nodes must be >= 0 and -%sshape_sh_nodes_per_cluster > 0", prefix ? prefix : "",
              prefix ? prefix : "");
   PetscFunctionReturn(0);
+}
+
+void ShapeSHSetDegree(Shape &shape, int degree)
+{
+  if (auto *p = dynamic_cast<ShapeSH *>(&shape)) p->SetDegree(degree);
+}
+
+void ShapeSHSetNodes(Shape &shape, PetscInt nodes)
+{
+  if (auto *p = dynamic_cast<ShapeSH *>(&shape)) p->SetNodes(nodes);
 }
 
 PetscErrorCode ShapeCreate_SH(std::unique_ptr<Shape> *s)

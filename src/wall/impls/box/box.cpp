@@ -45,7 +45,8 @@ public:
     for (int a = 0; a < 3; ++a)
       PetscCheck(hi[a] > lo[a], comm_, PETSC_ERR_ARG_OUTOFRANGE, "-%swall_box_hi must exceed -%swall_box_lo in every direction (axis %d: %g <= %g)", prefix_.c_str(), prefix_.c_str(), a,
                  hi[a], lo[a]);
-    bool keep[6] = {true, true, true, true, true, true};
+    bool keep[6];
+    for (int f = 0; f < 6; ++f) keep[f] = set ? true : !open_[f]; // -wall_box_open replaces WallBoxSetOpen
     for (PetscInt i = 0; i < nopen; ++i) {
       const PetscInt f = FaceIndex(open[i]);
       PetscCheck(f >= 0, comm_, PETSC_ERR_ARG_WRONG, "-%swall_box_open: unknown face \"%s\"; valid faces are xmin, xmax, ymin, ymax, zmin, zmax", prefix_.c_str(), open[i]);
@@ -91,9 +92,21 @@ public:
   {
     for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
   }
+  PetscErrorCode SetOpen(const std::vector<std::string> &faces)
+  {
+    PetscFunctionBegin;
+    for (bool &o : open_) o = false;
+    for (const std::string &name : faces) {
+      const PetscInt f = FaceIndex(name.c_str());
+      PetscCheck(f >= 0, comm_, PETSC_ERR_ARG_WRONG, "WallBoxSetOpen: unknown face \"%s\"; valid faces are xmin, xmax, ymin, ymax, zmin, zmax", name.c_str());
+      open_[f] = true;
+    }
+    PetscFunctionReturn(0);
+  }
 
 private:
   double lo_[3] = {0, 0, 0}, hi_[3] = {1, 1, 1};
+  bool   open_[6] = {false, false, false, false, false, false}; // WallBoxSetOpen; -wall_box_open overrides
 };
 
 } // namespace
@@ -101,6 +114,13 @@ private:
 void WallBoxSetBounds(Wall &w, const double lo[3], const double hi[3])
 {
   if (auto *b = dynamic_cast<WallBox *>(&w)) b->SetBounds(lo, hi);
+}
+
+PetscErrorCode WallBoxSetOpen(Wall &w, const std::vector<std::string> &faces)
+{
+  PetscFunctionBegin;
+  if (auto *b = dynamic_cast<WallBox *>(&w)) PetscCall(b->SetOpen(faces));
+  PetscFunctionReturn(0);
 }
 
 PetscErrorCode WallCreate_Box(std::unique_ptr<Wall> *w)
