@@ -10,6 +10,7 @@
 // With -contact_rolling_type epsd the rocking is damped too and the whole pile
 // must be still.
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/reef.hpp>
 
 #include <cmath>
@@ -99,5 +100,5 @@ static void PourPile(const char *rolling)
   PetscOptionsClear(NULL);
 }
 
-TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep) { PourPile(nullptr); }
-TEST(Pile, WithRollingResistanceTheEllipsoidsStopRockingToo) { PourPile("0.05"); }
+TEST(Pile, LevelSetGrainsComeToRestAndDoNotCreep) { reef::test::OptionsGuard opts; PourPile(nullptr); }
+TEST(Pile, WithRollingResistanceTheEllipsoidsStopRockingToo) { reef::test::OptionsGuard opts; PourPile("0.05"); }

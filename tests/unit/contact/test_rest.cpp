@@ -5,6 +5,7 @@
 #include "single.hpp"
 
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 
 #include <cstring>
 
@@ -52,6 +53,7 @@ double Acceleration(const std::vector<Sample> &o, double t0, double t1)
 
 class Rest : public ::testing::Test {
 protected:
+  reef::test::OptionsGuard opts_; // each test in a database of its own
   void SetUp() override { ASSERT_EQ(reef::ReefInitializePackage(), 0); }
 };
 

@@ -10,6 +10,7 @@
 #include "single.hpp"
 
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 
 #include <cstring>
 
@@ -86,6 +87,7 @@ void SlipRollStop(const Opts &shape, const char *law, const char *type, double m
 
 class Rolling : public ::testing::Test {
 protected:
+  reef::test::OptionsGuard opts_; // each test in a database of its own
   void SetUp() override { ASSERT_EQ(reef::ReefInitializePackage(), 0); }
 };
 

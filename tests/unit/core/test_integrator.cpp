@@ -2,6 +2,7 @@
 // its angular momentum (Euler's equations in the body frame), and a harmonic
 // contact has bounded energy error of order (omega dt)^2 with velocity Verlet.
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/integrator.hpp>
 #include <reef/private/rigid.hpp>
 
@@ -26,8 +27,8 @@ void Invariants(const double I[3], const double q[4], const double w[3], double 
 
 TEST(Integrator, TorqueFreeAsymmetricBodyConservesEnergyAndMomentum)
 {
+  test::OptionsGuard opts;
   std::unique_ptr<Integrator> in;
-  PetscOptionsClear(NULL);
   ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
   // Spin near the unstable intermediate axis: the hardest case (Dzhanibekov flips).
   double x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0.05, 10.0, 0.05}, q[4] = {0, 0, 0, 1}, f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
@@ -57,8 +58,8 @@ TEST(Integrator, TorqueFreeAsymmetricBodyConservesEnergyAndMomentum)
 
 TEST(Integrator, VerletHarmonicEnergyErrorIsBounded)
 {
+  test::OptionsGuard opts;
   std::unique_ptr<Integrator> in;
-  PetscOptionsClear(NULL);
   ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
   const double k = 1e4, m = 0.5, omega = std::sqrt(k / m), dt = 0.05 / omega;
   double x[3] = {1e-3, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, f[3] = {-k * 1e-3, 0, 0}, t[3] = {0, 0, 0};
@@ -83,8 +84,8 @@ TEST(Integrator, VerletHarmonicEnergyErrorIsBounded)
 
 TEST(Integrator, LocalDampingOpposesMotion)
 {
+  test::OptionsGuard opts;
   std::unique_ptr<Integrator> in;
-  PetscOptionsClear(NULL);
   PetscOptionsSetValue(NULL, "-integrator_local_damping", "0.3");
   ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
   double x[3] = {0, 0, 0}, v[3] = {1, -1, 0}, w[3] = {0, 0, 2}, q[4] = {0, 0, 0, 1}, f[3] = {10, 10, 10}, t[3] = {0, 0, -4};
@@ -96,7 +97,6 @@ TEST(Integrator, LocalDampingOpposesMotion)
   EXPECT_DOUBLE_EQ(f[1], 13.0); // against the motion: increased
   EXPECT_DOUBLE_EQ(f[2], 10.0); // no motion: unchanged
   EXPECT_DOUBLE_EQ(t[2], -4.0 - 0.3 * 4.0);
-  PetscOptionsClear(NULL);
 }
 
 // Forward Euler on a harmonic oscillator: each step multiplies the energy by
@@ -104,11 +104,10 @@ TEST(Integrator, LocalDampingOpposesMotion)
 // position error after one period is first order in dt.
 TEST(Integrator, EulerHarmonicEnergyGrowthAndFirstOrderError)
 {
+  test::OptionsGuard opts;
   std::unique_ptr<Integrator> in;
-  PetscOptionsClear(NULL);
   PetscOptionsSetValue(NULL, "-integrator_type", "euler");
   ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
-  PetscOptionsClear(NULL);
   EXPECT_EQ(in->Type(), "euler");
   const double k = 1e4, m = 0.5, omega = std::sqrt(k / m), A = 1e-3, T = 2 * M_PI / omega;
   auto period_error = [&](int nsteps, double *energy_ratio) {
@@ -139,11 +138,10 @@ TEST(Integrator, EulerHarmonicEnergyGrowthAndFirstOrderError)
 // by g dt t / 2 (first order), step by step: x_n = g dt^2 n (n - 1) / 2.
 TEST(Integrator, EulerFreeFallIsFirstOrder)
 {
+  test::OptionsGuard opts;
   std::unique_ptr<Integrator> in;
-  PetscOptionsClear(NULL);
   PetscOptionsSetValue(NULL, "-integrator_type", "euler");
   ASSERT_EQ(IntegratorCreate(PETSC_COMM_WORLD, NULL, &in), 0);
-  PetscOptionsClear(NULL);
   const double m = 2, g = -9.81, dt = 1e-4;
   const int    n = 5000;
   double       x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, f[3] = {0, 0, m * g}, t[3] = {0, 0, 0};

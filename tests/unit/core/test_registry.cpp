@@ -1,6 +1,7 @@
 // Registries and options: every interface creates its registered types by
 // name and rejects unknown names with a message listing the valid ones.
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/reef.hpp>
 
 using namespace reef;
@@ -15,9 +16,11 @@ PetscErrorCode Capture(MPI_Comm, int, const char *, const char *, PetscErrorCode
   return PETSC_ERR_ARG_UNKNOWN_TYPE;
 }
 
+// The test's own options database, and its errors captured.
 struct OptionsGuard {
-  OptionsGuard() { PetscOptionsClear(NULL); PetscPushErrorHandler(Capture, NULL); last_error.clear(); }
-  ~OptionsGuard() { PetscPopErrorHandler(); PetscOptionsClear(NULL); }
+  test::OptionsGuard opts;
+  OptionsGuard() { PetscPushErrorHandler(Capture, NULL); last_error.clear(); }
+  ~OptionsGuard() { PetscPopErrorHandler(); }
 };
 
 } // namespace

@@ -1,6 +1,7 @@
 // Whole-simulation checks through the library API: energy conservation,
 // what a scene skips, and the errors of bad input.
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/reef.hpp>
 
 #include <cmath>
@@ -16,9 +17,9 @@ PetscErrorCode Capture(MPI_Comm, int, const char *, const char *, PetscErrorCode
   return n;
 }
 
+// Sets options in the database of the test's OptionsGuard.
 void SetOptions(std::initializer_list<std::pair<const char *, const char *>> opts)
 {
-  PetscOptionsClear(NULL);
   for (auto &o : opts) PetscOptionsSetValue(NULL, o.first, o.second);
 }
 
@@ -40,6 +41,7 @@ double TotalEnergy(Sim &sim)
 // energy (kinetic + gravity + contact springs) must not drift.
 TEST(Sim, EnergyConservedWithoutDampingOrFriction)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-contact_type", "linear"}, {"-contact_kn", "2e4"}, {"-contact_mu", "0"}, {"-contact_damping_ratio", "0"}, {"-shape_sphere_radius", "0.005"},
               {"-wall_type", "box"}, {"-wall_box_lo", "0,0,0"}, {"-wall_box_hi", "0.06,0.06,0.06"}, {"-generator_n", "27"}, {"-generator_lo", "0.005,0.005,0.005"},
               {"-generator_hi", "0.055,0.055,0.055"}, {"-generator_jitter", "0.8"}, {"-generator_velocity", "0.3,-0.2,-0.4"}, {"-steps", "100000"}});
@@ -68,7 +70,6 @@ TEST(Sim, EnergyConservedWithoutDampingOrFriction)
   EXPECT_GT(contacts, 0);                // collisions did happen
   EXPECT_LT(std::fabs(E1 - E0) / E0, 1e-4);
   EXPECT_LT(maxdev, 1e-4);
-  PetscOptionsClear(NULL);
 }
 
 // A sphere on a 20-degree incline (gravity tilted, floor plane z = 0): with friction the
@@ -77,6 +78,7 @@ TEST(Sim, EnergyConservedWithoutDampingOrFriction)
 // no history is allocated and it slides at g sin(theta) without turning.
 TEST(Sim, FrictionHistoryMakesASphereRollDownAnIncline)
 {
+  test::OptionsGuard opts;
   const double theta = 20 * M_PI / 180, g = 9.81, R = 0.005, T = 0.1, rho = 2650;
   const double m = rho * 4.0 / 3.0 * M_PI * R * R * R, kn = 1e5;
   for (const char *mu : {"0.5", "0"}) {
@@ -117,11 +119,11 @@ TEST(Sim, FrictionHistoryMakesASphereRollDownAnIncline)
     else EXPECT_EQ(p.w[1], 0.0);                                    // nothing turns it
     EXPECT_NEAR(p.x[2], R - m * g * std::cos(theta) / kn, 1e-8);   // it stays on the floor
   }
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, MissingTimeStepIsAnError)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-steps", "10"}});
   ErrorGuard g;
   Sim        sim(PETSC_COMM_WORLD);
@@ -129,11 +131,11 @@ TEST(Sim, MissingTimeStepIsAnError)
   ASSERT_EQ(sim.AddShapeFromOptions(NULL, NULL), 0);
   EXPECT_NE(sim.SetUp(), 0);
   EXPECT_NE(last_error.find("-dt"), std::string::npos) << last_error;
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, MissingRunLengthIsAnError)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "1e-5"}});
   ErrorGuard g;
   Sim        sim(PETSC_COMM_WORLD);
@@ -142,21 +144,21 @@ TEST(Sim, MissingRunLengthIsAnError)
   EXPECT_NE(sim.SetUp(), 0);
   EXPECT_NE(last_error.find("-steps"), std::string::npos) << last_error;
   EXPECT_NE(last_error.find("-t_final"), std::string::npos) << last_error;
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, NegativeTimeStepIsAnError)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "-1e-5"}, {"-steps", "10"}});
   ErrorGuard g;
   Sim        sim(PETSC_COMM_WORLD);
   EXPECT_NE(sim.SetFromOptions(), 0);
   EXPECT_NE(last_error.find("-dt"), std::string::npos) << last_error;
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, TooLargeTimeStepIsAnErrorUnlessForced)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "1e-2"}, {"-steps", "10"}, {"-contact_kn", "1e6"}});
   {
     ErrorGuard g;
@@ -171,11 +173,11 @@ TEST(Sim, TooLargeTimeStepIsAnErrorUnlessForced)
   ASSERT_EQ(sim.SetFromOptions(), 0);
   ASSERT_EQ(sim.AddShapeFromOptions(NULL, NULL), 0);
   EXPECT_EQ(sim.SetUp(), 0);
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, ParticleOutsideDomainIsNamed)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "1e-5"}, {"-steps", "10"}, {"-domain_lo", "0,0,0"}, {"-domain_hi", "1,1,1"}});
   ErrorGuard g;
   Sim        sim(PETSC_COMM_WORLD);
@@ -190,11 +192,11 @@ TEST(Sim, ParticleOutsideDomainIsNamed)
   EXPECT_NE(sim.SetUp(), 0);
   EXPECT_NE(last_error.find("outside the domain"), std::string::npos) << last_error;
   EXPECT_NE(last_error.find("Particle 0"), std::string::npos) << last_error;
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, RemovedParticlesAreCounted)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "1e-5"}, {"-steps", "2000"}, {"-domain_lo", "0,0,0"}, {"-domain_hi", "1,1,1"}, {"-domain_remove_outside", "1"}, {"-gravity", "0,0,0"}});
   Sim sim(PETSC_COMM_WORLD);
   ASSERT_EQ(sim.SetFromOptions(), 0);
@@ -212,11 +214,11 @@ TEST(Sim, RemovedParticlesAreCounted)
   SimStats s;
   ASSERT_EQ(sim.Stats(&s), 0);
   EXPECT_EQ(s.n_particles, 1);
-  PetscOptionsClear(NULL);
 }
 
 TEST(Sim, NonFiniteStateStopsWithStepAndParticle)
 {
+  test::OptionsGuard opts;
   SetOptions({{"-dt", "1e-5"}, {"-steps", "10"}, {"-gravity", "0,0,0"}});
   ErrorGuard g;
   Sim        sim(PETSC_COMM_WORLD);
@@ -233,5 +235,4 @@ TEST(Sim, NonFiniteStateStopsWithStepAndParticle)
   EXPECT_NE(last_error.find("step 1"), std::string::npos) << last_error;
   EXPECT_NE(last_error.find("particle 0"), std::string::npos) << last_error;
   EXPECT_NE(last_error.find("not finite"), std::string::npos) << last_error;
-  PetscOptionsClear(NULL);
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/ls.hpp>
 
 #include <memory>
@@ -28,7 +29,8 @@ inline std::unique_ptr<ContactLaw> Feng(const char *prefix, double kn, double mu
     EXPECT_EQ(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng), 0);
     reg = true;
   }
-  char opt[64], val[64];
+  test::OptionsGuard opts; // the law's options are read here and gone after
+  char               opt[64], val[64];
   auto set = [&](const char *name, double v) {
     snprintf(opt, sizeof(opt), "-%s%s", prefix, name), snprintf(val, sizeof(val), "%.17g", v);
     PetscOptionsSetValue(NULL, opt, val);

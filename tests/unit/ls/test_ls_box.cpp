@@ -4,6 +4,7 @@
 // the law reports) is a constant of the motion; velocity Verlet keeps it to
 // O((omega dt)^2) without drift, so a 1 s run must stay within 1e-2.
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
 #include <reef/reef.hpp>
 
 #include <chrono>
@@ -13,9 +14,9 @@ using namespace reef;
 
 namespace {
 
+// Sets options in the database of the test's OptionsGuard.
 void SetOptions(std::initializer_list<std::pair<const char *, const char *>> opts)
 {
-  PetscOptionsClear(NULL);
   for (auto &o : opts) PetscOptionsSetValue(NULL, o.first, o.second);
 }
 
@@ -25,6 +26,7 @@ double Total(const SimStats &s) { return s.kinetic + s.potential_gravity + s.pot
 
 TEST(LSBox, EnergyConservedOverOneSecond)
 {
+  test::OptionsGuard opts;
   ASSERT_EQ(ReefInitializePackage(), 0); // registers ls and feng
   // Ellipsoids 3 x 2.4 x 2 mm (semi-axes), 12 cells across the short axis, 300
   // nodes in clusters of 16: coarse on purpose, the node force is the exact
@@ -77,5 +79,4 @@ TEST(LSBox, EnergyConservedOverOneSecond)
   EXPECT_GT(pemax, 1e-3 * E0); // and the contact potential takes part in the balance
   EXPECT_LT(maxdev, 1e-2);
   EXPECT_LT(std::fabs(Total(s1) - E0) / E0, 1e-2);
-  PetscOptionsClear(NULL);
 }
