@@ -1,48 +1,22 @@
-// Shape-library files, the geometry layer's readers and checks, and the RF-SH statistics.
+// Shape-library files and the RF-SH statistics (the geometry layer: tests/unit/geom).
 #include <reef/ls.hpp>
 #include <reef/rfsh.hpp>
 #include <reef/sim.hpp>
 
 #include <gtest/gtest.h>
+#include "options_guard.hpp"
+#include "testfiles.hpp"
 
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <random>
 
 using namespace reef;
+using test::ErrorOf;
+using test::WriteText;
 
 namespace {
 
-std::string Tmp(const std::string &name)
-{
-  static std::string dir;
-  if (dir.empty()) {
-    char t[] = "/tmp/reef_rfsh_XXXXXX";
-    dir      = mkdtemp(t);
-  }
-  return dir + "/" + name;
-}
-
-struct Captured {
-  std::string msg;
-};
-PetscErrorCode Capture(MPI_Comm, int, const char *, const char *, PetscErrorCode n, PetscErrorType p, const char *mess, void *ctx)
-{
-  auto *c = (Captured *)ctx;
-  if (p == PETSC_ERROR_INITIAL && mess && c->msg.empty()) c->msg = mess;
-  return n;
-}
-template <class F>
-std::string ErrorOf(F f)
-{
-  Captured c;
-  PetscPushErrorHandler(Capture, &c);
-  PetscErrorCode ierr = f();
-  PetscPopErrorHandler();
-  return ierr ? (c.msg.empty() ? std::string("(error without message)") : c.msg) : std::string();
-}
-void WriteText(const std::string &path, const std::string &s) { std::ofstream(path) << s; }
+std::string Tmp(const std::string &name) { return test::TmpPath("reef_rfsh", name); }
 
 const double Y00 = 0.28209479177387814;
 
@@ -57,13 +31,11 @@ ShapeLibraryEntry SphereSH(const std::string &name, double R, int N, double weig
   return e;
 }
 
-const char *CUBE_OBJ = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
-                       "f 1 4 3\nf 1 3 2\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
-
 } // namespace
 
 TEST(ShapeLibrary, RoundTripAndLoadWithWeights)
 {
+  test::OptionsGuard opts;
   ASSERT_EQ(ReefInitializePackage(), 0);
   std::vector<ShapeLibraryEntry> es;
   es.push_back(SphereSH("a", 2e-3, 4, 3.0));
@@ -144,104 +116,6 @@ TEST(ShapeLibrary, CorruptGroupsAreNamed)
   b.weight = -1;
   e        = ErrorOf([&] { return ShapeLibraryWrite(Tmp("c4.h5"), {b}, {}); });
   EXPECT_NE(e.find("weight -1"), std::string::npos) << e;
-}
-
-TEST(Geom, MeshReadersAndClosedCheck)
-{
-  WriteText(Tmp("cube.obj"), CUBE_OBJ);
-  Mesh m;
-  ASSERT_EQ(MeshRead(Tmp("cube.obj"), "test", &m), 0);
-  EXPECT_DOUBLE_EQ(MeshVolume(m), 1.0);
-  EXPECT_DOUBLE_EQ(MeshArea(m), 6.0);
-  EXPECT_EQ(MeshOpenEdges(m), 0u);
-  for (const char *ext : {"stl", "ply", "obj"}) {
-    const std::string p = Tmp(std::string("cube_w.") + ext);
-    ASSERT_EQ(MeshWrite(p, m), 0);
-    Mesh r;
-    ASSERT_EQ(MeshRead(p, "test", &r), 0) << ext;
-    EXPECT_EQ(r.nv(), 8u) << ext; // STL corners merged
-    EXPECT_NEAR(MeshVolume(r), 1.0, 1e-6) << ext;
-    EXPECT_EQ(MeshOpenEdges(r), 0u) << ext;
-  }
-  // One triangle: read, then refused as open, naming the file.
-  WriteText(Tmp("one.stl"), "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
-  ASSERT_EQ(MeshRead(Tmp("one.stl"), "test", &m), 0);
-  std::string e = ErrorOf([&] { return MeshCheckClosed(m, Tmp("one.stl"), "-shape_ls_file"); });
-  EXPECT_NE(e.find("is open"), std::string::npos) << e;
-  EXPECT_NE(e.find("3 of its edges"), std::string::npos) << e;
-  // The cube without its top: open. A NaN vertex: refused at reading.
-  std::string top(CUBE_OBJ);
-  top = top.substr(0, top.find("f 5 6 7"));
-  WriteText(Tmp("open.obj"), top + "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
-  e = ErrorOf([&] {
-    Mesh o;
-    PetscCall(LSMeshRead(PETSC_COMM_SELF, Tmp("open.obj"), &o));
-    return PetscErrorCode(0);
-  });
-  EXPECT_NE(e.find("open.obj (-shape_ls_file) is open"), std::string::npos) << e;
-  std::string nan(CUBE_OBJ);
-  nan.replace(nan.find("v 1 1 1"), 7, "v 1 nan 1");
-  WriteText(Tmp("nan.obj"), nan);
-  e = ErrorOf([&] { return MeshRead(Tmp("nan.obj"), "-shape_ls_file", &m); });
-  EXPECT_NE(e.find("not three finite numbers"), std::string::npos) << e;
-}
-
-TEST(Geom, LevelSetInputsAreChecked)
-{
-  LSBuildSpec sp;
-  std::shared_ptr<ShapeTemplate> t;
-  // A header announcing 2000^3 nodes: refused against memory, not std::bad_alloc.
-  WriteText(Tmp("huge.reefls"), "reefls 1\nn 2000 2000 2000\norigin 0 0 0\nspacing 1e-4\ndata\n");
-  sp.from = "file", sp.file = Tmp("huge.reefls");
-  std::string e = ErrorOf([&] { return LSTemplateCreate(PETSC_COMM_SELF, sp, &t); });
-  EXPECT_NE(e.find("huge.reefls"), std::string::npos) << e;
-  EXPECT_TRUE(e.find("memory") != std::string::npos || e.find("holds") != std::string::npos) << e;
-  // A grid with a NaN value.
-  {
-    LSGrid<double> g;
-    ASSERT_EQ(LSGridSample([](const Vec3 &p) { return 1e-3 - p.norm(); }, Vec3::Constant(-1e-3), Vec3::Constant(1e-3), 2e-4, 2, &g), 0);
-    g.v[g.Index(5, 5, 5)] = NAN;
-    ASSERT_EQ(LSGridWrite(Tmp("nan.reefls"), g), 0);
-  }
-  sp.file = Tmp("nan.reefls");
-  e       = ErrorOf([&] { return LSTemplateCreate(PETSC_COMM_SELF, sp, &t); });
-  EXPECT_NE(e.find("nan.reefls: grid value"), std::string::npos) << e;
-  EXPECT_NE(e.find("must be finite"), std::string::npos) << e;
-  // Semi-axes with a NaN.
-  sp      = LSBuildSpec();
-  sp.from = "ellipsoid", sp.axes = Vec3(0.003, NAN, 0.001);
-  e       = ErrorOf([&] { return LSTemplateCreate(PETSC_COMM_SELF, sp, &t); });
-  EXPECT_NE(e.find("-shape_ls_axes"), std::string::npos) << e;
-  // A one-triangle STL as a level-set source: named as open.
-  WriteText(Tmp("tri.stl"), "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
-  sp      = LSBuildSpec();
-  sp.from = "mesh", sp.file = Tmp("tri.stl");
-  e       = ErrorOf([&] { return LSTemplateCreate(PETSC_COMM_SELF, sp, &t); });
-  EXPECT_NE(e.find("tri.stl (-shape_ls_file) is open"), std::string::npos) << e;
-}
-
-TEST(Geom, SHSurfaceMeshIsClosedAndHasTheVolume)
-{
-  // Ellipsoid 3:2:1 fitted at degree 12; its mesh volume against 4/3 pi abc.
-  SHSource src;
-  src.what   = "ellipsoid";
-  src.extent = 2e-3;
-  src.ray    = [](const double o[3], const double u[3]) {
-    const double ax[3] = {3e-3, 2e-3, 1e-3};
-    double       qa = 0, qb = 0, qc = -1;
-    for (int i = 0; i < 3; ++i) qa += u[i] * u[i] / (ax[i] * ax[i]), qb += 2 * o[i] * u[i] / (ax[i] * ax[i]), qc += o[i] * o[i] / (ax[i] * ax[i]);
-    return SHRaySample{(-qb + std::sqrt(qb * qb - 4 * qa * qc)) / (2 * qa), 1};
-  };
-  SHTemplateOptions opt;
-  opt.degree = 12, opt.nodes = 0;
-  std::shared_ptr<ShapeTemplate> t;
-  ASSERT_EQ(SHTemplateCreateFromSource(src, opt, &t, nullptr), 0);
-  Mesh m;
-  ASSERT_EQ(SHSurfaceMesh(*static_cast<const SHGeometry *>(t->geometry.get()), 5, &m), 0);
-  EXPECT_EQ(MeshOpenEdges(m), 0u);
-  const double V = 4 * M_PI / 3 * 6e-9;
-  EXPECT_NEAR(MeshVolume(m), V, 0.005 * V);
-  EXPECT_NEAR(t->volume, V, 0.002 * V);
 }
 
 TEST(RFSH, KolmogorovSmirnov)

@@ -1,0 +1,13 @@
+# The geometry layer in every build: meshes, and the level-set and SH parts where those kinds are built.
+set(_libs reef_geom)
+set(_defs)
+foreach(m ls sh)
+  if(TARGET reef_${m})
+    list(APPEND _libs reef_${m})
+    string(TOUPPER ${m} _M)
+    list(APPEND _defs REEF_TEST_HAVE_${_M}=1)
+  endif()
+endforeach()
+reef_gtest(test_geom SOURCES test_geom.cpp LIBS ${_libs})
+target_compile_definitions(test_geom PRIVATE ${_defs})
+reef_check_labels()
