@@ -12,6 +12,7 @@
 The full-size version (84 grains per population, 1,000 generated) is in docs/rfsh.md.
 """
 import json
+import re
 import os
 import shutil
 import struct
@@ -68,9 +69,17 @@ def closed_stl(path):
 if case == "stats":
     lib = source_library()
     out, summ, mdir = os.path.join(work, "gen.h5"), os.path.join(work, "gen.json"), os.path.join(work, "meshes")
-    rfsh(["-source", lib, "-n", 150, "-seed", 3, "-o", out, "-summary", summ, "-mesh_dir", mdir, "-mesh_level", 3, "-rfsh_morph_voxels", 24])
+    _, log = rfsh(["-source", lib, "-n", 150, "-seed", 3, "-o", out, "-summary", summ, "-mesh_dir", mdir, "-mesh_level", 3, "-rfsh_morph_voxels", 24])
     s = json.load(open(summ))
-    check("counts", s["n_generated"] == 150 and s["n_source"] >= 25 and s["n_rejected"] >= 0, f"{s['n_source']} source, {s['n_rejected']} rejected")
+    check("counts", s["n_generated"] == 150 and s["n_source"] >= 25 and len(s["generated"]) == 150 and len(s["source"]) == s["n_source"],
+          f"{s['n_generated']} generated ({len(s['generated'])} listed), {s['n_source']} source ({len(s['source'])} listed)")
+    # Rejected draws: a whole count, the one the run printed, and below the sampler's limit
+    # (50 n + 200 rejections stop the run), at most one per accepted grain for this source.
+    m = re.search(r"(\d+) generated, (\d+) rejected", log)
+    nrej = s["n_rejected"]
+    check("rejected draws as printed", m is not None and isinstance(nrej, int) and (int(m.group(1)), int(m.group(2))) == (s["n_generated"], nrej),
+          f"summary {nrej}, printed {m.group(0) if m else 'nothing'}")
+    check("rejected draws within bounds", isinstance(nrej, int) and 0 <= nrej <= s["n_generated"] < 50 * s["n_generated"] + 200, f"{nrej} rejected for {s['n_generated']} accepted")
     for k in ("equivalent_diameter", "a_yx", "a_zx", "sphericity"):
         check(f"KS {k} p > 0.05", s["ks"][k]["p"] > 0.05, f"D {s['ks'][k]['D']:.3f} p {s['ks'][k]['p']:.3g}")
     check("roundness reported", "p" in s["ks"]["roundness"] and len(s["generated"]) == 150)
