@@ -1,5 +1,9 @@
 # Tutorial tests: run the executables and check their numbers against
 # formulas (scripts use /usr/bin/python3 with numpy and h5py).
+# Labels (README, "Tests"): physics for a check against closed forms or
+# published values, unit for a check of behaviour (files, errors, faults, the
+# viewer), mpi for a test on 2 ranks (PROCESSORS 2), slow above about 20 s;
+# set at the end of this file.
 function(reef_pytest name script)
   add_test(NAME ${name} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "${REEF_TEST_ENV}" TIMEOUT 600)
@@ -62,3 +66,23 @@ reef_pytest(reliability_collapse check_reliability_ex5.py $<TARGET_FILE:ex5>)
 # Mounts a 2 MB tmpfs (root); skipped (77) where it cannot.
 reef_pytest(faults_full_disk check_full_disk.py $<TARGET_FILE:ex3>)
 set_tests_properties(faults_full_disk PROPERTIES SKIP_RETURN_CODE 77)
+
+# Labels. Every test of this folder has at least one (reef_check_labels).
+get_property(_all DIRECTORY PROPERTY TESTS)
+set(_physics)
+foreach(t IN LISTS _all)
+  if(t MATCHES "^(ex1_|ex2_|chung_ooi_)")
+    list(APPEND _physics ${t})
+  endif()
+endforeach()
+reef_labels(LABELS physics TESTS ${_physics})
+reef_labels(LABELS unit TESTS drivers_objects bad_input bad_input_setup faults_signals_restart ex3_wall_removal ex3_viewer_surfaces
+  ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk)
+foreach(t IN LISTS _all)
+  get_property(_p TEST ${t} PROPERTY PROCESSORS)
+  if(_p GREATER 1)
+    reef_labels(LABELS mpi TESTS ${t})
+  endif()
+endforeach()
+reef_labels(LABELS slow TESTS bad_input_setup ex5_tiny_collapse ex5_library_collapse ex3_sleep)
+reef_check_labels()
