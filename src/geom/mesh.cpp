@@ -2,6 +2,7 @@
 // OBJ, OFF) that refuse non-finite or dangling data, the closed-surface check,
 // and writers (STL, PLY, OBJ), all atomic.
 #include <reef/geom.hpp>
+#include <reef/sys.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -335,20 +336,6 @@ PetscErrorCode MeshCheckClosed(const Mesh &m, const std::string &path, const std
 
 // ---- writers
 
-static PetscErrorCode WriteAtomic(const std::string &path, const std::string &data)
-{
-  PetscFunctionBegin;
-  const std::string tmp = path + ".tmp";
-  FILE             *fp  = std::fopen(tmp.c_str(), "wb");
-  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write mesh %s (does the folder exist, is it writable?)", path.c_str());
-  bool ok = std::fwrite(data.data(), 1, data.size(), fp) == data.size();
-  ok      = std::fclose(fp) == 0 && ok;
-  if (!ok) std::remove(tmp.c_str());
-  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Short write to %s (disk full?)", path.c_str());
-  PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", tmp.c_str(), path.c_str());
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode MeshWriteSTL(const std::string &path, const Mesh &m)
 {
   PetscFunctionBegin;
@@ -366,7 +353,7 @@ PetscErrorCode MeshWriteSTL(const std::string &path, const Mesh &m)
     for (int q = 0; q < 3; ++q) rec[q] = (float)(l > 0 ? n[q] / l : 0), rec[3 + q] = (float)a[q], rec[6 + q] = (float)b[q], rec[9 + q] = (float)c[q];
     std::memcpy(&s[84 + 50 * t], rec, 48);
   }
-  PetscCall(WriteAtomic(path, s));
+  PetscCall(WriteFileAtomic(PETSC_COMM_SELF, path, s));
   PetscFunctionReturn(0);
 }
 
@@ -389,7 +376,7 @@ PetscErrorCode MeshWritePLY(const std::string &path, const Mesh &m)
     s.push_back(c);
     s.append(reinterpret_cast<const char *>(q), 12);
   }
-  PetscCall(WriteAtomic(path, s));
+  PetscCall(WriteFileAtomic(PETSC_COMM_SELF, path, s));
   PetscFunctionReturn(0);
 }
 
@@ -401,7 +388,7 @@ static PetscErrorCode MeshWriteOBJ(const std::string &path, const Mesh &m)
   s << "# ReefDEM surface, metres\n";
   for (size_t v = 0; v < m.nv(); ++v) s << "v " << m.x[3 * v] << ' ' << m.x[3 * v + 1] << ' ' << m.x[3 * v + 2] << '\n';
   for (size_t t = 0; t < m.nt(); ++t) s << "f " << m.tri[3 * t] + 1 << ' ' << m.tri[3 * t + 1] + 1 << ' ' << m.tri[3 * t + 2] + 1 << '\n';
-  PetscCall(WriteAtomic(path, s.str()));
+  PetscCall(WriteFileAtomic(PETSC_COMM_SELF, path, s.str()));
   PetscFunctionReturn(0);
 }
 

@@ -1,4 +1,5 @@
 // Volume I/O: raw + JSON header, multi-page TIFF (libtiff), HDF5 (C API, serial use).
+#include <reef/atomicfile.hpp>
 #include <reef/image.hpp>
 #include <reef/sys.hpp>
 
@@ -357,14 +358,12 @@ PetscErrorCode VolumeWriteRaw(const std::string &header, const Volume &vol, cons
   PetscCheck(DtypeBytes(dtype), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "dtype \"%s\"; valid values are uint8, uint16, float32", dtype.c_str());
   std::string raw  = Stem(header) + ".raw";
   std::string rawp = DirName(header) + raw;
-  FILE       *fp   = std::fopen((rawp + ".tmp").c_str(), "wb");
-  PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write %s", rawp.c_str());
   const std::int64_t n   = vol.size();
   const size_t       blk = (size_t)1 << 20;
-  bool               ok  = true;
   const bool         sw  = !HostLittle();
-  if (dtype == "uint16" && !sw) ok = std::fwrite(vol.v.data(), 2, (size_t)n, fp) == (size_t)n;
-  else {
+  PetscCall(WriteStreamAtomic(PETSC_COMM_SELF, rawp, [&](FILE *fp) {
+    bool ok = true;
+    if (dtype == "uint16" && !sw) return std::fwrite(vol.v.data(), 2, (size_t)n, fp) == (size_t)n;
     std::vector<char> buf(blk * 4);
     for (std::int64_t s = 0; s < n && ok; s += (std::int64_t)blk) {
       size_t m = (size_t)std::min<std::int64_t>((std::int64_t)blk, n - s);
@@ -384,10 +383,8 @@ PetscErrorCode VolumeWriteRaw(const std::string &header, const Volume &vol, cons
       }
       ok = std::fwrite(buf.data(), DtypeBytes(dtype), m, fp) == m;
     }
-  }
-  ok = (std::fclose(fp) == 0) && ok;
-  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Short write to %s (disk full?)", rawp.c_str());
-  PetscCheck(std::rename((rawp + ".tmp").c_str(), rawp.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename to %s", rawp.c_str());
+    return ok;
+  }));
   nlohmann::json j;
   j["dims"]       = {vol.n[0], vol.n[1], vol.n[2]};
   j["voxel_size"] = vol.h;

@@ -1,6 +1,7 @@
 // HDF5 snapshots (PetscViewerHDF5, one file per run, one group per output
 // time) with an XDMF sidecar for ParaView, and exact checkpoints.
 #include <reef/private/narrowphase.hpp>
+#include <reef/atomicfile.hpp>
 #include <reef/sim.hpp>
 
 #include <petscviewerhdf5.h>
@@ -419,13 +420,8 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   for (auto &kv : history_.Map()) kv.second.ForEachRow([&](PetscInt, const double *) { rows[1] += 1; });
   PetscCallMPI(MPI_Allreduce(rows, tot, 2, MPI_DOUBLE, MPI_SUM, comm_));
   PetscCall(NamedWrite(comm_, "the checkpoint", "-checkpoint", path + ".tmp", 8.0 * (24 * tot[0] + 7 * tot[1]) + 65536, [&]() {
-    const PetscErrorCode ierr = WriteCheckpointNow(path);
-    if (ierr && rank_ == 0) { // the previous checkpoint stays; the broken new one goes
-      std::remove((path + ".tmp").c_str());
-      RemoveLockFiles(path + ".tmp");
-      TempFileDone(path + ".tmp");
-    }
-    return ierr;
+    // the previous checkpoint stays until the new one is whole; a broken new one goes
+    return WriteAtomic(comm_, path, ".tmp", [&](const std::string &tmp) { return WriteCheckpointNow(tmp); });
   }));
   PetscFunctionReturn(0);
 }
@@ -659,15 +655,13 @@ PetscErrorCode Sim::WriteXdmf()
 // Everything needed to continue bit for bit: the state, the forces of the
 // current state (the next step's first half kick uses them), and the
 // tangential springs. Written to a temporary file, then renamed.
-PetscErrorCode Sim::WriteCheckpointNow(const std::string &path)
+PetscErrorCode Sim::WriteCheckpointNow(const std::string &file)
 {
   PetscViewer v = nullptr;
   ViewerGuard vg{&v};
   PetscFunctionBegin;
   if (!held_) PetscCall(GetFields());
-  const std::string tmp = path + ".tmp";
-  if (rank_ == 0) TempFileAdd(tmp);
-  PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
+  PetscCall(PetscViewerHDF5Open(comm_, file.c_str(), FILE_MODE_WRITE, &v));
   PetscCall(PetscViewerHDF5PushGroup(v, "/checkpoint"));
   const PetscInt n = n_owned_;
   PetscCall(WriteRows(comm_, v, "state", n, 22, [&](PetscInt i, PetscInt k) -> double {
@@ -725,9 +719,6 @@ PetscErrorCode Sim::WriteCheckpointNow(const std::string &path)
   }
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
-  if (rank_ == 0) PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename checkpoint %s to %s", tmp.c_str(), path.c_str());
-  if (rank_ == 0) TempFileDone(tmp);
-  PetscCallMPI(MPI_Barrier(comm_));
   PetscFunctionReturn(0);
 }
 

@@ -1,4 +1,5 @@
 // Package events, registries, option helpers and atomic file output.
+#include <reef/atomicfile.hpp>
 #include <reef/sys.hpp>
 
 #include <algorithm>
@@ -126,23 +127,65 @@ PetscErrorCode ReefFinalize()
   return PetscFinalize();
 }
 
-PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std::string &text)
+std::string AtomicFileBegin(MPI_Comm comm, const std::string &path, const char suffix[])
+{
+  PetscMPIInt rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  const std::string tmp = path + suffix;
+  if (rank == 0) TempFileAdd(tmp);
+  return tmp;
+}
+
+PetscErrorCode AtomicFileEnd(MPI_Comm comm, const std::string &path, const char suffix[], bool ok)
 {
   PetscMPIInt rank;
   PetscFunctionBegin;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
-  if (rank == 0) {
-    const std::string tmp = path + ".tmp";
-    TempFileAdd(tmp);
-    FILE             *fp  = std::fopen(tmp.c_str(), "w");
-    PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write file %s (is the folder there and writable?)", tmp.c_str());
-    const size_t n = std::fwrite(text.data(), 1, text.size(), fp);
-    const int    c = std::fclose(fp);
-    if (n != text.size() || c != 0) std::remove(tmp.c_str()); // leave no half file behind
-    PetscCheck(n == text.size() && c == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing %s failed (disk full?)", tmp.c_str());
-    PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", tmp.c_str(), path.c_str());
-    TempFileDone(tmp);
+  const std::string tmp = path + suffix;
+  if (rank == 0 && !ok) { // leave no half file behind; the target keeps what it had
+    std::remove(tmp.c_str());
+    RemoveLockFiles(tmp);
   }
+  if (rank == 0 && ok) PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Cannot rename %s to %s", tmp.c_str(), path.c_str());
+  if (rank == 0) TempFileDone(tmp);
+  if (comm != PETSC_COMM_SELF) PetscCallMPI(MPI_Barrier(comm)); // the file is there for every rank
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteAtomic(MPI_Comm comm, const std::string &path, const char suffix[], const std::function<PetscErrorCode(const std::string &tmp)> &write)
+{
+  PetscFunctionBegin;
+  const PetscErrorCode ierr = write(AtomicFileBegin(comm, path, suffix));
+  int                  bad  = ierr != 0, any = bad;
+  if (comm != PETSC_COMM_SELF) PetscCallMPI(MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm)); // every rank has written and closed it
+  PetscCall(AtomicFileEnd(comm, path, suffix, !any));
+  PetscCall(ierr);
+  PetscCheck(!any, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing %s%s failed on another rank", path.c_str(), suffix);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteStreamAtomic(MPI_Comm comm, const std::string &path, const std::function<bool(FILE *)> &write)
+{
+  PetscMPIInt rank;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  if (rank != 0) PetscFunctionReturn(0);
+  PetscCall(WriteAtomic(PETSC_COMM_SELF, path, ".tmp", [&](const std::string &tmp) -> PetscErrorCode {
+    PetscFunctionBegin;
+    FILE *fp = std::fopen(tmp.c_str(), "wb");
+    PetscCheck(fp, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Cannot write file %s (is the folder there and writable?)", tmp.c_str());
+    const bool ok = write(fp);
+    const int  c  = std::fclose(fp);
+    PetscCheck(ok && c == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Writing %s failed (disk full?)", tmp.c_str());
+    PetscFunctionReturn(0);
+  }));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode WriteFileAtomic(MPI_Comm comm, const std::string &path, const std::string &text)
+{
+  PetscFunctionBegin;
+  PetscCall(WriteStreamAtomic(comm, path, [&](FILE *fp) { return std::fwrite(text.data(), 1, text.size(), fp) == text.size(); }));
   PetscFunctionReturn(0);
 }
 

@@ -1,5 +1,6 @@
 // Shape library files (docs/shape-library.md): the one reader and writer of the
 // HDF5 layout, the builder registry and the loader behind -shape_library.
+#include <reef/atomicfile.hpp>
 #include <reef/shapelib.hpp>
 
 #include <hdf5.h>
@@ -214,7 +215,7 @@ ShapeLibraryWriter::~ShapeLibraryWriter()
 {
   if (file_ >= 0) {
     H5Fclose((hid_t)file_);
-    std::remove((path_ + ".tmp").c_str());
+    AtomicFileEnd(PETSC_COMM_SELF, path_, ".tmp", false);
   }
 }
 
@@ -223,7 +224,7 @@ PetscErrorCode ShapeLibraryWriter::Open(const std::string &path, const std::map<
   PetscFunctionBegin;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   path_ = path;
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = AtomicFileBegin(PETSC_COMM_SELF, path, ".tmp");
   if (append && access(path.c_str(), F_OK) == 0) {
     FILE *in = std::fopen(path.c_str(), "rb"), *out = std::fopen(tmp.c_str(), "wb");
     PetscCheck(in && out, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Shape library %s: cannot copy it to %s to append (is the folder writable?)", path.c_str(), tmp.c_str());
@@ -304,10 +305,8 @@ PetscErrorCode ShapeLibraryWriter::Close()
   if (file_ < 0) PetscFunctionReturn(0);
   const herr_t e = H5Fclose((hid_t)file_);
   file_          = -1;
-  const std::string tmp = path_ + ".tmp";
-  if (e < 0) std::remove(tmp.c_str());
+  PetscCall(AtomicFileEnd(PETSC_COMM_SELF, path_, ".tmp", e >= 0));
   PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Shape library %s: closing the file failed (disk full?)", path_.c_str());
-  PetscCheck(std::rename(tmp.c_str(), path_.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Shape library: cannot rename %s to %s", tmp.c_str(), path_.c_str());
   PetscFunctionReturn(0);
 }
 
