@@ -1,5 +1,6 @@
 // Run control: the run length, SIGTERM/SIGINT, the scene a checkpoint belongs
 // to (with the documented -restart_allow overrides), and the final-state CSV.
+#include <reef/runcontrol.hpp>
 #include <reef/sim.hpp>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
+#include <time.h>
 
 namespace reef {
 
@@ -64,14 +66,35 @@ const char *kSceneParts[] = {"shapes", "particles", "law", "material", "walls", 
 
 struct sigaction old_term, old_int;
 
+// The one SIGTERM/SIGINT handler (Sim::Run, and drivers between runs): the first
+// signal is remembered, a second kills; the same signal again within a second is one
+// request delivered twice (timeout(1) signals the child and then its process group).
+volatile sig_atomic_t first_signal = 0;
+struct timespec       first_signal_time;
+
 void OnSignal(int sig)
 {
-  if (InterruptSignal()) { // a second signal: stop now
+  struct timespec now;
+  clock_gettime(CLOCK_MONOTONIC, &now); // async-signal-safe
+  if (InterruptSignal()) {
+    if (first_signal == sig && now.tv_sec - first_signal_time.tv_sec < 1) return;
     std::signal(sig, SIG_DFL);
     std::raise(sig);
     return;
   }
+  first_signal = sig, first_signal_time = now;
   SetInterruptSignal(sig);
+}
+
+PetscErrorCode InstallHandler(struct sigaction *was_term, struct sigaction *was_int)
+{
+  struct sigaction sa;
+  PetscFunctionBegin;
+  std::memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  PetscCheck(sigaction(SIGTERM, &sa, was_term) == 0 && sigaction(SIGINT, &sa, was_int) == 0, PETSC_COMM_SELF, PETSC_ERR_SYS, "Cannot install the SIGTERM/SIGINT handler");
+  PetscFunctionReturn(0);
 }
 
 } // namespace
@@ -242,16 +265,28 @@ PetscErrorCode Sim::CheckRunLength()
 PetscErrorCode Sim::CatchSignals(bool on)
 {
   PetscFunctionBegin;
-  if (on) {
-    struct sigaction sa;
-    std::memset(&sa, 0, sizeof(sa));
-    sa.sa_handler = OnSignal;
-    sigemptyset(&sa.sa_mask);
-    PetscCheck(sigaction(SIGTERM, &sa, &old_term) == 0 && sigaction(SIGINT, &sa, &old_int) == 0, PETSC_COMM_SELF, PETSC_ERR_SYS, "Cannot install the SIGTERM/SIGINT handler");
-  } else {
+  if (on) PetscCall(InstallHandler(&old_term, &old_int));
+  else {
     sigaction(SIGTERM, &old_term, nullptr);
     sigaction(SIGINT, &old_int, nullptr);
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode CatchInterruptSignals()
+{
+  PetscFunctionBegin;
+  PetscCall(InstallHandler(nullptr, nullptr));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode InterruptSignalled(MPI_Comm comm, bool *any)
+{
+  int sig = InterruptSignal(), gsig;
+  PetscFunctionBegin;
+  PetscCallMPI(MPI_Allreduce(&sig, &gsig, 1, MPI_INT, MPI_MAX, comm));
+  if (gsig) SetInterruptSignal(gsig);
+  *any = gsig != 0;
   PetscFunctionReturn(0);
 }
 

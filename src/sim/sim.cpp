@@ -1,6 +1,7 @@
 // Sim: options, set-up and the time step; pairs are evaluated by Interactions (src/interaction).
 #include <reef/private/narrowphase.hpp>
 #include <reef/private/rigid.hpp>
+#include <reef/runcontrol.hpp>
 #include <reef/sim.hpp>
 #include <reef/shapelib.hpp>
 
@@ -640,9 +641,8 @@ PetscErrorCode Sim::Run()
     }
   }
   {
-    int sig = InterruptSignal(), gsig;
-    PetscCallMPI(MPI_Allreduce(&sig, &gsig, 1, MPI_INT, MPI_MAX, comm_));
-    if (gsig) SetInterruptSignal(gsig);
+    bool any;
+    PetscCall(InterruptSignalled(comm_, &any)); // every rank knows the signal
   }
   steps_taken_  = step_ - step0;
   wall_seconds_ = MPI_Wtime() - t0;
