@@ -24,6 +24,9 @@ if(TARGET reef_sh AND TARGET reef_image)
   reef_module(reef_rfsh DIRS rfsh DEPENDS reef_sh reef_image)
   list(APPEND REEF_MODULES reef_rfsh)
 endif()
+# Scenes: laboratory tests as objects over Sim (the column collapse of ex5).
+reef_module(reef_scene DIRS scene DEPENDS reef_core)
+list(APPEND REEF_MODULES reef_scene)
 set(REEF_MODULES ${REEF_MODULES} PARENT_SCOPE)
 
 # libreefdem: every module plus the package initialisation that registers all types.

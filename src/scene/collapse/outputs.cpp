@@ -1,0 +1,94 @@
+// The column collapse's results as files: the -summary JSON, the profile and
+// speed CSVs, and the data of the pictures (-collapse_plot PREFIX).
+#include "collapseimpl.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace reef {
+
+std::string ColumnCollapseImpl::SpeedCsv() const
+{
+  std::ostringstream sp;
+  sp.precision(9);
+  sp << "t,phase,mean_speed\n";
+  for (auto &h : r.history) sp << h[0] - r.gate_time << "," << (h[1] == 0 ? "fill" : h[1] == 1 ? "relax" : "collapse") << "," << h[2] << "\n";
+  return sp.str();
+}
+
+// The summary of a collapse that ran (to rest, to -collapse_time, or to a signal).
+PetscErrorCode ColumnCollapseImpl::CompleteSummary(double t_end)
+{
+  const CollapseMeasures &m0 = r.initial, &m = r.final;
+  const CollapseOptions  *c  = &o;
+  json                    j;
+  PetscFunctionBegin;
+  r.n_particles = (PetscInt)parts.size(), r.at_rest = r.rest_time < t_end, r.collapse_time = t_end;
+  r.steps = sim.StepIndex(), r.collapse_steps = sim.StepIndex() - step_gate;
+  r.fill_time = reuse ? 0.0 : r.gate_time - t0_fill - c->relax;
+  j["n_particles"] = r.n_particles, j["n_initial"] = r.n_initial, j["initial_height"] = m0.H_f, j["target_height"] = c->H, j["initial_length"] = c->L, j["depth"] = c->D;
+  j["final_height"] = m.H_f, j["runout_length"] = m.L_f, j["runout_ratio"] = (m.L_f - c->L) / c->L;
+  j["repose_angle"] = m.theta, j["repose_fit_r2"] = m.r2, j["repose_fit_bins"] = m.fit_points, j["crest_x"] = m.x_crest;
+  j["rest_time"] = r.rest_time, j["at_rest"] = r.at_rest, j["collapse_time"] = t_end, j["steps"] = r.steps, j["collapse_steps"] = r.collapse_steps;
+  j["wall_seconds"] = r.wall_seconds;
+  {
+    double cpu;
+    PetscCall(CpuSeconds(comm, &cpu));
+    j["cpu_seconds"] = cpu;
+  }
+  j["lost"] = r.lost, j["mass_initial"] = r.mass_initial, j["mass_final"] = r.mass_final, j["mass_lost"] = r.mass_initial - r.mass_final;
+  j["packing_reused"] = reuse;
+  if (r.stopped_phase == "collapse") j["interrupted_phase"] = "collapse";
+  j["fill_packs"] = r.fill_packs, j["fill_grains"] = r.fill_grains, j["trimmed"] = r.trimmed, j["fill_time"] = r.fill_time, j["gate_time"] = r.gate_time;
+  j["dt"] = sim.Dt(), j["profile_bin"] = sc.bin, j["mean_diameter"] = sc.dmean, j["contact_pairs"] = r.contact_pairs, j["wall_contacts"] = r.wall_contacts, j["ranks"] = size;
+  {
+    SimStats st;
+    PetscCall(sim.Stats(&st));
+    j["asleep"]              = st.n_asleep;            // frozen at the end (-sleep_velocity)
+    j["sleep_pairs_skipped"] = st.sleep_pairs_skipped; // pair evaluations the frozen pairs saved
+  }
+  j["seconds_per_particle_step"] = r.wall_seconds / std::max(1.0, (double)parts.size() * (double)std::max<PetscInt>(1, sim.StepIndex() - (reuse ? step_gate : 0)));
+  if (r.has_fabric) {
+    j["fabric_initial"] = {r.fabric_initial[0], r.fabric_initial[4], r.fabric_initial[8]};
+    j["fabric_final"]   = {r.fabric_final[0], r.fabric_final[4], r.fabric_final[8]};
+  }
+  summary = j;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ColumnCollapse::WriteOutputs()
+{
+  const ColumnCollapseImpl &s = *impl_;
+  const CollapseResults    &r = s.r;
+  const CollapseOptions    *c = &s.o;
+  MPI_Comm                  comm = s.comm;
+  PetscFunctionBegin;
+  if (!s.measured) PetscFunctionReturn(0);
+  if (!c->profile.empty()) PetscCall(WriteFileAtomic(comm, c->profile, r.profile_csv));
+  const std::string speed = s.SpeedCsv();
+  if (!c->speed.empty()) PetscCall(WriteFileAtomic(comm, c->speed, speed));
+  if (c->plot.empty()) PetscFunctionReturn(0);
+  const std::string &pre = c->plot;
+  PetscCall(WriteFileAtomic(comm, pre + "_profile.csv", r.profile_csv));
+  PetscCall(WriteFileAtomic(comm, pre + "_speed.csv", speed));
+  for (auto &vw : r.views) {
+    char name[64];
+    PetscCall(PetscSNPrintf(name, sizeof(name), "_grains_t%.3f.csv", vw.first));
+    PetscCall(WriteFileAtomic(comm, pre + name, vw.second));
+  }
+  if (r.has_fabric) {
+    std::ostringstream o;
+    o << "phase,dx,dy,dz\n";
+    for (auto &d : r.dirs_initial) o << "initial," << d[0] << "," << d[1] << "," << d[2] << "\n";
+    for (auto &d : r.dirs_final) o << "final," << d[0] << "," << d[1] << "," << d[2] << "\n";
+    PetscCall(WriteFileAtomic(comm, pre + "_fabric.csv", o.str()));
+  }
+  std::ostringstream o;
+  o.precision(9);
+  o << "{\"L_i\": " << c->L << ", \"H_i\": " << r.initial.H_f << ", \"H_f\": " << r.final.H_f << ", \"L_f\": " << r.final.L_f << ", \"theta\": " << r.final.theta << ", \"x_crest\": " << r.final.x_crest
+    << ", \"intercept\": " << r.final.intercept << ", \"depth\": " << c->D << ", \"runout\": " << c->runout << "}\n";
+  PetscCall(WriteFileAtomic(comm, pre + "_measures.json", o.str()));
+  PetscFunctionReturn(0);
+}
+
+} // namespace reef
