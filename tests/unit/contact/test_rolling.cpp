@@ -105,7 +105,7 @@ TEST_F(Rolling, LevelSetSphereSlipsRollsAndStops)
 }
 TEST_F(Rolling, SHSphereSlipsRollsAndStops)
 {
-  for (const char *law : {"linear", "feng"}) SlipRollStop(SHSphere(), law, "constant", 0.5, 0.05, 0.3);
+  for (const char *law : {"linear", "hertz", "feng"}) SlipRollStop(SHSphere(), law, "constant", 0.5, 0.05, 0.3);
 }
 TEST_F(Rolling, OtherResistanceAndFriction) { SlipRollStop(SphereShape(), "linear", "constant", 0.3, 0.15, 0.5); }
 
