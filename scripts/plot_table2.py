@@ -4,7 +4,9 @@
 usage: scripts/plot_table2.py --set LABEL DIR [DIR ...] [--set LABEL DIR ...] [-o FIG.png] [--md TABLE.md] [--title T]
 
 Each DIR is the output folder of one `scripts/calibrate` sweep (its table.csv), one packing
-each (e.g. the same sweep with -- -generator_seed 2, 3). For every set the script prints, per
+each (e.g. the same sweep with -- -generator_seed 2, 3). A case missing from a folder (it
+failed there) is left out of that set's mean; an angle whose fit has R^2 below --min_r2 is
+shown in brackets and left out too. For every set the script prints, per
 case, the repose angle of each packing, their mean and standard deviation, the mean runout
 ratio and the grains, beside the paper's angle; and it draws the means with their standard
 deviation against the paper's (docs/collapse.md)."""
@@ -29,6 +31,8 @@ def main():
     ap.add_argument("-o", "--output", help="figure (PNG)")
     ap.add_argument("--md", help="write the table as markdown here too")
     ap.add_argument("--title", default="Table 2 with the quick grains, three packings per case")
+    ap.add_argument("--min_r2", type=float, default=0.5,
+                    help="an angle whose line fit has a lower R^2 (a column that hardly moved) is shown in brackets and left out of the mean")
     a = ap.parse_args()
     sets = []
     for s in a.set:
@@ -43,13 +47,15 @@ def main():
         row = sets[0][1][0][c]
         cells = [c, row["changed"], row["paper_repose_angle"] or "–"]
         for lab, tabs in sets:
-            ang = [float(t[c]["repose_angle"]) for t in tabs if c in t]
+            fits = [(float(t[c]["repose_angle"]), float(t[c]["repose_fit_r2"])) for t in tabs if c in t]
+            ang = [x for x, r2 in fits if r2 >= a.min_r2] or [float("nan")]
             run = [float(t[c]["runout_ratio"]) for t in tabs if c in t]
             grains = sorted({t[c]["n_particles"] for t in tabs if c in t})
             m = statistics.mean(ang)
             sd = statistics.stdev(ang) if len(ang) > 1 else 0.0
+            shown = " / ".join(f"{x:.1f}" if r2 >= a.min_r2 else f"({x:.1f}, R² {r2:.2f})" for x, r2 in fits)
             stats[(lab, c)] = (m, sd)
-            cells += [" / ".join(f"{x:.1f}" for x in ang), f"{m:.1f} ± {sd:.1f}", f"{statistics.mean(run):.2f}", ", ".join(grains)]
+            cells += [shown, f"{m:.1f} ± {sd:.1f}", f"{statistics.mean(run):.2f}", ", ".join(grains)]
         lines.append("| " + " | ".join(cells) + " |")
     text = "\n".join(lines)
     print(text)
