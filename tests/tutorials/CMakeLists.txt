@@ -58,6 +58,11 @@ set_tests_properties(ex5_tiny_collapse PROPERTIES PROCESSORS 2)
 if(TARGET reef-ct AND TARGET reef-ctgen)
   reef_pytest(ex5_library_collapse check_collapse_library.py $<TARGET_FILE_DIR:ex5> ${PROJECT_SOURCE_DIR})
 endif()
+# scripts/calibrate --fit (docs/calibration.md): a stand-in ex5 with a known response, bad input
+# refused before any collapse, and the tiny collapse end to end.
+reef_pytest(calibrate_fit_standin check_calibrate_fit.py fake)
+reef_pytest(calibrate_fit_bad_input check_calibrate_fit.py bad $<TARGET_FILE:ex5>)
+reef_pytest(calibrate_fit_tiny_collapse check_calibrate_fit.py ex5 $<TARGET_FILE:ex5>)
 reef_pytest(ex3_sleep check_sleep.py $<TARGET_FILE:ex3>)
 set_tests_properties(ex3_sleep PROPERTIES PROCESSORS 2)
 # Bad files and inputs, faults (docs/validation.md, "Bad input and faults").
@@ -77,12 +82,13 @@ foreach(t IN LISTS _all)
 endforeach()
 reef_labels(LABELS physics TESTS ${_physics})
 reef_labels(LABELS unit TESTS drivers_objects bad_input bad_input_setup faults_signals_restart ex3_wall_removal ex3_viewer_surfaces
-  ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk)
+  ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk
+  calibrate_fit_standin calibrate_fit_bad_input calibrate_fit_tiny_collapse)
 foreach(t IN LISTS _all)
   get_property(_p TEST ${t} PROPERTY PROCESSORS)
   if(_p GREATER 1)
     reef_labels(LABELS mpi TESTS ${t})
   endif()
 endforeach()
-reef_labels(LABELS slow TESTS bad_input_setup ex5_tiny_collapse ex5_library_collapse ex3_sleep)
+reef_labels(LABELS slow TESTS bad_input_setup ex5_tiny_collapse ex5_library_collapse ex3_sleep calibrate_fit_tiny_collapse)
 reef_check_labels()

@@ -1,0 +1,187 @@
+"""scripts/calibrate --fit (docs/calibration.md).
+
+usage: check_calibrate_fit.py fake             a stand-in ex5 with a known response: a hidden mu is
+                                               recovered, a saturated target gives a one-sided
+                                               interval, an unreachable one is said; a rerun resumes
+       check_calibrate_fit.py bad EX5          bad input stops with a clear message before any collapse
+       check_calibrate_fit.py ex5 EX5          the tiny collapse end to end: fit.json, fit.png and a
+                                               calibrated.opts that runs
+"""
+import json
+import os
+import stat
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(__file__))
+from reeftest import ENV, TINY_COLLAPSE, check, finish, run  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CALIBRATE = os.path.join(ROOT, "scripts", "calibrate")
+
+# The stand-in: repose angle 12 + 22 (1 - exp(-mu / 0.15)) deg (saturates at 34 deg above mu 0.5),
+# plus an offset of the packing (its -generator_seed, kept in the packing file) and a small
+# chaotic part; -help lists what it reads; an option it does not know stops it (exit 2).
+FAKE = r'''#!/usr/bin/python3
+import json, math, os, sys
+KNOWN = {"-contact_mu": "0.7", "-contact_damping_ratio": "0.3", "-generator_seed": "1", "-collapse_packing": "",
+         "-collapse_profile": "", "-output_file": "", "-summary": "", "-collapse_wall_limit": "-1"}
+opts, a, help_ = {}, sys.argv[1:], False
+def take(k, v):
+    if k not in KNOWN:
+        print(f"-options_left_error: option {k} was set but never used; stopped before the run"); sys.exit(2)
+    opts[k] = v
+i = 0
+while i < len(a):
+    if a[i] == "-options_file":
+        for l in open(a[i + 1]):
+            s = l.split("#")[0].split()
+            if s: take(s[0], s[1] if len(s) > 1 else "")
+        i += 2
+    elif a[i] in ("-help", "-options_left_error"):
+        help_ |= a[i] == "-help"; i += 1
+    else:
+        take(a[i], a[i + 1]); i += 2
+if help_:
+    for k, v in KNOWN.items(): print(f"  {k} <{v}>: stand-in option")
+mu = float(opts.get("-contact_mu", 0.7))
+pk = opts["-collapse_packing"]
+if os.path.exists(pk):
+    seed = int(open(pk).read())
+else:
+    seed = int(opts.get("-generator_seed", 1))
+    open(pk, "w").write(str(seed))
+if float(opts.get("-collapse_wall_limit", -1)) >= 0:
+    print("fill: -collapse_wall_limit reached after pack 1"); sys.exit(0)
+off = [0.0, 1.5, -1.0, 0.5, -0.7][seed % 5]
+theta = 12 + 22 * (1 - math.exp(-mu / 0.15)) + off + 0.2 * math.sin(1000 * mu * seed)
+s = {"repose_angle": theta, "repose_fit_r2": 0.95, "runout_ratio": 0.8 + 3 * math.exp(-mu / 0.2), "final_height": 0.04,
+     "at_rest": True, "n_particles": 113, "complete": True}
+json.dump(s, open(opts["-summary"], "w"))
+'''
+
+
+def fit(args, expect=0):
+    p = subprocess.run(["/usr/bin/python3", CALIBRATE] + [str(a) for a in args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True, env=ENV, timeout=1800)
+    print(p.stdout[-1500:])
+    return p.returncode, p.stdout
+
+
+def theta(mu, seeds=(1, 2)):
+    import math
+    off = {1: 1.5, 2: -1.0}
+    return sum(12 + 22 * (1 - math.exp(-mu / 0.15)) + off[s] + 0.2 * math.sin(1000 * mu * s) for s in seeds) / len(seeds)
+
+
+def fake(d):
+    exe = os.path.join(d, "ex5")
+    open(exe, "w").write(FAKE)
+    os.chmod(exe, os.stat(exe).st_mode | stat.S_IXUSR)
+    base = os.path.join(d, "base.opts")
+    open(base, "w").write("# stand-in base\n-contact_mu 0.7\n-contact_damping_ratio 0.3\n")
+    common = ["--vary", "contact_mu=0.05:0.9", "--base", base, "--exe", exe, "--packings", 2, "--budget", 32, "--jobs", 2]
+
+    # A hidden mu = 0.2: the target is the mean over the two packings at 0.2.
+    t = theta(0.2)
+    rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--out", os.path.join(d, "hidden")] + common)
+    r = json.load(open(os.path.join(d, "hidden", "fit.json")))
+    check("hidden mu: ran", rc == 0, out[-300:])
+    check("hidden mu 0.2 recovered within 0.08", r["value"] is not None and abs(r["value"] - 0.2) <= 0.08, f"{r['value']} {r['interval']}")
+    check("its 90 % interval holds 0.2, two-sided", r["interval"][0] <= 0.2 <= r["interval"][1] and not r["one_sided"], str(r["interval"]))
+    check("at most 32 collapses", r["evaluations"] <= 32, str(r["evaluations"]))
+    check("fit.json lists the points with per-packing summaries", len(r["points"]) * 2 == r["evaluations"]
+          and all(len(p["summaries"]) == 2 for p in r["points"]))
+    opts = open(os.path.join(d, "hidden", "calibrated.opts")).read()
+    check("calibrated.opts: the base's mu commented, the fitted one set", "# -contact_mu 0.7" in opts and f"-contact_mu {r['value']:.6g}" in opts)
+    check("fit.png written", os.path.getsize(os.path.join(d, "hidden", "fit.png")) > 10000)
+    # calibrated.opts runs as is (the stand-in reads it like ex5).
+    rc2, _ = run(exe, ["-options_file", os.path.join(d, "hidden", "calibrated.opts"), "-collapse_packing", os.path.join(d, "hidden", "packing-1.h5"),
+                       "-summary", os.path.join(d, "c.json")], check=False)
+    check("calibrated.opts runs", rc2 == 0 and json.load(open(os.path.join(d, "c.json")))["repose_angle"] > 0)
+    # A rerun continues: nothing is run again.
+    rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--out", os.path.join(d, "hidden")] + common)
+    r2 = json.load(open(os.path.join(d, "hidden", "fit.json")))
+    check("rerun resumes (0 collapses run now, same value)", rc == 0 and r2["collapses_run_now"] == 0 and r2["value"] == r["value"],
+          f"{r2['collapses_run_now']} {r2['value']}")
+
+    # In the saturated range: a one-sided interval, mu >= something, upper bound at the box's edge.
+    rc, out = fit(["--fit", "repose_angle=33.9:0.5", "--out", os.path.join(d, "sat")] + common)
+    r = json.load(open(os.path.join(d, "sat", "fit.json")))
+    check("saturated target: one-sided lower bound", rc == 0 and r["one_sided"] and r["kind"] == "lower bound" and r["interval"][1] == 0.9
+          and r["value"] is None, f"{r['kind']} {r['interval']}")
+    check("saturated target: bound in the saturated range", 0.3 <= r["interval"][0] <= 0.8, str(r["interval"]))
+    check("saturated target: the message says >=", "contact_mu >=" in out)
+
+    # Above anything reachable: said, nothing fitted, exit 3, few collapses.
+    rc, out = fit(["--fit", "repose_angle=45", "--out", os.path.join(d, "high")] + common)
+    r = json.load(open(os.path.join(d, "high", "fit.json")))
+    check("unreachable target: exit 3, said", rc == 3 and not r["reachable"] and r["value"] is None and "above anything" in r["message"], r.get("message", ""))
+    check("unreachable target: stopped after the first design", r["evaluations"] <= 12, str(r["evaluations"]))
+    check("unreachable target: no calibrated.opts", not os.path.exists(os.path.join(d, "high", "calibrated.opts")))
+
+
+def bad(d, ex5):
+    base = os.path.join(d, "tiny.opts")
+    write_tiny(base)
+    common = ["--base", base, "--exe", ex5, "--packings", 1, "--budget", 4]
+
+    def refused(name, args, *words):
+        out_dir = os.path.join(d, name.replace(" ", "_"))
+        rc, out = fit(args + ["--out", out_dir] + common)
+        ran = os.path.isdir(os.path.join(out_dir, "evals"))
+        check(f"{name}: refused", rc not in (0, 3) and all(w in out for w in words) and not ran, out[-400:])
+
+    refused("unknown parameter", ["--fit", "repose_angle=25", "--vary", "contact_muu=0.1:0.9"], "unknown parameter contact_muu", "-help")
+    refused("empty range", ["--fit", "repose_angle=25", "--vary", "contact_mu=0.5:0.5"], "range is empty")
+    refused("inverted range", ["--fit", "repose_angle=25", "--vary", "contact_mu=0.9:0.1"], "range is inverted")
+    refused("no range", ["--fit", "repose_angle=25", "--vary", "contact_mu=0.1"], "expected NAME=LO:HI")
+    refused("impossible target", ["--fit", "repose_angle=95", "--vary", "contact_mu=0.1:0.9"], "no collapse can give this")
+    refused("unknown summary", ["--fit", "angle=25", "--vary", "contact_mu=0.1:0.9"], "not a summary that can be fitted")
+    bad_base = os.path.join(d, "bad.opts")
+    open(bad_base, "w").write(open(base).read() + "-contact_kn -5\n")
+    rc, out = fit(["--fit", "repose_angle=25", "--vary", "contact_mu=0.1:0.9", "--out", os.path.join(d, "badbase"),
+                   "--base", bad_base, "--exe", ex5, "--packings", 1, "--budget", 4])
+    check("a base that does not run: refused", rc not in (0, 3) and "the base does not run" in out
+          and not os.path.isdir(os.path.join(d, "badbase", "evals")), out[-400:])
+
+
+def write_tiny(path):
+    with open(path, "w") as f:
+        f.write("# the tiny collapse of tests/tutorials/reeftest.py\n")
+        for k, v in zip(TINY_COLLAPSE[::2], TINY_COLLAPSE[1::2]):
+            f.write(f"{k} {v}\n")
+
+
+def real(d, ex5):
+    base = os.path.join(d, "tiny.opts")
+    write_tiny(base)
+    out_dir = os.path.join(d, "fit")
+    rc, out = fit(["--fit", "repose_angle=24:2", "--vary", "contact_mu=0.1:0.9", "--base", base, "--exe", ex5,
+                   "--packings", 1, "--budget", 5, "--jobs", 1, "--out", out_dir])
+    check("ran (or said unreachable)", rc in (0, 3), out[-300:])
+    r = json.load(open(os.path.join(out_dir, "fit.json")))
+    check("fit.json: 5 collapses at most, one summary each", r["evaluations"] <= 5 and all(len(p["summaries"]) == 1 for p in r["points"]),
+          str(r["evaluations"]))
+    check("fit.json: angles of a collapse", all(5 < p["summaries"][0]["repose_angle"] < 50 for p in r["points"]))
+    check("fit.json: parameter, box", r["parameter"] == "contact_mu" and r["box"]["contact_mu"] == [0.1, 0.9])
+    if rc == 0:
+        lo, hi = r["interval"]
+        check("interval inside the box", 0.1 <= lo <= hi <= 0.9, str(r["interval"]))
+        s = os.path.join(d, "c.json")
+        rc2, _ = run(ex5, ["-options_file", os.path.join(out_dir, "calibrated.opts"), "-collapse_packing", os.path.join(out_dir, "packing-1.h5"),
+                           "-summary", s, "-options_left_error"], check=False)
+        check("calibrated.opts runs with ex5", rc2 == 0 and 0 < json.load(open(s))["repose_angle"] < 60)
+    check("fit.png written", os.path.getsize(os.path.join(out_dir, "fit.png")) > 10000)
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    mode = sys.argv[1]
+    if mode == "fake":
+        fake(tmp)
+    elif mode == "bad":
+        bad(tmp, sys.argv[2])
+    else:
+        real(tmp, sys.argv[2])
+finish()
