@@ -131,7 +131,18 @@ def check_base(args, vary, extra, env):
         fail(f"unknown parameter{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}: ex5 with {args.base} does not read "
              f"{', '.join('-' + u for u in unknown)} (see {args.exe} -options_file {args.base} -help)")
     if p.returncode != 0:
-        tail = "\n".join(l for l in out.splitlines()[-15:] if l.strip())
+        lines = out.splitlines()
+        # PETSc's error message (between its header and the options left), else the log's end.
+        first = next((i for i, l in enumerate(lines) if "PETSC ERROR: ----" in l and "Error Message" in l), None)
+        if first is not None:
+            msg = []
+            for l in lines[first + 1:]:
+                if any(w in l for w in ("WARNING! There are option", "Option left", "See https", "-----")):
+                    break
+                msg.append(l.split("PETSC ERROR:", 1)[-1].strip())
+            tail = "\n".join(m for m in msg if m)
+        else:
+            tail = "\n".join(l for l in lines[-15:] if l.strip())
         fail(f"the base does not run (exit {p.returncode}; {os.path.join(d, 'log.txt')}):\n{tail}")
     shutil.rmtree(d, ignore_errors=True)
 

@@ -143,7 +143,7 @@ def bad(d, ex5):
     open(bad_base, "w").write(open(base).read() + "-contact_kn -5\n")
     rc, out = fit(["--fit", "repose_angle=25", "--vary", "contact_mu=0.1:0.9", "--out", os.path.join(d, "badbase"),
                    "--base", bad_base, "--exe", ex5, "--packings", 1, "--budget", 4])
-    check("a base that does not run: refused", rc not in (0, 3) and "the base does not run" in out
+    check("a base that does not run: refused", rc not in (0, 3) and "the base does not run" in out and "-contact_kn must be a positive" in out
           and not os.path.isdir(os.path.join(d, "badbase", "evals")), out[-400:])
 
 
