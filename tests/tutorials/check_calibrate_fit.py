@@ -105,6 +105,16 @@ def fake(d):
     r2 = json.load(open(os.path.join(d, "hidden", "fit.json")))
     check("rerun resumes (0 collapses run now, same value)", rc == 0 and r2["collapses_run_now"] == 0 and r2["value"] == r["value"],
           f"{r2['collapses_run_now']} {r2['value']}")
+    # An interrupted evaluation (one packing's summary missing) is completed, nothing else rerun.
+    last = os.path.join(d, "hidden", r["points"][-1]["folder"], "p2", "summary.json")
+    os.remove(last)
+    rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--out", os.path.join(d, "hidden")] + common)
+    r3 = json.load(open(os.path.join(d, "hidden", "fit.json")))
+    check("an interrupted evaluation is completed (1 collapse run now, same value)", rc == 0 and r3["collapses_run_now"] == 1
+          and os.path.exists(last) and r3["value"] == r["value"], f"{r3['collapses_run_now']} {r3['value']}")
+    # Other settings in the same folder are refused.
+    rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--out", os.path.join(d, "hidden")] + common[:1] + ["contact_mu=0.05:0.8"] + common[2:])
+    check("another box in the same folder: refused", rc not in (0, 3) and "holds evaluations of another fit" in out)
 
     # In the saturated range: a one-sided interval, mu >= something, upper bound at the box's edge.
     rc, out = fit(["--fit", "repose_angle=33.9:0.5", "--out", os.path.join(d, "sat")] + common)
