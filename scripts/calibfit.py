@@ -59,6 +59,51 @@ def parse_target(s):
     return {"name": name, "value": val, "sd": sd}
 
 
+def read_profile(path):
+    """(x, h) of a deposit's free surface: a CSV x,h, or ex5's t,x,h (the last time); a header is skipped."""
+    rows = []
+    for line in open(path):
+        f = [c.strip() for c in line.split(",")]
+        try:
+            rows.append([float(c) for c in f])
+        except ValueError:
+            continue  # header
+    if not rows or len({len(r) for r in rows}) != 1 or len(rows[0]) not in (2, 3):
+        return None
+    a = np.array(rows)
+    if a.shape[1] == 3:
+        a = a[a[:, 0] == a[:, 0].max()][:, 1:]
+    return a[np.argsort(a[:, 0])]
+
+
+def profile_targets(spec, n):
+    """--profile FILE.csv[:SD]: the measured heights at n stations from the profile's start to its toe."""
+    path, _, sd = spec.partition(":")
+    if not os.path.isfile(path):
+        fail(f"--profile {path} does not exist")
+    a = read_profile(path)
+    if a is None or len(a) < 2:
+        fail(f"--profile {path}: expected rows x,h (or ex5's t,x,h), at least two")
+    if (a[:, 1] < 0).any() or not (a[:, 1] > 0).any():
+        fail(f"--profile {path}: heights must be >= 0, some > 0")
+    sd = float(sd) if sd else 0.002
+    if not sd > 0:
+        fail("--profile: the SD must be > 0")
+    toe = a[a[:, 1] > 0][-1, 0]
+    xs = np.linspace(a[0, 0], toe, n)
+    return [{"name": f"h({x:.4g} m)", "value": float(np.interp(x, a[:, 0], a[:, 1])), "sd": sd, "x": float(x), "unit": "m"} for x in xs]
+
+
+def add_profile(s, path, targets):
+    """The collapse's final heights at the stations of the profile targets, as keys of its summary."""
+    st = [t for t in targets if "x" in t]
+    if st:
+        a = read_profile(path)
+        for t in st:
+            s[t["name"]] = float(np.interp(t["x"], a[:, 0], a[:, 1], left=a[0, 1], right=0.0))
+    return s
+
+
 def parse_vary(s):
     m = re.fullmatch(r"-?([A-Za-z0-9_]+)=([^:]*):(.*)", s)
     if not m:
@@ -385,7 +430,8 @@ def write_opts(args, extra_pairs, margs, path, targets):
         s = l.split("#")[0].split()
         out.append(f"# {l}    (fitted below)" if s and s[0] in keys else l)
     out.append("")
-    out.append("# scripts/calibrate --fit " + " ".join(f"{t['name']}={t['value']}:{t['sd']}" for t in targets))
+    out.append("# scripts/calibrate " + " ".join(f"--fit {t['name']}={t['value']}:{t['sd']}" for t in targets if "x" not in t)
+               + (f" --profile {args.profile}" if args.profile else ""))
     for k, v in extra_pairs:
         if k not in skip:
             out.append(f"{k} {v}".rstrip())
@@ -417,7 +463,8 @@ def plot(fit, margs, path):
                 ax.fill_between(xs, r["m"] - 1.645 * sd, r["m"] + 1.645 * sd, color="C0", alpha=0.2, label="90 % band")
             ax.axhspan(t["value"] - 1.645 * t["sd"], t["value"] + 1.645 * t["sd"], color="C3", alpha=0.2, label="target (90 %)")
             ax.axhline(t["value"], color="C3", lw=1)
-            ax.set_ylabel(f"{t['name']} ({UNITS[t['name']]})" if UNITS[t["name"]] else t["name"])
+            unit = t.get("unit", UNITS.get(t["name"], ""))
+            ax.set_ylabel(f"{t['name']} ({unit})" if unit else t["name"])
             ax.legend(fontsize=6)
         ax, m = axes[nt][j], margs[j]
         dens = np.array(m["density"])
@@ -441,8 +488,10 @@ def main(argv, env):
         argv, extra = argv[:i], argv[i + 1:]
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(here)
-    ap = argparse.ArgumentParser(prog="calibrate --fit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--fit", action="append", required=True, metavar="NAME=VALUE[:SD]")
+    ap = argparse.ArgumentParser(prog="calibrate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fit", action="append", default=[], metavar="NAME=VALUE[:SD]")
+    ap.add_argument("--profile", metavar="FILE.csv[:SD]", help="a measured final profile x,h (m); SD in m, default 0.002")
+    ap.add_argument("--profile_stations", type=int, default=6, help="heights of --profile fitted, from its start to its toe")
     ap.add_argument("--vary", action="append", required=True, metavar="NAME=LO:HI")
     ap.add_argument("--base", default=os.path.join(root, "share/options/collapse/quick.opts"))
     ap.add_argument("--packings", type=int, default=2)
@@ -455,6 +504,12 @@ def main(argv, env):
     ap.add_argument("--out", default="calibration-fit")
     args = ap.parse_args(argv)
     targets = [parse_target(s) for s in args.fit]
+    if args.profile:
+        if args.profile_stations < 2:
+            fail("--profile_stations must be >= 2")
+        targets += profile_targets(args.profile, args.profile_stations)
+    if not targets:
+        fail("nothing to fit: give --fit NAME=VALUE[:SD] or --profile FILE.csv")
     vary = [parse_vary(s) for s in args.vary]
     if len({t["name"] for t in targets}) != len(targets):
         fail("a summary is named twice in --fit")
@@ -523,7 +578,8 @@ def main(argv, env):
                 fail(f"evaluation {os.path.basename(e['dir'])} {e['values']} packing {k}: {how}")
             ran[0] += how == "ran"
         for e in batch:
-            e["summaries"] = [json.load(open(os.path.join(e["dir"], f"p{k}", "summary.json"))) for k in range(1, K + 1)]
+            e["summaries"] = [add_profile(json.load(open(os.path.join(e["dir"], f"p{k}", "summary.json"))),
+                                          os.path.join(e["dir"], f"p{k}", "profile.csv"), targets) for k in range(1, K + 1)]
             print(f"{os.path.basename(e['dir'])}: " + ", ".join(f"{k} {v:.4g}" for k, v in e["values"].items()) + " -> " +
                   ", ".join(f"{t['name']} {np.mean([s[t['name']] for s in e['summaries']]):.4g}" for t in targets), flush=True)
 

@@ -59,6 +59,14 @@ theta = 12 + 22 * (1 - math.exp(-mu / 0.15)) + off + 0.2 * math.sin(1000 * mu * 
 s = {"repose_angle": theta, "repose_fit_r2": 0.95, "runout_ratio": 0.8 + 3 * math.exp(-mu / 0.2), "final_height": 0.04,
      "at_rest": True, "n_particles": 113, "complete": True}
 json.dump(s, open(opts["-summary"], "w"))
+# The final profile: a flat top of 40 mm, then a flank at the repose angle down to the toe.
+if opts.get("-collapse_profile"):
+    toe = 0.05 + 0.05 * s["runout_ratio"]
+    with open(opts["-collapse_profile"], "w") as f:
+        f.write("t,x,h\n")
+        for i in range(60):
+            x = i * 0.0045
+            f.write(f"1.0,{x},{min(0.04, max(0.0, (toe - x) * math.tan(math.radians(theta))))}\n")
 '''
 
 
@@ -115,6 +123,24 @@ def fake(d):
     # Other settings in the same folder are refused.
     rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--out", os.path.join(d, "hidden")] + common[:1] + ["contact_mu=0.05:0.8"] + common[2:])
     check("another box in the same folder: refused", rc not in (0, 3) and "holds evaluations of another fit" in out)
+
+    # A measured profile: the mean of the two packings' final profiles at mu 0.2 (from the stand-in).
+    prof = os.path.join(d, "measured.csv")
+    hs = []
+    for k in (1, 2):
+        pk = os.path.join(d, f"pk{k}")
+        run(exe, ["-options_file", base, "-generator_seed", k, "-contact_mu", 0.2, "-collapse_packing", pk,
+                  "-collapse_profile", pk + ".csv", "-summary", pk + ".json"])
+        hs.append([l.split(",")[1:] for l in open(pk + ".csv").read().split("\n")[1:] if l])
+    with open(prof, "w") as f:
+        f.write("x,h\n")
+        for a, b in zip(*hs):
+            f.write(f"{a[0]},{(float(a[1]) + float(b[1])) / 2}\n")
+    rc, out = fit(["--profile", prof + ":0.002", "--out", os.path.join(d, "profile")] + common)
+    r = json.load(open(os.path.join(d, "profile", "fit.json")))
+    check("profile: mu 0.2 recovered within 0.08, interval holds it", rc == 0 and abs(r["value"] - 0.2) <= 0.08
+          and r["interval"][0] <= 0.2 <= r["interval"][1], f"{r['value']} {r['interval']}")
+    check("profile: six stations fitted", len(r["target"]) == 6 and all(t["name"].startswith("h(") for t in r["target"]))
 
     # In the saturated range: a one-sided interval, mu >= something, upper bound at the box's edge.
     rc, out = fit(["--fit", "repose_angle=33.9:0.5", "--out", os.path.join(d, "sat")] + common)
@@ -184,6 +210,14 @@ def real(d, ex5):
                            "-summary", s, "-options_left_error"], check=False)
         check("calibrated.opts runs with ex5", rc2 == 0 and 0 < json.load(open(s))["repose_angle"] < 60)
     check("fit.png written", os.path.getsize(os.path.join(out_dir, "fit.png")) > 10000)
+    # Another target over the same evaluations: the final profile ex5 wrote at the first point
+    # (t,x,h) as the measured one. Nothing is run again; the profile's mu is the first point's.
+    prof = os.path.join(out_dir, "evals", "e000", "p1", "profile.csv")
+    rc, out = fit(["--profile", prof, "--vary", "contact_mu=0.1:0.9", "--base", base, "--exe", ex5,
+                   "--packings", 1, "--budget", 5, "--jobs", 1, "--out", out_dir])
+    r = json.load(open(os.path.join(out_dir, "fit.json")))
+    check("profile of ex5: read, nothing rerun", rc in (0, 3) and r["collapses_run_now"] == 0 and len(r["target"]) == 6, out[-300:])
+    check("profile of ex5: stations with heights", all(0 <= t["value"] < 0.04 for t in r["target"]), str([t["value"] for t in r["target"]]))
 
 
 with tempfile.TemporaryDirectory() as tmp:
