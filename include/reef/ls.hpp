@@ -423,8 +423,24 @@ struct LSBuildSpec {
 };
 // Reads the -shape_ls_* options under prefix into spec, as -shape_type ls does.
 PetscErrorCode LSBuildSpecFromOptions(MPI_Comm comm, const char prefix[], LSBuildSpec *spec);
-// Builds a complete template in its principal frame.
+// Builds a complete template in its principal frame (LSTemplateBuildParts, then LSTemplateFromParts).
 PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &spec, std::shared_ptr<ShapeTemplate> *t, LSMassProperties *mp = nullptr);
+// What the costly part of a build makes (the template cache stores it, docs/shape-library.md):
+// the final grid in double (origin at the centroid), its mass properties, bounding radius,
+// surface nodes with their clusters and the area they carry. The storage precision and the
+// int8 band are applied by LSTemplateFromParts, which is cheap and deterministic.
+struct LSTemplateParts {
+  LSGrid<double>   grid;
+  LSMassProperties mp;
+  double           bounding_radius = 0, carried = 0;
+  SurfaceNodes     nodes;
+};
+PetscErrorCode LSTemplateBuildParts(MPI_Comm comm, const LSBuildSpec &spec, LSTemplateParts *parts);
+// The template of parts: storage precision and band, name and from of spec.
+PetscErrorCode LSTemplateFromParts(const LSBuildSpec &spec, const LSTemplateParts &parts, std::shared_ptr<ShapeTemplate> *t, LSMassProperties *mp = nullptr);
+// Version of the LS build: raise it whenever a change to the build changes what it makes,
+// so that cached templates of the old build are never served (src/rfsh/templatecache.cpp).
+inline constexpr int LS_BUILD_VERSION = 1;
 // Converts a double grid to the storage precision.
 PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, double band, std::shared_ptr<LSGeometry> *geo);
 

@@ -84,6 +84,15 @@ PetscErrorCode ShapeLibraryReadEntry(const std::string &path, const std::string 
 // options of that shape type are read under prefix (-shape_ls_spacing, -shape_sh_nodes, ...).
 using ShapeLibraryBuildFn = PetscErrorCode (*)(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
 PetscErrorCode ShapeLibraryRegisterBuilder(const char as[], ShapeLibraryBuildFn fn);
+// A representation may also register a builder of all its entries at once (the LS templates'
+// cache, include/reef/templatecache.hpp): ShapeLibraryLoad hands it every entry of the library
+// built in that representation, in file order, and it returns one template per entry.
+using ShapeLibraryBuildManyFn = PetscErrorCode (*)(MPI_Comm comm, const char prefix[], const std::string &path, const std::vector<const ShapeLibraryEntry *> &entries,
+                                                   std::vector<std::shared_ptr<ShapeTemplate>> *t);
+PetscErrorCode ShapeLibraryRegisterBuilderMany(const char as[], ShapeLibraryBuildManyFn fn);
+// One entry through fn; a failure is said with the library's file, the group and rep.
+PetscErrorCode ShapeLibraryBuildOne(MPI_Comm comm, const char prefix[], const std::string &path, const ShapeLibraryEntry &e, const std::string &rep, ShapeLibraryBuildFn fn,
+                                    std::shared_ptr<ShapeTemplate> *t);
 
 struct ShapeLibraryLoadInfo {
   PetscInt    templates = 0;

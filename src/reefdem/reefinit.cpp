@@ -13,6 +13,7 @@
 #if HAVE_REEF_RFSH
   #include <reef/generator.hpp>
   #include <reef/rfsh.hpp>
+  #include <reef/templatecache.hpp>
 #endif
 
 #include <cstdlib>
@@ -47,6 +48,7 @@ PetscErrorCode ReefInitializePackage()
 #if HAVE_REEF_RFSH
   PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SH, ShapeLibraryBuild_SH));
   PetscCall(ShapeLibraryRegisterBuilder(SHAPE_LS, ShapeLibraryBuild_LS));
+  PetscCall(ShapeLibraryRegisterBuilderMany(SHAPE_LS, ShapeLibraryBuildMany_LS));
   PetscCall(GeneratorRegister(GENERATOR_RFSH, GeneratorCreate_RFSH));
 #endif
   PetscFunctionReturn(0);

@@ -1,6 +1,7 @@
 // Builders of shape-library entries as SH or LS templates (-shape_library_as sh|ls).
 #include <reef/ls.hpp>
 #include <reef/rfsh.hpp>
+#include <reef/templatecache.hpp>
 
 namespace reef {
 
@@ -24,7 +25,7 @@ PetscErrorCode ShapeLibraryBuild_SH(MPI_Comm comm, const char prefix[], const Sh
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
+PetscErrorCode ShapeLibraryLSSpec(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, LSBuildSpec *out)
 {
   LSBuildSpec sp;
   PetscFunctionBegin;
@@ -42,6 +43,7 @@ PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const Sh
     sp.radius = e.radius;
   } else {
     // An SH grain as a level set: the exact distance to its closed surface mesh.
+    // (The mesh's resolution is part of LS_BUILD_VERSION: the template cache keys on it.)
     SHCoeffs c;
     c.degree = e.sh_degree;
     c.a      = e.sh_coeffs;
@@ -54,6 +56,15 @@ PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const Sh
     sp.from = "mesh";
     sp.mesh = m;
   }
+  *out = sp;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
+{
+  LSBuildSpec sp;
+  PetscFunctionBegin;
+  PetscCall(ShapeLibraryLSSpec(comm, prefix, e, &sp));
   std::shared_ptr<ShapeTemplate> s;
   PetscCall(LSTemplateCreate(comm, sp, &s));
   *t = s;

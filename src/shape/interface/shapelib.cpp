@@ -482,6 +482,26 @@ PetscErrorCode ShapeLibraryRegisterBuilder(const char as[], ShapeLibraryBuildFn 
   PetscFunctionReturn(0);
 }
 
+namespace {
+std::vector<std::pair<std::string, ShapeLibraryBuildManyFn>> &ManyBuilders()
+{
+  static std::vector<std::pair<std::string, ShapeLibraryBuildManyFn>> b;
+  return b;
+}
+} // namespace
+
+PetscErrorCode ShapeLibraryRegisterBuilderMany(const char as[], ShapeLibraryBuildManyFn fn)
+{
+  PetscFunctionBegin;
+  for (auto &x : ManyBuilders())
+    if (x.first == as) {
+      x.second = fn;
+      PetscFunctionReturn(0);
+    }
+  PetscCallCXX(ManyBuilders().emplace_back(as, fn));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
 {
   PetscInt nodes = 1000;
@@ -495,6 +515,17 @@ PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], cons
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ShapeLibraryBuildOne(MPI_Comm comm, const char prefix[], const std::string &path, const ShapeLibraryEntry &e, const std::string &rep, ShapeLibraryBuildFn fn,
+                                    std::shared_ptr<ShapeTemplate> *t)
+{
+  std::string why;
+  PetscFunctionBegin;
+  // A template that cannot be built is said with its file and group (the builder knows neither).
+  const PetscErrorCode ierr = CallQuietly([&]() { return fn(comm, prefix, e, t); }, &why);
+  PetscCheck(!ierr, comm, ierr, "Shape library %s, group %s (built as %s): %s", path.c_str(), e.name.c_str(), rep.c_str(), why.c_str());
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::string &path, const std::string &as, ShapeLibrary *lib, ShapeLibraryLoadInfo *info)
 {
   std::vector<ShapeLibraryEntry> entries;
@@ -504,23 +535,41 @@ PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::s
   PetscCall(ShapeLibraryRead(path, true, &entries));
   ShapeLibraryLoadInfo in;
   in.as = as;
-  for (auto &e : entries) {
-    const std::string rep = as == "native" ? e.type : as;
+  std::vector<std::string>                    reps(entries.size());
+  std::vector<std::shared_ptr<ShapeTemplate>> built(entries.size());
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const ShapeLibraryEntry &e   = entries[i];
+    const std::string       &rep = reps[i] = as == "native" ? e.type : as;
     if (rep == SHAPE_SH)
       PetscCheck(e.HasSH(), comm, PETSC_ERR_ARG_WRONG, "Shape library %s, group %s: -shape_library_as sh needs SH coefficients (sh_coeffs), the group has type %s without them",
                  path.c_str(), e.name.c_str(), e.type.c_str());
     if (rep == SHAPE_LS)
       PetscCheck(e.HasLS() || e.HasSH() || e.radius > 0, comm, PETSC_ERR_ARG_WRONG,
                  "Shape library %s, group %s: -shape_library_as ls needs a level-set grid, SH coefficients or a sphere radius", path.c_str(), e.name.c_str());
-    ShapeLibraryBuildFn fn = nullptr;
-    for (auto &b : Builders())
-      if (b.first == rep) fn = b.second;
-    PetscCheck(fn, comm, PETSC_ERR_SUP, "Shape library %s, group %s: no builder for representation %s in this build", path.c_str(), e.name.c_str(), rep.c_str());
-    std::shared_ptr<ShapeTemplate> t;
-    std::string                    why;
-    // A template that cannot be built is said with its file and group (the builder knows neither).
-    const PetscErrorCode ierr = CallQuietly([&]() { return fn(comm, prefix, e, &t); }, &why);
-    PetscCheck(!ierr, comm, ierr, "Shape library %s, group %s (built as %s): %s", path.c_str(), e.name.c_str(), rep.c_str(), why.c_str());
+  }
+  // Representations with a builder of many entries at once (a cache of built templates) get all theirs in one call.
+  for (auto &mb : ManyBuilders()) {
+    std::vector<const ShapeLibraryEntry *> es;
+    std::vector<size_t>                    at;
+    for (size_t i = 0; i < entries.size(); ++i)
+      if (reps[i] == mb.first) es.push_back(&entries[i]), at.push_back(i);
+    if (es.empty() || !mb.second) continue;
+    std::vector<std::shared_ptr<ShapeTemplate>> ts;
+    PetscCall(mb.second(comm, prefix, path, es, &ts));
+    PetscCheck(ts.size() == es.size(), comm, PETSC_ERR_PLIB, "Builder of %s made %zu templates for %zu groups", mb.first.c_str(), ts.size(), es.size());
+    for (size_t k = 0; k < at.size(); ++k) built[at[k]] = ts[k];
+  }
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const ShapeLibraryEntry       &e   = entries[i];
+    const std::string             &rep = reps[i];
+    std::shared_ptr<ShapeTemplate> t   = built[i];
+    if (!t) {
+      ShapeLibraryBuildFn fn = nullptr;
+      for (auto &b : Builders())
+        if (b.first == rep) fn = b.second;
+      PetscCheck(fn, comm, PETSC_ERR_SUP, "Shape library %s, group %s: no builder for representation %s in this build", path.c_str(), e.name.c_str(), rep.c_str());
+      PetscCall(ShapeLibraryBuildOne(comm, prefix, path, e, rep, fn, &t));
+    }
     t->name = path + ":/" + e.name;
     in.geometry_bytes += t->geometry_bytes;
     in.node_count += (size_t)t->nodes.size();

@@ -1,11 +1,12 @@
 # Shape libraries, the geometry layer and RF-SH virtual grains: unit tests and the small acceptance runs.
 if(TARGET reef_rfsh)
   reef_gtest(test_rfsh SOURCES test_rfsh.cpp LIBS reefdem)
-  foreach(c stats run errors)
+  foreach(c stats run errors cache)
     add_test(NAME rfsh_${c} COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_rfsh.py $<TARGET_FILE_DIR:reef-rfsh> ${c})
     set_tests_properties(rfsh_${c} PROPERTIES ENVIRONMENT "${REEF_TEST_ENV}" TIMEOUT 300)
   endforeach()
   reef_labels(LABELS unit TESTS rfsh_stats rfsh_run rfsh_errors)
+  reef_labels(LABELS unit mpi TESTS rfsh_cache)
   reef_labels(LABELS slow TESTS rfsh_stats rfsh_run)
 endif()
 reef_check_labels()

@@ -7,6 +7,8 @@
                the library holds one rfsh group per grain, each mesh of -mesh_dir is closed, and the
                meshes themselves work as a source.
   case run:    the generated library loads into ex3 (-shape_library) with shared templates.
+  case cache:  the LS template cache: warm run = cold bit for bit; other options, corrupt or truncated
+               files, another key, -shape_cache none and an unwritable place.
   case errors: empty source, non-star-shaped source, degree above the source's, mixed degrees,
                corrupt group: non-zero exit and a message naming the grain and the cause.
 The full-size version (84 grains per population, 1,000 generated) is in docs/rfsh.md.
@@ -129,6 +131,80 @@ elif case == "run":
     line = [x for x in o.splitlines() if "shape library" in x]
     check("generator rfsh: 10 virtual grains (+ the default sphere) shared by 20 particles", bool(line) and "11 templates shared by 20 particles" in line[0],
           line[0].strip() if line else o[-400:])
+elif case == "cache":
+    # The template cache of a library built as LS: a warm run reads what a cold one built and ends
+    # in the same state to the last digit; other options, a corrupt file or a cache turned off build.
+    lib = source_library(n=12, seed=7)
+    out = os.path.join(work, "gen.h5")
+    rfsh(["-source", lib, "-n", 12, "-seed", 2, "-o", out, "-rfsh_morph_voxels", 16])
+    # 2,500 steps of 50 us: the grains land and touch (18 contacts at the end), so the nodes and grids are used.
+    base = ["-shape_library", out, "-shape_library_as", "ls", "-n_particles", 24, "-steps", 2500, "-dt", 5e-5, "-contact_type", "hertz",
+            "-shape_ls_nodes", 300, "-shape_ls_cells", 12, "-wall_box_hi", "0.05,0.05,0.12", "-generator_hi", "0.05,0.05,0.1", "-shape_cache_view"]
+
+    def ex3(tag, extra=(), np=1):
+        st = os.path.join(work, tag + ".csv")
+        rc, o = run(exe("ex3"), base + list(extra) + ["-final_state", st], np=np, check=False)
+        return rc, o, (open(st).read() if rc == 0 and os.path.exists(st) else None)
+
+    def caches():
+        return sorted(x for x in os.listdir(work) if x.startswith("gen.templates-") and x.endswith(".h5"))
+
+    rc, o1, cold = ex3("cold", ["-summary", os.path.join(work, "cold.json")])
+    check("the grains touch", rc == 0 and json.load(open(os.path.join(work, "cold.json")))["contacts"] > 0)
+    check("cold run builds and writes the cache beside the library", rc == 0 and "built 12 LS templates and wrote them" in o1 and len(caches()) == 1,
+          f"{caches()} {o1[-300:] if rc else ''}")
+    cache = os.path.join(work, caches()[0]) if caches() else ""
+    rc, o2, warm = ex3("warm")
+    check("warm run reads the cache", rc == 0 and "read 12 LS templates" in o2, o2[-300:] if rc else "")
+    check("warm final state = cold, bit for bit", cold is not None and warm == cold)
+    rc, o, other = ex3("nodes", ["-shape_ls_nodes", 250])
+    check("another -shape_ls_nodes builds (its own key)", rc == 0 and "built 12 LS templates" in o and len(caches()) == 2, str(caches()))
+    rc, o, _ = ex3("spacing", ["-shape_ls_cells", 14])
+    check("another -shape_ls_cells builds", rc == 0 and "built 12 LS templates" in o and len(caches()) == 3, str(caches()))
+    # Corrupt: one value of a template's grid changed in place; truncated: half the file.
+    with h5py.File(cache, "r+") as f:
+        d = f["t00003/phi"]
+        d[5] = d[5] + 1e-3
+    rc, o, st = ex3("corrupt")
+    check("corrupt cache: a warning naming it, rebuilt, same state", rc == 0 and "WARNING" in o and cache in o and "checksum" in o and "built 12" in o and st == cold,
+          o[-400:])
+    size = os.path.getsize(cache)
+    with open(cache, "r+b") as f:
+        f.truncate(size // 2)
+    rc, o, st = ex3("truncated")
+    check("truncated cache: a warning naming it, rebuilt, same state", rc == 0 and "WARNING" in o and cache in o and "built 12" in o and st == cold, o[-400:])
+    rc, o, st = ex3("again")
+    check("the rebuilt cache is read again", rc == 0 and "read 12 LS templates" in o and st == cold, o[-300:])
+    # Another file's cache named with -shape_cache FILE: its key is refused.
+    other_cache = [os.path.join(work, x) for x in caches() if os.path.join(work, x) != cache][0]
+    rc, o, st = ex3("wrongkey", ["-shape_cache", other_cache])
+    check("a cache of other options is refused by its key and rebuilt", rc == 0 and "WARNING" in o and "key" in o and st == cold, o[-400:])
+    # Off, and a place that cannot be written.
+    before = caches()
+    rc, o, st = ex3("off", ["-shape_cache", "none"])
+    check("-shape_cache none builds and writes nothing", rc == 0 and "template cache off" in o and caches() == before and st == cold, o[-300:])
+    rc, o, st = ex3("unwritable", ["-shape_cache", "/dev/null/cache/"])
+    check("an unwritable place is a warning, the run goes on", rc == 0 and "WARNING" in o and "not cached" in o and st == cold, o[-400:])
+    d = os.path.join(work, "elsewhere")
+    os.makedirs(d)
+    rc, o, st = ex3("dir", ["-shape_cache", d + "/"])
+    check("-shape_cache DIR/ writes the cache there", rc == 0 and len([x for x in os.listdir(d) if x.startswith("gen.templates-")]) == 1 and st == cold, o[-300:])
+    # Three runs that start together on a cold cache (the cases of a sweep): each builds or reads a
+    # whole file, none fails, all end alike, one cache file and no temporary is left.
+    import subprocess
+    os.remove(cache)
+    from reeftest import ENV
+    procs = [subprocess.Popen([exe("ex3")] + [str(a) for a in base] + ["-final_state", os.path.join(work, f"sweep{i}.csv")], stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, env=ENV) for i in range(3)]
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    states = [open(os.path.join(work, f"sweep{i}.csv")).read() if os.path.exists(os.path.join(work, f"sweep{i}.csv")) else None for i in range(3)]
+    check("three runs at once on a cold cache: all run, all = cold, one whole cache, no temporary",
+          all(p.returncode == 0 for p in procs) and all(st == cold for st in states) and os.path.exists(cache) and
+          not [x for x in os.listdir(work) if ".tmp" in x], " | ".join(o[-200:] for o in outs if "WARNING" in o))
+    # Two ranks: rank 0 reads the cache, every rank gets the same templates.
+    rc, o, st = ex3("mpi2", np=2)
+    rc1, o1b, st1 = ex3("mpi2cold", ["-shape_cache", "none"], np=2)
+    check("two ranks: warm = cold, bit for bit", rc == 0 and rc1 == 0 and "read 12 LS templates" in o and st is not None and st == st1, (o + o1b)[-400:])
 elif case == "errors":
     lib = source_library(n=8, seed=9)
     empty = os.path.join(work, "empty")

@@ -2,13 +2,16 @@
 #include <reef/ls.hpp>
 #include <reef/rfsh.hpp>
 #include <reef/sim.hpp>
+#include <reef/templatecache.hpp>
 
 #include <gtest/gtest.h>
 #include "options_guard.hpp"
 #include "testfiles.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <unistd.h>
 
 using namespace reef;
 using test::ErrorOf;
@@ -230,4 +233,88 @@ TEST(RFSH, MeanAndCovarianceAreReproduced)
   const std::string e = ErrorOf([&] { return RFSHBuildModel(src, o2, &M2); });
   EXPECT_NE(e.find("singular"), std::string::npos) << e;
   EXPECT_NE(e.find("-rfsh_covariance pca"), std::string::npos) << e;
+}
+
+// The cache of LS templates (include/reef/templatecache.hpp): its key follows every build
+// option and the entries' data, and a stored template reads back bit for bit.
+TEST(TemplateCache, KeyFollowsBuildOptionsAndData)
+{
+  std::vector<ShapeLibraryEntry> es = {SphereSH("a", 2e-3, 4, 1.0), SphereSH("b", 1.5e-3, 4, 2.0)};
+  auto ptrs = [&]() { return std::vector<const ShapeLibraryEntry *>{&es[0], &es[1]}; };
+  LSBuildSpec sp;
+  const std::string k0 = TemplateCacheKeyLS(sp, ptrs());
+  EXPECT_EQ(k0.size(), 32u);
+  EXPECT_EQ(TemplateCacheKeyLS(sp, ptrs()), k0);
+  LSBuildSpec o = sp;
+  o.nodes.n = 5000;
+  EXPECT_NE(TemplateCacheKeyLS(o, ptrs()), k0);
+  o = sp, o.cells = 30;
+  EXPECT_NE(TemplateCacheKeyLS(o, ptrs()), k0);
+  o = sp, o.spacing = 1e-4;
+  EXPECT_NE(TemplateCacheKeyLS(o, ptrs()), k0);
+  o = sp, o.nodes.voids = LSVoidNodes::All;
+  EXPECT_NE(TemplateCacheKeyLS(o, ptrs()), k0);
+  o = sp, o.build_spacing = 5e-5;
+  EXPECT_NE(TemplateCacheKeyLS(o, ptrs()), k0);
+  // Storage precision is applied on loading, and weights are not part of a template.
+  o = sp, o.precision = LSPrecision::Float;
+  EXPECT_EQ(TemplateCacheKeyLS(o, ptrs()), k0);
+  es[1].weight = 7;
+  EXPECT_EQ(TemplateCacheKeyLS(sp, ptrs()), k0);
+  es[1].sh_coeffs[3] = 1e-9;
+  EXPECT_NE(TemplateCacheKeyLS(sp, ptrs()), k0);
+  es[1].sh_coeffs[3] = 0, es[1].name = "c";
+  EXPECT_NE(TemplateCacheKeyLS(sp, ptrs()), k0);
+  // Places.
+  EXPECT_EQ(TemplateCachePath("d/lib.h5", "", k0), "d/lib.templates-" + k0.substr(0, 16) + ".h5");
+  EXPECT_EQ(TemplateCachePath("d/lib.h5", "none", k0), "");
+  EXPECT_EQ(TemplateCachePath("d/lib.h5", "/x/", k0), "/x/lib.templates-" + k0.substr(0, 16) + ".h5");
+  EXPECT_EQ(TemplateCachePath("d/lib.h5", "/x/c.h5", k0), "/x/c.h5");
+}
+
+TEST(TemplateCache, RoundTripBitForBitAndRefusals)
+{
+  LSBuildSpec sp;
+  sp.from = "sphere", sp.radius = 1e-3, sp.hollow = 4e-4, sp.cells = 10, sp.nodes.n = 200, sp.nodes.voids = LSVoidNodes::All;
+  std::vector<LSTemplateParts> parts(2);
+  ASSERT_EQ(LSTemplateBuildParts(PETSC_COMM_SELF, sp, &parts[0]), 0);
+  sp.radius = 1.2e-3, sp.hollow = 0;
+  ASSERT_EQ(LSTemplateBuildParts(PETSC_COMM_SELF, sp, &parts[1]), 0);
+  const std::string f = Tmp("cache.h5"), key(32, 'a');
+  ASSERT_EQ(TemplateCacheWrite(f, key, parts), 0);
+  std::vector<LSTemplateParts> back;
+  ASSERT_EQ(TemplateCacheRead(f, key, 2, &back), 0);
+  ASSERT_EQ(back.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    const LSTemplateParts &a = parts[i], &b = back[i];
+    EXPECT_EQ(std::memcmp(a.grid.n, b.grid.n, sizeof a.grid.n), 0);
+    EXPECT_EQ(std::memcmp(a.grid.origin, b.grid.origin, sizeof a.grid.origin), 0);
+    EXPECT_EQ(a.grid.h, b.grid.h);
+    EXPECT_EQ(a.grid.inv_h, b.grid.inv_h);
+    EXPECT_EQ(a.grid.lip, b.grid.lip);
+    EXPECT_TRUE(a.grid.v == b.grid.v);
+    EXPECT_TRUE(a.mp.inertia == b.mp.inertia && a.mp.axes == b.mp.axes && a.mp.principal == b.mp.principal);
+    EXPECT_EQ(a.mp.volume, b.mp.volume);
+    EXPECT_EQ(a.mp.voids, b.mp.voids);
+    EXPECT_EQ(a.bounding_radius, b.bounding_radius);
+    EXPECT_EQ(a.carried, b.carried);
+    EXPECT_EQ(a.nodes.rho, b.nodes.rho);
+    EXPECT_TRUE(a.nodes.x == b.nodes.x && a.nodes.y == b.nodes.y && a.nodes.z == b.nodes.z && a.nodes.w == b.nodes.w && a.nodes.xyzw == b.nodes.xyzw);
+    ASSERT_EQ(a.nodes.clusters.size(), b.nodes.clusters.size());
+    for (size_t c = 0; c < a.nodes.clusters.size(); ++c)
+      EXPECT_TRUE(a.nodes.clusters[c].begin == b.nodes.clusters[c].begin && a.nodes.clusters[c].end == b.nodes.clusters[c].end &&
+                  a.nodes.clusters[c].r == b.nodes.clusters[c].r && std::memcmp(a.nodes.clusters[c].c, b.nodes.clusters[c].c, sizeof(double) * 3) == 0);
+  }
+  EXPECT_EQ(parts[0].mp.voids, 1);
+  // Another key, another count, a file that is not a cache: refused with the path named.
+  std::string e = ErrorOf([&] { return TemplateCacheRead(f, std::string(32, 'b'), 2, &back); });
+  EXPECT_NE(e.find(f), std::string::npos) << e;
+  EXPECT_NE(e.find("key"), std::string::npos) << e;
+  e = ErrorOf([&] { return TemplateCacheRead(f, key, 3, &back); });
+  EXPECT_NE(e.find("holds 2 templates"), std::string::npos) << e;
+  WriteText(Tmp("junk.h5"), "not hdf5");
+  e = ErrorOf([&] { return TemplateCacheRead(Tmp("junk.h5"), key, 2, &back); });
+  EXPECT_NE(e.find(Tmp("junk.h5")), std::string::npos) << e;
+  // No temporary is left beside the file.
+  EXPECT_NE(access((f + ".tmp." + std::to_string((long long)getpid())).c_str(), F_OK), 0);
 }

@@ -169,7 +169,7 @@ static PetscErrorCode MeshFromImplicit(const std::function<double(const Vec3 &)>
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::shared_ptr<ShapeTemplate> *out, LSMassProperties *mpout)
+PetscErrorCode LSTemplateBuildParts(MPI_Comm comm, const LSBuildSpec &sp, LSTemplateParts *parts)
 {
   std::function<double(const Vec3 &)> phi; // exact SDF of analytic sources
   Mesh                                mesh;
@@ -292,12 +292,30 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
         if (i == 0 || j == 0 || k == 0 || i == G.n[0] - 1 || j == G.n[1] - 1 || k == G.n[2] - 1)
           PetscCheck(G.v[G.Index(i, j, k)] < 0, comm, PETSC_ERR_PLIB, "Level-set grid boundary node (%d,%d,%d) is not outside the shape (Phi = %g)", i, j, k,
                      G.v[G.Index(i, j, k)]);
-  LSMassProperties mp;
+  LSMassProperties &mp = parts->mp;
   PetscCall(LSComputeMassProperties(G, 8, &mp));
   // Put the origin at the centroid of the final grid.
   for (int a = 0; a < 3; ++a) G.origin[a] -= mp.centroid[a];
   mp.centroid.setZero();
+  {
+    Mesh zl;
+    LSMarchingTets(G, &zl);
+    double rb = 0;
+    for (size_t i = 0; i < zl.nv(); ++i) rb = std::max(rb, MeshVertex(zl, i).norm());
+    parts->bounding_radius = rb + 0.25 * G.h;
+  }
+  parts->carried = 0;
+  PetscCall(LSSurfaceNodes(G, sp.nodes, &parts->nodes, &parts->carried));
+  parts->grid = std::move(G);
+  PetscFunctionReturn(0);
+}
 
+PetscErrorCode LSTemplateFromParts(const LSBuildSpec &sp, const LSTemplateParts &parts, std::shared_ptr<ShapeTemplate> *out, LSMassProperties *mpout)
+{
+  PetscFunctionBegin;
+  const std::string    &from = sp.from;
+  const LSGrid<double> &G    = parts.grid;
+  const LSMassProperties &mp = parts.mp;
   auto t  = std::make_shared<ShapeTemplate>();
   t->kind = ShapeKind::LevelSet;
   t->type = SHAPE_LS;
@@ -307,16 +325,9 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   t->inertia             = mp.inertia.diagonal();
   t->equivalent_diameter = std::cbrt(6 * mp.volume / M_PI);
   t->surface_area        = mp.area;
-  {
-    Mesh zl;
-    LSMarchingTets(G, &zl);
-    double rb = 0;
-    for (size_t i = 0; i < zl.nv(); ++i) rb = std::max(rb, MeshVertex(zl, i).norm());
-    t->bounding_radius = rb + 0.25 * G.h;
-  }
-  double carried = 0;
-  PetscCall(LSSurfaceNodes(G, sp.nodes, &t->nodes, &carried));
-  t->contact_area = carried;
+  t->bounding_radius     = parts.bounding_radius;
+  t->nodes               = parts.nodes;
+  t->contact_area        = parts.carried;
   std::shared_ptr<LSGeometry> geo;
   PetscCall(LSGeometryCreate(G, sp.precision, sp.band, &geo));
   t->geometry_bytes = geo->Bytes();
@@ -326,6 +337,15 @@ PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::share
   for (int a = 0; a < 3; ++a) t->sdf_lattice_origin[a] = G.origin[a], t->sdf_lattice_n[a] = G.n[a];
   if (mpout) *mpout = mp;
   *out = t;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode LSTemplateCreate(MPI_Comm comm, const LSBuildSpec &sp, std::shared_ptr<ShapeTemplate> *out, LSMassProperties *mpout)
+{
+  LSTemplateParts parts;
+  PetscFunctionBegin;
+  PetscCall(LSTemplateBuildParts(comm, sp, &parts));
+  PetscCall(LSTemplateFromParts(sp, parts, out, mpout));
   PetscFunctionReturn(0);
 }
 
