@@ -5,7 +5,8 @@
 // the library's order, each with
 //   head      doubles, the fixed fields below (grid header, mass properties, radii, counts)
 //   phi       doubles, the final grid (x fastest)
-//   nodes     doubles, x, y, z, w of the surface nodes one after the other, then xyzw
+//   nodes     doubles, x, y, z, w of the surface nodes one after the other, then xyzw unless
+//             it is those interleaved (head says which; it is then made again on reading)
 //   clusters  doubles, c0 c1 c2 r per culling cluster; cluster_range long longs, begin end
 //   checksum  attribute: a hash of every value above, checked on reading.
 #include <reef/atomicfile.hpp>
@@ -64,6 +65,18 @@ struct Hash {
 // The fixed doubles of a template's head, in this order.
 constexpr int HEAD_N = 3 + 3 + 6 + 6 + 4 + 3 + 9 + 3 + 9 + 1 + 3 + 3; // = 53
 
+// Whether nodes.xyzw is x, y, z, w interleaved (SurfaceNodesCluster makes it so): it is then
+// not stored but made again on reading.
+bool Interleaved(const SurfaceNodes &n)
+{
+  if (n.xyzw.size() != 4 * n.x.size()) return false;
+  for (size_t k = 0; k < n.x.size(); ++k)
+    if (std::memcmp(&n.xyzw[4 * k], &n.x[k], 8) || std::memcmp(&n.xyzw[4 * k + 1], &n.y[k], 8) || std::memcmp(&n.xyzw[4 * k + 2], &n.z[k], 8) ||
+        std::memcmp(&n.xyzw[4 * k + 3], &n.w[k], 8))
+      return false;
+  return true;
+}
+
 void PackHead(const LSTemplateParts &p, std::vector<double> *h)
 {
   const LSGrid<double>   &g = p.grid;
@@ -71,7 +84,7 @@ void PackHead(const LSTemplateParts &p, std::vector<double> *h)
   h->clear();
   for (int a = 0; a < 3; ++a) h->push_back(g.n[a]);
   for (int a = 0; a < 3; ++a) h->push_back(g.origin[a]);
-  for (double v : {g.h, g.inv_h, g.scale, g.err, g.lip, 0.0}) h->push_back(v);
+  for (double v : {g.h, g.inv_h, g.scale, g.err, g.lip, Interleaved(p.nodes) ? 1.0 : 0.0}) h->push_back(v);
   for (int f = 0; f < 6; ++f) h->push_back(g.face_out[f]);
   for (double v : {m.volume, m.apparent_volume, m.area, m.void_area}) h->push_back(v);
   for (int a = 0; a < 3; ++a) h->push_back(m.centroid[a]);
@@ -83,7 +96,7 @@ void PackHead(const LSTemplateParts &p, std::vector<double> *h)
   for (double v : {(double)p.nodes.x.size(), (double)p.nodes.clusters.size(), (double)p.nodes.xyzw.size()}) h->push_back(v);
 }
 
-bool UnpackHead(const std::vector<double> &h, LSTemplateParts *p, size_t *nn, size_t *nc, size_t *nq)
+bool UnpackHead(const std::vector<double> &h, LSTemplateParts *p, size_t *nn, size_t *nc, size_t *nq, bool *interleaved)
 {
   if (h.size() != HEAD_N) return false;
   LSGrid<double>   &g = p->grid;
@@ -95,7 +108,7 @@ bool UnpackHead(const std::vector<double> &h, LSTemplateParts *p, size_t *nn, si
     g.n[a] = (int)v;
   }
   for (int a = 0; a < 3; ++a) g.origin[a] = h[k++];
-  g.h = h[k++], g.inv_h = h[k++], g.scale = h[k++], g.err = h[k++], g.lip = h[k++], ++k;
+  g.h = h[k++], g.inv_h = h[k++], g.scale = h[k++], g.err = h[k++], g.lip = h[k++], *interleaved = h[k++] == 1;
   for (int f = 0; f < 6; ++f) g.face_out[f] = h[k++];
   m.volume = h[k++], m.apparent_volume = h[k++], m.area = h[k++], m.void_area = h[k++];
   for (int a = 0; a < 3; ++a) m.centroid[a] = h[k++];
@@ -109,7 +122,7 @@ bool UnpackHead(const std::vector<double> &h, LSTemplateParts *p, size_t *nn, si
     if (!(v >= 0 && v < 1e9)) return false;
     *c = (size_t)v;
   }
-  return *nq == 4 * *nn && std::isfinite(g.h) && g.h > 0;
+  return (*nq == 4 * *nn || (*nq == 0 && !*interleaved)) && std::isfinite(g.h) && g.h > 0;
 }
 
 uint64_t Checksum(const std::vector<double> &head, const LSTemplateParts &p, const std::vector<long long> &range)
@@ -123,21 +136,12 @@ uint64_t Checksum(const std::vector<double> &head, const LSTemplateParts &p, con
   return H.a ^ H.b;
 }
 
-herr_t PutDoubles(hid_t g, const char *name, const double *v, hsize_t n)
+// Writes a 1-D dataset of n values of mem type t (stored as that type).
+herr_t PutData(hid_t g, const char *name, hid_t t, const void *v, hsize_t n)
 {
   hid_t  s = H5Screate_simple(1, &n, nullptr);
-  hid_t  d = H5Dcreate2(g, name, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  herr_t e = d < 0 ? -1 : (n ? H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) : 0);
-  if (d >= 0 && H5Dclose(d) < 0) e = -1;
-  H5Sclose(s);
-  return e;
-}
-
-herr_t PutLongs(hid_t g, const char *name, const long long *v, hsize_t n)
-{
-  hid_t  s = H5Screate_simple(1, &n, nullptr);
-  hid_t  d = H5Dcreate2(g, name, H5T_NATIVE_LLONG, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  herr_t e = d < 0 ? -1 : (n ? H5Dwrite(d, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) : 0);
+  hid_t  d = H5Dcreate2(g, name, t, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  herr_t e = d < 0 ? -1 : (n ? H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) : 0);
   if (d >= 0 && H5Dclose(d) < 0) e = -1;
   H5Sclose(s);
   return e;
@@ -287,14 +291,16 @@ PetscErrorCode TemplateCacheWrite(const std::string &path, const std::string &ke
       std::vector<double> head, nodes, cl;
       std::vector<long long> range;
       PackHead(p, &head);
-      for (auto *v : {&p.nodes.x, &p.nodes.y, &p.nodes.z, &p.nodes.w, &p.nodes.xyzw}) nodes.insert(nodes.end(), v->begin(), v->end());
+      for (auto *v : {&p.nodes.x, &p.nodes.y, &p.nodes.z, &p.nodes.w}) nodes.insert(nodes.end(), v->begin(), v->end());
+      if (!Interleaved(p.nodes)) nodes.insert(nodes.end(), p.nodes.xyzw.begin(), p.nodes.xyzw.end());
       for (auto &c : p.nodes.clusters) cl.insert(cl.end(), {c.c[0], c.c[1], c.c[2], c.r}), range.insert(range.end(), {(long long)c.begin, (long long)c.end});
       const uint64_t sum = Checksum(head, p, range);
       long long      s;
       std::memcpy(&s, &sum, sizeof s);
-      ok = PutDoubles(g, "head", head.data(), head.size()) >= 0 && PutDoubles(g, "phi", p.grid.v.data(), p.grid.v.size()) >= 0 &&
-           PutDoubles(g, "nodes", nodes.data(), nodes.size()) >= 0 && PutDoubles(g, "clusters", cl.data(), cl.size()) >= 0 &&
-           PutLongs(g, "cluster_range", range.data(), range.size()) >= 0 && PutLong(g, "checksum", s) >= 0;
+      const hid_t D = H5T_NATIVE_DOUBLE;
+      ok = PutData(g, "head", D, head.data(), head.size()) >= 0 && PutData(g, "phi", D, p.grid.v.data(), p.grid.v.size()) >= 0 &&
+           PutData(g, "nodes", D, nodes.data(), nodes.size()) >= 0 && PutData(g, "clusters", D, cl.data(), cl.size()) >= 0 &&
+           PutData(g, "cluster_range", H5T_NATIVE_LLONG, range.data(), range.size()) >= 0 && PutLong(g, "checksum", s) >= 0;
       if (H5Gclose(g) < 0) ok = false;
     }
     if (H5Fclose(f) < 0) ok = false;
@@ -334,9 +340,10 @@ PetscErrorCode TemplateCacheRead(const std::string &path, const std::string &key
     std::vector<long long> range;
     size_t                 nn = 0, nc = 0, nq = 0;
     long long              s  = 0;
-    bool                   ok = GetData(g, "head", H5T_NATIVE_DOUBLE, head.data(), HEAD_N) && UnpackHead(head, &p, &nn, &nc, &nq);
+    bool                   il = false;
+    bool                   ok = GetData(g, "head", H5T_NATIVE_DOUBLE, head.data(), HEAD_N) && UnpackHead(head, &p, &nn, &nc, &nq, &il);
     if (ok) {
-      p.grid.v.resize(p.grid.Size()), nodes.resize(4 * nn + nq), cl.resize(4 * nc), range.resize(2 * nc);
+      p.grid.v.resize(p.grid.Size()), nodes.resize(4 * nn + (il ? 0 : nq)), cl.resize(4 * nc), range.resize(2 * nc);
       ok = GetData(g, "phi", H5T_NATIVE_DOUBLE, p.grid.v.data(), p.grid.v.size()) && GetData(g, "nodes", H5T_NATIVE_DOUBLE, nodes.data(), nodes.size()) &&
            GetData(g, "clusters", H5T_NATIVE_DOUBLE, cl.data(), cl.size()) && GetData(g, "cluster_range", H5T_NATIVE_LLONG, range.data(), range.size()) &&
            GetLong(g, "checksum", &s);
@@ -347,7 +354,11 @@ PetscErrorCode TemplateCacheRead(const std::string &path, const std::string &key
       break;
     }
     auto cut = [&](size_t at, size_t len) { return std::vector<double>(nodes.begin() + at, nodes.begin() + at + len); };
-    p.nodes.x = cut(0, nn), p.nodes.y = cut(nn, nn), p.nodes.z = cut(2 * nn, nn), p.nodes.w = cut(3 * nn, nn), p.nodes.xyzw = cut(4 * nn, nq);
+    p.nodes.x = cut(0, nn), p.nodes.y = cut(nn, nn), p.nodes.z = cut(2 * nn, nn), p.nodes.w = cut(3 * nn, nn);
+    if (il) {
+      p.nodes.xyzw.resize(4 * nn);
+      for (size_t q = 0; q < nn; ++q) p.nodes.xyzw[4 * q] = p.nodes.x[q], p.nodes.xyzw[4 * q + 1] = p.nodes.y[q], p.nodes.xyzw[4 * q + 2] = p.nodes.z[q], p.nodes.xyzw[4 * q + 3] = p.nodes.w[q];
+    } else p.nodes.xyzw = cut(4 * nn, nq);
     p.nodes.clusters.resize(nc);
     for (size_t c = 0; c < nc; ++c) {
       NodeCluster &C = p.nodes.clusters[c];
@@ -389,6 +400,8 @@ PetscErrorCode ShapeLibraryBuildMany_LS(MPI_Comm comm, const char prefix[], cons
   std::vector<LSTemplateParts> parts;
   std::string                  why;
   int                          hit = 0;
+  PetscLogDouble               t0, t1, t2;
+  PetscCall(PetscTime(&t0));
   if (rank == 0 && !file.empty() && access(file.c_str(), F_OK) == 0) {
     hit = !CallQuietly([&]() { return TemplateCacheRead(file, key, entries.size(), &parts); }, &why);
     if (!hit) PetscCall(PetscFPrintf(PETSC_COMM_SELF, PETSC_STDERR, "WARNING: %s; rebuilding the templates\n", why.c_str()));
@@ -412,13 +425,14 @@ PetscErrorCode ShapeLibraryBuildMany_LS(MPI_Comm comm, const char prefix[], cons
       PetscCheck(!ierr, comm, ierr, "Shape library %s, group %s (built as ls): %s", path.c_str(), entries[i]->name.c_str(), err.c_str());
     }
   }
+  PetscCall(PetscTime(&t1));
   if (rank == 0 && !hit && !file.empty()) {
     const PetscErrorCode ierr = CallQuietly([&]() { return TemplateCacheWrite(file, key, parts); }, &why);
     if (ierr) PetscCall(PetscFPrintf(PETSC_COMM_SELF, PETSC_STDERR, "WARNING: the LS templates are not cached: %s (-shape_cache DIR/ puts the cache elsewhere)\n", why.c_str()));
-    else if (view) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache %s: built %zu LS templates and wrote them\n", file.c_str(), entries.size()));
+    else if (view) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache %s: built %zu LS templates in %.2f s and wrote them\n", file.c_str(), entries.size(), t1 - t0));
   }
-  if (view && rank == 0 && hit) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache %s: read %zu LS templates\n", file.c_str(), entries.size()));
-  if (view && rank == 0 && file.empty()) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache off: built %zu LS templates\n", entries.size()));
+  if (view && rank == 0 && hit) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache %s: read %zu LS templates in %.2f s\n", file.c_str(), entries.size(), t1 - t0));
+  if (view && rank == 0 && file.empty()) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache off: built %zu LS templates in %.2f s\n", entries.size(), t1 - t0));
 
   // The cheap, deterministic rest of each build: storage precision, band, name.
   PetscCallCXX(t->assign(entries.size(), nullptr));
@@ -428,6 +442,8 @@ PetscErrorCode ShapeLibraryBuildMany_LS(MPI_Comm comm, const char prefix[], cons
     sp.from        = entries[i]->HasLS() ? "grid" : !entries[i]->HasSH() ? "sphere" : "mesh";
     PetscCall(LSTemplateFromParts(sp, parts[i], &(*t)[i]));
   }
+  PetscCall(PetscTime(&t2));
+  if (view && rank == 0) PetscCall(PetscPrintf(PETSC_COMM_SELF, "template cache: storage precision applied in %.2f s\n", t2 - t1));
   PetscFunctionReturn(0);
 }
 

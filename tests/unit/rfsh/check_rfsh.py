@@ -151,7 +151,7 @@ elif case == "cache":
 
     rc, o1, cold = ex3("cold", ["-summary", os.path.join(work, "cold.json")])
     check("the grains touch", rc == 0 and json.load(open(os.path.join(work, "cold.json")))["contacts"] > 0)
-    check("cold run builds and writes the cache beside the library", rc == 0 and "built 12 LS templates and wrote them" in o1 and len(caches()) == 1,
+    check("cold run builds and writes the cache beside the library", rc == 0 and "built 12 LS templates" in o1 and "wrote them" in o1 and len(caches()) == 1,
           f"{caches()} {o1[-300:] if rc else ''}")
     cache = os.path.join(work, caches()[0]) if caches() else ""
     rc, o2, warm = ex3("warm")
