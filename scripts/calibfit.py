@@ -37,6 +37,18 @@ TARGETS = {"repose_angle": (1.0, 0.0, 90.0), "runout_ratio": (0.05, 0.0, math.in
 UNITS = {"repose_angle": "deg", "runout_length": "m", "final_height": "m", "rest_time": "s", "runout_ratio": ""}
 
 
+# A repose angle whose flank fit has R^2 below this (a column that hardly moved, so there is
+# no flank to fit) is not a measurement: it is left out of its evaluation's mean.
+MIN_FIT_R2 = 0.5
+
+
+def measured(s, name):
+    """The summary's value of a target, NaN where it was not measured."""
+    if name == "repose_angle" and s.get("repose_fit_r2", 1.0) < MIN_FIT_R2:
+        return float("nan")
+    return s[name]
+
+
 def fail(msg):
     raise SystemExit(f"calibrate --fit: {msg}")
 
@@ -323,14 +335,17 @@ class Fit:
     def model(self, evals):
         """Surrogates and the posterior on the grid from the finished evaluations."""
         done = [e for e in evals if len(e["summaries"]) == self.K]
-        X = np.array([e["u"] for e in done])
+        Xall = np.array([e["u"] for e in done])
         self.res = {}
         logp = np.zeros(len(self.G))
         for t in self.targets:
-            Y = np.array([[s[t["name"]] for s in e["summaries"]] for e in done])
-            ym = Y.mean(1)
+            Y = np.array([[measured(s, t["name"]) for s in e["summaries"]] for e in done], float)
+            keep = ~np.all(np.isnan(Y), axis=1) # an evaluation whose every packing failed to measure says nothing
+            X, Y = Xall[keep], Y[keep]
+            ym = np.nanmean(Y, 1)
             # Pooled between-packing variance of one packing, and of the mean of K.
-            pv = float(Y.var(1, ddof=1).mean()) if self.K > 1 else 0.0
+            two = np.sum(~np.isnan(Y), 1) >= 2
+            pv = float(np.nanvar(Y[two], 1, ddof=1).mean()) if self.K > 1 and two.any() else 0.0
             # The K packings are the same for every evaluation, so their offset is common to all
             # means: it is no noise between points (the GP's nugget, fitted, is) but an uncertainty
             # of the whole curve, which enters the likelihood below.
@@ -455,7 +470,7 @@ def plot(fit, margs, path):
             xv = fit.lo[j] + r["X"][:, j] * (fit.hi[j] - fit.lo[j])
             for k in range(fit.K):
                 ax.plot(xv, r["Y"][:, k], ".", color="0.6", ms=4, label="one packing" if k == 0 else None)
-            ax.plot(xv, r["Y"].mean(1), "o", color="C0", ms=5, label=f"mean of {fit.K}")
+            ax.plot(xv, np.nanmean(r["Y"], 1), "o", color="C0", ms=5, label=f"mean of {fit.K}")
             if d == 1:
                 xs = fit.lo[0] + fit.G[:, 0] * (fit.hi[0] - fit.lo[0])
                 sd = np.sqrt(r["v"] + r["off"] + r["gp"].nugget)
