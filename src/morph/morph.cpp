@@ -203,6 +203,136 @@ PetscErrorCode MorphRoundness(const Field &phi, const Mesh &mesh, double r_ins, 
   PetscFunctionReturn(0);
 }
 
+// Radius of the largest sphere inside the grain: EDT candidates refined against the surface
+// (the smoothed field phi whose zero level is mesh); the EDT estimate where there is no usable surface.
+static PetscErrorCode MaxInscribedRadius(const Mask &A, const Field &phi, const Mesh &mesh, double h, std::int64_t nA, double *radius)
+{
+  PetscFunctionBegin;
+  std::vector<float> d2;
+  PetscCall(SquaredEDT(A, 0, &d2));
+  float dmax = 0;
+  for (std::int64_t i = 0; i < A.size(); ++i)
+    if (A.v[(size_t)i]) dmax = std::max(dmax, d2[(size_t)i]);
+  const float               lim = std::pow(std::max(0.0f, std::sqrt(dmax) - 1.5f), 2.0f);
+  std::vector<std::pair<float, std::int64_t>> cand;
+  for (std::int64_t i = 0; i < A.size(); ++i)
+    if (A.v[(size_t)i] && d2[(size_t)i] >= lim) cand.push_back({d2[(size_t)i], i});
+  std::sort(cand.begin(), cand.end(), [](auto &a, auto &b) { return a.first > b.first; });
+  if (cand.size() > 64) cand.resize(64);
+  // Without a usable surface: the EDT estimate (distance from the deepest voxel centre to the nearest background voxel face).
+  const double edt_best = (std::sqrt((double)dmax) - 0.5) * h;
+  double       best     = edt_best;
+  // The smoothed field whose zero level is the mesh, trilinear at p (metres from the volume's
+  // first voxel corner; nodes at voxel centres); <= 0 outside the grain and off the crop.
+  auto inside = [&](const double p[3]) {
+    double       u[3];
+    std::int64_t c[3];
+    for (int a = 0; a < 3; ++a) {
+      u[a] = p[a] / h - (double)phi.origin[a] - 0.5;
+      c[a] = (std::int64_t)std::floor(u[a]);
+      if (!(c[a] >= 0 && c[a] + 1 < phi.n[a])) return false;
+      u[a] -= (double)c[a];
+    }
+    double f = 0;
+    for (int q = 0; q < 8; ++q) {
+      const int a = q & 1, b = (q >> 1) & 1, d = (q >> 2) & 1;
+      f += (a ? u[0] : 1 - u[0]) * (b ? u[1] : 1 - u[1]) * (d ? u[2] : 1 - u[2]) * phi.v[(size_t)phi.idx(c[0] + a, c[1] + b, c[2] + d)];
+    }
+    return f > 0;
+  };
+  if (mesh.nt()) {
+    // Distance from p to the surface (its triangles); the centre is then refined off the voxel
+    // lattice by a pattern search, over the triangles of a shell round the best candidate. The
+    // centre stays inside the surface: outside it (a few-voxel grain, whose smoothed surface can
+    // miss the voxel centres) the distance grows without bound and the search would never end.
+    // Triangles, not vertices: on the few vertices of a tiny grain a vertex distance exceeds the
+    // half-width of the grain.
+    auto tridist2 = [&](const double p[3], size_t t) {
+      const std::uint32_t *T = &mesh.tri[3 * t];
+      const Eigen::Vector3d P(p[0], p[1], p[2]), A0(&mesh.x[3 * (size_t)T[0]]), B0(&mesh.x[3 * (size_t)T[1]]), C0(&mesh.x[3 * (size_t)T[2]]);
+      // Closest point on a triangle (Ericson, Real-Time Collision Detection, 5.1.5).
+      const Eigen::Vector3d ab = B0 - A0, ac = C0 - A0, ap = P - A0;
+      const double          d1 = ab.dot(ap), d2 = ac.dot(ap);
+      if (d1 <= 0 && d2 <= 0) return (P - A0).squaredNorm();
+      const Eigen::Vector3d bp = P - B0;
+      const double          d3 = ab.dot(bp), d4 = ac.dot(bp);
+      if (d3 >= 0 && d4 <= d3) return (P - B0).squaredNorm();
+      const double vc = d1 * d4 - d3 * d2;
+      if (vc <= 0 && d1 >= 0 && d3 <= 0) return (P - (A0 + d1 / (d1 - d3) * ab)).squaredNorm();
+      const Eigen::Vector3d cp = P - C0;
+      const double          d5 = ab.dot(cp), d6 = ac.dot(cp);
+      if (d6 >= 0 && d5 <= d6) return (P - C0).squaredNorm();
+      const double vb = d5 * d2 - d1 * d6;
+      if (vb <= 0 && d2 >= 0 && d6 <= 0) return (P - (A0 + d2 / (d2 - d6) * ac)).squaredNorm();
+      const double va = d3 * d6 - d5 * d4;
+      if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return (P - (B0 + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (C0 - B0))).squaredNorm();
+      const double den = 1 / (va + vb + vc);
+      return (P - (A0 + ab * (vb * den) + ac * (vc * den))).squaredNorm();
+    };
+    // To the triangles of sub, or (sub null: the candidates, ranked cheaply) to every vertex.
+    auto dist = [&](const double p[3], const std::vector<std::uint32_t> *sub) {
+      double dm = 1e300;
+      if (sub)
+        for (std::uint32_t t : *sub) dm = std::min(dm, tridist2(p, t));
+      else
+        for (size_t v = 0; v < mesh.nv(); ++v) {
+          const double dx = mesh.x[3 * v] - p[0], dy = mesh.x[3 * v + 1] - p[1], dz = mesh.x[3 * v + 2] - p[2];
+          dm              = std::min(dm, dx * dx + dy * dy + dz * dz);
+        }
+      return std::sqrt(dm);
+    };
+    double bp[3] = {0, 0, 0};
+    best         = -1;
+    for (auto &c : cand) {
+      const std::int64_t i = c.second % A.n[0], j = (c.second / A.n[0]) % A.n[1], k = c.second / (A.n[0] * A.n[1]);
+      const double       p[3] = {(A.origin[0] + i + 0.5) * h, (A.origin[1] + j + 0.5) * h, (A.origin[2] + k + 0.5) * h};
+      if (!inside(p)) continue;
+      const double d = dist(p, nullptr);
+      if (d > best) {
+        best = d;
+        for (int a = 0; a < 3; ++a) bp[a] = p[a];
+      }
+    }
+    if (best < 0) best = std::min(edt_best, 0.5 * std::cbrt((double)nA) * h); // no candidate inside the smoothed surface
+    else {
+      std::vector<std::uint32_t> shell; // triangles with a vertex near the best candidate's sphere
+      for (size_t t = 0; t < mesh.nt(); ++t)
+        for (int c = 0; c < 3; ++c) {
+          const size_t v  = mesh.tri[3 * t + c];
+          const double dx = mesh.x[3 * v] - bp[0], dy = mesh.x[3 * v + 1] - bp[1], dz = mesh.x[3 * v + 2] - bp[2];
+          if (std::sqrt(dx * dx + dy * dy + dz * dz) < best + 4 * h) {
+            shell.push_back((std::uint32_t)t);
+            break;
+          }
+        }
+      best = dist(bp, &shell); // the vertex distance exceeds the distance to the surface
+      // Each move increases the distance and stays inside a bounded surface, so the search ends;
+      // the cap (far more moves than the 1.5 voxels between a candidate and the centre need) only guards it.
+      for (double step = 0.5 * h; step > 0.02 * h; step *= 0.5) {
+        bool moved = true;
+        for (int moves = 0; moved && moves < 256; ++moves) {
+          moved = false;
+          for (int dk = -1; dk <= 1; ++dk)
+            for (int dj = -1; dj <= 1; ++dj)
+              for (int di = -1; di <= 1; ++di) {
+                if (!di && !dj && !dk) continue;
+                const double p[3] = {bp[0] + di * step, bp[1] + dj * step, bp[2] + dk * step};
+                if (!inside(p)) continue;
+                const double d = dist(p, &shell);
+                if (d > best * (1 + 1e-9)) {
+                  best = d;
+                  for (int a = 0; a < 3; ++a) bp[a] = p[a];
+                  moved = true;
+                }
+              }
+        }
+      }
+    }
+  }
+  *radius = best;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode MorphCompute(const Mask &apparent, const Mask *solid, const MorphOptions &opt, Morphology *M, Mesh *surface)
 {
   PetscFunctionBegin;
@@ -272,130 +402,7 @@ PetscErrorCode MorphCompute(const Mask &apparent, const Mask *solid, const Morph
     M->a_zx = M->L[2] / M->L[0];
   }
   // Maximum inscribed sphere: EDT candidates refined against the surface vertices.
-  {
-    std::vector<float> d2;
-    PetscCall(SquaredEDT(A, 0, &d2));
-    float dmax = 0;
-    for (std::int64_t i = 0; i < A.size(); ++i)
-      if (A.v[(size_t)i]) dmax = std::max(dmax, d2[(size_t)i]);
-    const float               lim = std::pow(std::max(0.0f, std::sqrt(dmax) - 1.5f), 2.0f);
-    std::vector<std::pair<float, std::int64_t>> cand;
-    for (std::int64_t i = 0; i < A.size(); ++i)
-      if (A.v[(size_t)i] && d2[(size_t)i] >= lim) cand.push_back({d2[(size_t)i], i});
-    std::sort(cand.begin(), cand.end(), [](auto &a, auto &b) { return a.first > b.first; });
-    if (cand.size() > 64) cand.resize(64);
-    // Without a usable surface: the EDT estimate (distance from the deepest voxel centre to the nearest background voxel face).
-    const double edt_best = (std::sqrt((double)dmax) - 0.5) * h;
-    double       best     = edt_best;
-    // The smoothed field whose zero level is the mesh, trilinear at p (metres from the volume's
-    // first voxel corner; nodes at voxel centres); <= 0 outside the grain and off the crop.
-    auto inside = [&](const double p[3]) {
-      double       u[3];
-      std::int64_t c[3];
-      for (int a = 0; a < 3; ++a) {
-        u[a] = p[a] / h - (double)phi.origin[a] - 0.5;
-        c[a] = (std::int64_t)std::floor(u[a]);
-        if (!(c[a] >= 0 && c[a] + 1 < phi.n[a])) return false;
-        u[a] -= (double)c[a];
-      }
-      double f = 0;
-      for (int q = 0; q < 8; ++q) {
-        const int a = q & 1, b = (q >> 1) & 1, d = (q >> 2) & 1;
-        f += (a ? u[0] : 1 - u[0]) * (b ? u[1] : 1 - u[1]) * (d ? u[2] : 1 - u[2]) * phi.v[(size_t)phi.idx(c[0] + a, c[1] + b, c[2] + d)];
-      }
-      return f > 0;
-    };
-    if (mesh.nt()) {
-      // Distance from p to the surface (its triangles); the centre is then refined off the voxel
-      // lattice by a pattern search, over the triangles of a shell round the best candidate. The
-      // centre stays inside the surface: outside it (a few-voxel grain, whose smoothed surface can
-      // miss the voxel centres) the distance grows without bound and the search would never end.
-      // Triangles, not vertices: on the few vertices of a tiny grain a vertex distance exceeds the
-      // half-width of the grain.
-      auto tridist2 = [&](const double p[3], size_t t) {
-        const std::uint32_t *T = &mesh.tri[3 * t];
-        const Eigen::Vector3d P(p[0], p[1], p[2]), A0(&mesh.x[3 * (size_t)T[0]]), B0(&mesh.x[3 * (size_t)T[1]]), C0(&mesh.x[3 * (size_t)T[2]]);
-        // Closest point on a triangle (Ericson, Real-Time Collision Detection, 5.1.5).
-        const Eigen::Vector3d ab = B0 - A0, ac = C0 - A0, ap = P - A0;
-        const double          d1 = ab.dot(ap), d2 = ac.dot(ap);
-        if (d1 <= 0 && d2 <= 0) return (P - A0).squaredNorm();
-        const Eigen::Vector3d bp = P - B0;
-        const double          d3 = ab.dot(bp), d4 = ac.dot(bp);
-        if (d3 >= 0 && d4 <= d3) return (P - B0).squaredNorm();
-        const double vc = d1 * d4 - d3 * d2;
-        if (vc <= 0 && d1 >= 0 && d3 <= 0) return (P - (A0 + d1 / (d1 - d3) * ab)).squaredNorm();
-        const Eigen::Vector3d cp = P - C0;
-        const double          d5 = ab.dot(cp), d6 = ac.dot(cp);
-        if (d6 >= 0 && d5 <= d6) return (P - C0).squaredNorm();
-        const double vb = d5 * d2 - d1 * d6;
-        if (vb <= 0 && d2 >= 0 && d6 <= 0) return (P - (A0 + d2 / (d2 - d6) * ac)).squaredNorm();
-        const double va = d3 * d6 - d5 * d4;
-        if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return (P - (B0 + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (C0 - B0))).squaredNorm();
-        const double den = 1 / (va + vb + vc);
-        return (P - (A0 + ab * (vb * den) + ac * (vc * den))).squaredNorm();
-      };
-      // To the triangles of sub, or (sub null: the candidates, ranked cheaply) to every vertex.
-      auto dist = [&](const double p[3], const std::vector<std::uint32_t> *sub) {
-        double dm = 1e300;
-        if (sub)
-          for (std::uint32_t t : *sub) dm = std::min(dm, tridist2(p, t));
-        else
-          for (size_t v = 0; v < mesh.nv(); ++v) {
-            const double dx = mesh.x[3 * v] - p[0], dy = mesh.x[3 * v + 1] - p[1], dz = mesh.x[3 * v + 2] - p[2];
-            dm              = std::min(dm, dx * dx + dy * dy + dz * dz);
-          }
-        return std::sqrt(dm);
-      };
-      double bp[3] = {0, 0, 0};
-      best         = -1;
-      for (auto &c : cand) {
-        const std::int64_t i = c.second % A.n[0], j = (c.second / A.n[0]) % A.n[1], k = c.second / (A.n[0] * A.n[1]);
-        const double       p[3] = {(A.origin[0] + i + 0.5) * h, (A.origin[1] + j + 0.5) * h, (A.origin[2] + k + 0.5) * h};
-        if (!inside(p)) continue;
-        const double d = dist(p, nullptr);
-        if (d > best) {
-          best = d;
-          for (int a = 0; a < 3; ++a) bp[a] = p[a];
-        }
-      }
-      if (best < 0) best = std::min(edt_best, 0.5 * std::cbrt((double)nA) * h); // no candidate inside the smoothed surface
-      else {
-        std::vector<std::uint32_t> shell; // triangles with a vertex near the best candidate's sphere
-        for (size_t t = 0; t < mesh.nt(); ++t)
-          for (int c = 0; c < 3; ++c) {
-            const size_t v  = mesh.tri[3 * t + c];
-            const double dx = mesh.x[3 * v] - bp[0], dy = mesh.x[3 * v + 1] - bp[1], dz = mesh.x[3 * v + 2] - bp[2];
-            if (std::sqrt(dx * dx + dy * dy + dz * dz) < best + 4 * h) {
-              shell.push_back((std::uint32_t)t);
-              break;
-            }
-          }
-        best = dist(bp, &shell); // the vertex distance exceeds the distance to the surface
-        // Each move increases the distance and stays inside a bounded surface, so the search ends;
-        // the cap (far more moves than the 1.5 voxels between a candidate and the centre need) only guards it.
-        for (double step = 0.5 * h; step > 0.02 * h; step *= 0.5) {
-          bool moved = true;
-          for (int moves = 0; moved && moves < 256; ++moves) {
-            moved = false;
-            for (int dk = -1; dk <= 1; ++dk)
-              for (int dj = -1; dj <= 1; ++dj)
-                for (int di = -1; di <= 1; ++di) {
-                  if (!di && !dj && !dk) continue;
-                  const double p[3] = {bp[0] + di * step, bp[1] + dj * step, bp[2] + dk * step};
-                  if (!inside(p)) continue;
-                  const double d = dist(p, &shell);
-                  if (d > best * (1 + 1e-9)) {
-                    best = d;
-                    for (int a = 0; a < 3; ++a) bp[a] = p[a];
-                    moved = true;
-                  }
-                }
-          }
-        }
-      }
-    }
-    M->r_ins = best;
-  }
+  PetscCall(MaxInscribedRadius(A, phi, mesh, h, nA, &M->r_ins));
   if (opt.roundness && mesh.nv() && M->r_ins > 0) {
     const double amin = opt.corner_min_area > 0 ? opt.corner_min_area : 2 * h * h;
     Field ps = phi;
