@@ -143,11 +143,11 @@ PetscErrorCode PipelineRun(const PipelineOptions &o, std::vector<ParticleResult>
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *st, const PipelineParticleHook &hook)
+// The grey-value stage: filters (Wiener, median), the threshold and the binary mask of the solid.
+// The grey data are released once the mask is made.
+static PetscErrorCode FilterAndBinarize(const PipelineOptions &o, const std::string &src, Volume *vol, PipelineStats *st, Mask *mask)
 {
   PetscFunctionBegin;
-  const std::string src = vol->source.empty() ? std::string("(volume)") : vol->source;
-  PetscCheck(vol->size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "%s: the volume is empty (0 voxels)", src.c_str());
   std::uint16_t lo = 65535, hi = 0;
   for (auto x : vol->v) {
     lo = std::min(lo, x);
@@ -155,8 +155,7 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   }
   PetscCheck(hi > lo, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "%s: every voxel has grey value %g: the volume is empty (nothing to segment)", src.c_str(),
              vol->offset + vol->scale * lo);
-  const double h = vol->h;
-  double       t = Now();
+  double t = Now();
   if (o.wiener) {
     double nu = o.wiener_noise >= 0 ? o.wiener_noise / (vol->scale * vol->scale) : -1;
     PetscCall(VolumeWiener(vol, (int)o.wiener_radius, nu, &nu));
@@ -180,9 +179,8 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
     }
   }
   st->threshold = vol->offset + vol->scale * thr;
-  Mask         mask;
   std::int64_t nsolid = 0;
-  PetscCall(VolumeBinarize(*vol, thr, &mask, &nsolid));
+  PetscCall(VolumeBinarize(*vol, thr, mask, &nsolid));
   const double glo = vol->offset + vol->scale * lo, ghi = vol->offset + vol->scale * hi;
   PetscCheck(nsolid > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "-ct_threshold %g leaves no solid voxel in %s; valid thresholds lie between the grey values %g and %g (omit -ct_threshold for the automatic one)",
@@ -192,13 +190,14 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   st->solid_voxels = nsolid;
   std::vector<std::uint16_t>().swap(vol->v); // the grey data are not needed any more
   st->timing["binarize"] = Now() - t;
-  t                      = Now();
-  Labels                 labels;
-  std::vector<Component> comps;
-  PetscCall(LabelComponents(mask, (int)o.connectivity, &labels, &comps));
-  std::vector<std::uint8_t>().swap(mask.v);
-  st->timing["label"] = Now() - t;
-  st->components      = (std::int64_t)comps.size();
+  PetscFunctionReturn(0);
+}
+
+// The components that are grains: at least -ct_min_volume, no more than -ct_max_particles, not
+// all specks (a volume read with the wrong byte order or type is noise).
+static PetscErrorCode KeepGrains(const PipelineOptions &o, const std::string &src, const std::vector<Component> &comps, double h, PipelineStats *st, std::vector<Component> *kept)
+{
+  PetscFunctionBegin;
   const double vmin   = o.min_volume / (h * h * h);
   std::vector<Component> keep;
   for (auto &c : comps)
@@ -219,13 +218,65 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   PetscCheck(!keep.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
              "%s: no component of at least -ct_min_volume %g m^3 (%g voxels) after thresholding at %g (%lld smaller components); lower -ct_min_volume or change -ct_threshold",
              src.c_str(), o.min_volume, vmin, st->threshold, (long long)comps.size());
-  // Per particle.
-  ShapeLibraryWriter lib;
+  *kept = std::move(keep);
+  PetscFunctionReturn(0);
+}
+
+// The run's files: -summary, the morphology JSON and the per-particle CSV, each written atomically.
+static PetscErrorCode WritePipelineOutputs(const PipelineOptions &o, const std::vector<ParticleResult> &res, const PipelineStats &st)
+{
+  PetscFunctionBegin;
+  nlohmann::json sum       = PipelineSummary(o, res, st, false);
+  if (!o.summary.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.summary, sum.dump(1) + "\n"));
+  if (!o.morph_json.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.morph_json, PipelineSummary(o, res, st, true).dump(1) + "\n"));
+  if (!o.csv.empty()) {
+    std::ostringstream c;
+    c.precision(9);
+    c << "label,voxels,solid_volume,apparent_volume,porosity,equivalent_diameter,surface_area,mesh_volume,Lx,Ly,Lz,a_yx,a_zx,sphericity,roundness,r_ins,"
+         "ncorners,pore_mean_thickness,centroid_x,centroid_y,centroid_z\n";
+    for (const auto &r : res)
+      c << r.label << ',' << r.voxels << ',' << r.m.solid_volume << ',' << r.m.apparent_volume << ',' << r.m.porosity << ',' << r.m.equivalent_diameter << ','
+        << r.m.area << ',' << r.m.volume << ',' << r.m.L[0] << ',' << r.m.L[1] << ',' << r.m.L[2] << ',' << r.m.a_yx << ',' << r.m.a_zx << ','
+        << r.m.sphericity << ',' << r.m.roundness << ',' << r.m.r_ins << ',' << r.m.ncorners << ',' << r.m.pore_mean_thickness << ',' << r.m.centroid[0]
+        << ',' << r.m.centroid[1] << ',' << r.m.centroid[2] << '\n';
+    PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.csv, c.str()));
+  }
+  PetscFunctionReturn(0);
+}
+
+// -ct_library: the shape library the particles go into, with the scan's scheme, voxel and source.
+static PetscErrorCode OpenLibrary(const PipelineOptions &o, const std::string &src, double h, ShapeLibraryWriter *lib)
+{
+  PetscFunctionBegin;
   if (!o.library.empty()) {
     char vs[32];
     std::snprintf(vs, sizeof vs, "%.17g", h);
-    PetscCall(lib.Open(o.library, {{"scheme", o.scheme}, {"voxel_size", vs}, {"source", src}}));
+    PetscCall(lib->Open(o.library, {{"scheme", o.scheme}, {"voxel_size", vs}, {"source", src}}));
   }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vector<ParticleResult> *res, PipelineStats *st, const PipelineParticleHook &hook)
+{
+  PetscFunctionBegin;
+  const std::string src = vol->source.empty() ? std::string("(volume)") : vol->source;
+  PetscCheck(vol->size() > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "%s: the volume is empty (0 voxels)", src.c_str());
+  const double h = vol->h;
+  Mask         mask;
+  PetscCall(FilterAndBinarize(o, src, vol, st, &mask));
+  double t = Now();
+  t                      = Now();
+  Labels                 labels;
+  std::vector<Component> comps;
+  PetscCall(LabelComponents(mask, (int)o.connectivity, &labels, &comps));
+  std::vector<std::uint8_t>().swap(mask.v);
+  st->timing["label"] = Now() - t;
+  st->components      = (std::int64_t)comps.size();
+  std::vector<Component> keep;
+  PetscCall(KeepGrains(o, src, comps, h, st, &keep));
+  // Per particle.
+  ShapeLibraryWriter lib;
+  PetscCall(OpenLibrary(o, src, h, &lib));
   const std::int64_t pad = (std::int64_t)std::ceil(o.close_radius / h) + 3;
   double             tcrop = 0, tclose = 0, tmorph = 0, tmesh = 0, tls = 0;
   res->clear();
@@ -350,21 +401,7 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &o, Volume *vol, std::vec
   st->timing["mesh"]       = tmesh;
   st->timing["levelset"]   = tls;
   st->peak_rss_gb          = PeakRSSGB();
-  nlohmann::json sum       = PipelineSummary(o, *res, *st, false);
-  if (!o.summary.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.summary, sum.dump(1) + "\n"));
-  if (!o.morph_json.empty()) PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.morph_json, PipelineSummary(o, *res, *st, true).dump(1) + "\n"));
-  if (!o.csv.empty()) {
-    std::ostringstream c;
-    c.precision(9);
-    c << "label,voxels,solid_volume,apparent_volume,porosity,equivalent_diameter,surface_area,mesh_volume,Lx,Ly,Lz,a_yx,a_zx,sphericity,roundness,r_ins,"
-         "ncorners,pore_mean_thickness,centroid_x,centroid_y,centroid_z\n";
-    for (const auto &r : *res)
-      c << r.label << ',' << r.voxels << ',' << r.m.solid_volume << ',' << r.m.apparent_volume << ',' << r.m.porosity << ',' << r.m.equivalent_diameter << ','
-        << r.m.area << ',' << r.m.volume << ',' << r.m.L[0] << ',' << r.m.L[1] << ',' << r.m.L[2] << ',' << r.m.a_yx << ',' << r.m.a_zx << ','
-        << r.m.sphericity << ',' << r.m.roundness << ',' << r.m.r_ins << ',' << r.m.ncorners << ',' << r.m.pore_mean_thickness << ',' << r.m.centroid[0]
-        << ',' << r.m.centroid[1] << ',' << r.m.centroid[2] << '\n';
-    PetscCall(WriteFileAtomic(PETSC_COMM_SELF, o.csv, c.str()));
-  }
+  PetscCall(WritePipelineOutputs(o, *res, *st));
   PetscFunctionReturn(0);
 }
 
