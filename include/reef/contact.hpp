@@ -381,6 +381,10 @@ private:
 // only takes energy out).
 void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodyState &B, const double Fe[3], const double Te[3], double K, double mstar, double zeta, double dt,
                        double Fd[3], double Td[3]);
+// The damping ratio a lagged dashpot may have in the explicit step at a = omega dt / 2: stable
+// while sqrt(1 + z^2) - z >= a, so zeta is capped at 0.9 (1 - a^2) / (2a) (none from a = 1).
+inline double StableDampingBound(double a) { return 0.9 * (1 - a * a) / (2 * a); }
+inline double StableDampingRatio(double zeta, double a) { return a < 1 ? std::min(zeta, StableDampingBound(a)) : 0; }
 // Effective mass of a pair's sliding at point p, with the rocking it drives:
 // 1 / (1/m_A + r_A^2/I_A + 1/m_B + r_B^2/I_B), I the smallest principal moment (a lower bound).
 inline double TangentialMass(const BodyState &A, const BodyState &B, const double p[3])
@@ -403,10 +407,10 @@ inline double TangentialDashpot(double zeta, double Kt, double Kn, double mstar,
 {
   if (!(zeta > 0) || !(Kt > 0) || !(mstar > 0)) return 0;
   if (!(mt > 0) || mt > mstar) mt = mstar;
-  const double a = 0.5 * dt * std::sqrt((Kt + std::max(Kn, 0.0)) / mt);
+  const double K = Kt + std::max(Kn, 0.0), a = 0.5 * dt * std::sqrt(K / mt);
   if (a >= 1) return 0;
-  // zeta is the ratio at (Kt, m*); in that mode the same dashpot has the ratio zeta sqrt(m* Kt / (mt (Kn + Kt))).
-  const double z = std::min(zeta, 0.9 * (1 - a * a) / (2 * a) * std::sqrt(mt * (Kt + std::max(Kn, 0.0)) / (mstar * Kt)));
+  // zeta is the ratio at (Kt, m*); in that mode the same dashpot has the ratio zeta sqrt(m* Kt / (mt K)).
+  const double z = std::min(zeta, StableDampingBound(a) * std::sqrt(mt * K / (mstar * Kt)));
   return 2 * z * std::sqrt(mstar / Kt);
 }
 

@@ -197,7 +197,9 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     ContactPair     &pr = (*wk.pairs)[k];
     const BodyState &A = (*wk.state)[2 * k], &B = (*wk.state)[2 * k + 1];
     PointContact     pc;
-    if (!ReducePairToPoint(pr, *wk.rec, &pc, smooth)) continue;
+    // A pair of node patches keeps its patches' (its sphere's) depth; checked once per pair.
+    const bool patch_pair = smooth && !pr.analytic && PairHasPatches(pr, *wk.rec);
+    if (!ReducePairToPoint(pr, *wk.rec, &pc, smooth && !patch_pair)) continue;
     const double size = A.size > 0 ? std::min(A.size, B.size) : B.size;
     if (pc.d > wk.worst_depth * size) wk.worst_depth = pc.d / size, wk.worst_a = pr.gid_a, wk.worst_b = pr.gid_b;
     const double Ea = A.E > 0 ? A.E : Elaw, na = A.E > 0 ? A.nu : nulaw, Eb = B.E > 0 ? B.E : Elaw, nb = B.E > 0 ? B.nu : nulaw;
@@ -219,8 +221,7 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
     // elastic wrench is theirs, its normal force fn Ss (Ss = 4/3 on a flat face, 1 on a paraboloid)
     // and its stiffness about K Ss^2.
     const Intrusions &rec         = *wk.rec;
-    const bool        patch_pair  = !pr.analytic && PairHasPatches(pr, rec);
-    const bool        smooth_pair = smooth && !pr.analytic && !patch_pair; // a patch keeps its sphere's depth
+    const bool        smooth_pair = smooth && !pr.analytic && !patch_pair;
     double            Ss = 1, sw = 0, sw2 = 0; // sum w d and sum w d^2 over the node records (the shares' denominators)
     if (!pr.analytic)
       for (int dir = 0; dir < 2; ++dir)
@@ -272,7 +273,8 @@ void PointLawPairs(const Normal &law, double Elaw, double nulaw, double mu, bool
       NodeSprings  springs(he->springs, fresh);
       const double kscale = kt_ratio ? Ss * Ss : 1, Kt = kt * kscale;
       // (none for node patches: they are a sphere's exact contact, and keep the sphere kernels' law)
-      const double ct = patch_pair ? 0 : TangentialDashpot(zeta, Kt, K, mstar, TangentialMass(A, B, pc.p), wk.dt);
+      const bool   patches = patch_pair || (!smooth && PairHasPatches(pr, rec));
+      const double ct = patches ? 0 : TangentialDashpot(zeta, Kt, K, mstar, TangentialMass(A, B, pc.p), wk.dt);
       for (int dir = 0; dir < 2; ++dir)
         for (PetscInt r = pr.begin[dir]; r < pr.end[dir]; ++r) {
           const double     share = sw > 0 ? rec.w[r] * rec.d[r] / sw : 0, *p = &rec.p[3 * r];

@@ -107,10 +107,10 @@ PetscErrorCode ContactLaw::RollingOptions(PetscOptionItems *PetscOptionsObject)
 {
   const char *types[] = {"none", "constant", "epsd"};
   PetscInt    t       = (PetscInt)rolling_.type;
-  PetscBool   tset = PETSC_FALSE, muset = PETSC_FALSE, krset = PETSC_FALSE, etaset = PETSC_FALSE;
+  PetscBool   muset = PETSC_FALSE, krset = PETSC_FALSE, etaset = PETSC_FALSE;
   PetscFunctionBegin;
   PetscCall(PetscOptionsEList("-contact_rolling_type", "Rolling resistance: none | constant (torque mu_r R_r F_n against the relative rolling) | epsd (elastic-plastic spring-dashpot)",
-                              "ContactLaw", types, 3, types[t], &t, &tset));
+                              "ContactLaw", types, 3, types[t], &t, NULL));
   PetscCall(PetscOptionsReal("-contact_rolling_mu", "Rolling resistance coefficient mu_r (>= 0; the couple is at most mu_r R_r F_n)", "ContactLaw", rolling_.mu, &rolling_.mu, &muset));
   PetscCall(PetscOptionsReal("-contact_rolling_kr", "epsd: rolling stiffness k_r (N m/rad); 0: 2.25 k_n mu_r^2 R_r^2 of each contact", "ContactLaw", rolling_.kr, &rolling_.kr, &krset));
   PetscCall(PetscOptionsReal("-contact_rolling_damping", "epsd: damping ratio eta_r of the rolling dashpot 2 eta_r sqrt(I_r k_r), in [0, 1]", "ContactLaw", rolling_.eta, &rolling_.eta,
@@ -126,7 +126,6 @@ PetscErrorCode ContactLaw::RollingOptions(PetscOptionItems *PetscOptionsObject)
              "-%scontact_rolling_kr and -%scontact_rolling_damping belong to -%scontact_rolling_type epsd (the type is %s)", prefix_.c_str(), prefix_.c_str(), prefix_.c_str(), types[t]);
   if (rolling_.type == RollingType::None && muset && rolling_.mu > 0)
     PetscCall(PetscInfo(NULL, "-contact_rolling_mu %g without -contact_rolling_type: no rolling resistance\n", rolling_.mu));
-  (void)tset;
   PetscFunctionReturn(0);
 }
 
@@ -215,7 +214,7 @@ void PairRolling(const RollingParams &rp, ContactHistoryEntry *he, ContactPair &
   }
   double       M[3];
   const double zero[3] = {0, 0, 0};
-  RollingTorque(rp, roll, wall ? zero : A.w, B.w, inv_I, n, fn, kn, Rr, dt, M);
+  RollingTorque(rp, roll, A.w, B.w, inv_I, n, fn, kn, Rr, dt, M); // a wall's w is 0
   PairAddWrench(pr, A, B, zero, M);
 }
 
@@ -280,8 +279,7 @@ void PairWrenchDamping(ContactHistoryEntry &e, const BodyState &A, const BodySta
   double c = 0;
   if (zeta > 0 && K > 0 && mstar > 0) {
     const double inv_w = std::sqrt(mstar / K), a = 0.5 * dt / inv_w;
-    const double z     = a < 1 ? std::min(zeta, 0.9 * (1 - a * a) / (2 * a)) : 0;
-    c                  = 2 * z * inv_w / dt;
+    c                  = 2 * StableDampingRatio(zeta, a) * inv_w / dt;
   }
   for (int k = 0; k < 3; ++k) {
     const double f0 = e.has_wrench ? e.wrench[k] : 0, t0 = e.has_wrench ? e.wrench[3 + k] : 0;
@@ -323,7 +321,6 @@ bool ReducePairToPoint(const ContactPair &pr, const Intrusions &rec, PointContac
       for (int k = 0; k < 3; ++k) n[k] += wd * rec.n[3 * r + k], p[k] += wd * rec.p[3 * r + k];
     }
   if (!any[0] && !any[1]) return false;
-  if (smooth && PairHasPatches(pr, rec)) smooth = false; // a patch's depth is its sphere's
   const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(nn > 0) || !(sw > 0)) return false;
   // Smooth: 4/3 sum w d^3 / sum w d^2, the overlap of a paraboloid of many nodes; its derivative

@@ -19,13 +19,13 @@
 // stiffness sum f_i / d_i (PairWrenchDamping), so zeta is the damping ratio of
 // the contact at its actual stiffness (a face is ~80 kn stiff at c_s 100) and
 // a grain rolling or sliding with a steady contact patch is not braked.
-// Tangential (-contact_tangential_stiffness ratio, the default): node i has
-// stiffness (kt/kn) f_i/d_i, kt/kn times its share of the pair's normal secant
-// stiffness, so a face and a point contact have the same tangential-to-normal
-// ratio (as Mindlin's k_t/k_n is the material's) and the pair's tangential
-// stiffness converges with the node count as its normal force does; capped by
-// mu f_i. `pair`: node i has kt w_i / W_dir lambda (W_dir the intruding area of
-// its direction), the pair's tangential stiffness kt whatever the contact.
+// Tangential: node i has stiffness lambda Kt w_i / W_dir (W_dir the intruding
+// area of its direction) and is capped by mu f_i times the pair's normal force
+// with its dashpot over the elastic one. Kt, the pair's tangential stiffness, is
+// (kt/kn) sum f_i/d_i (-contact_tangential_stiffness ratio, the default: a face
+// and a point contact have the same tangential-to-normal ratio, as Mindlin's
+// k_t/k_n is the material's, and Kt converges with the node count as the normal
+// force does) or kt whatever the contact (pair).
 #include <reef/contact.hpp>
 
 #include <algorithm>
