@@ -2,7 +2,7 @@
 // time) with an XDMF sidecar for ParaView, and exact checkpoints.
 #include <reef/private/narrowphase.hpp>
 #include <reef/atomicfile.hpp>
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 
 #include <petscviewerhdf5.h>
 
@@ -142,7 +142,7 @@ constexpr PetscInt FROZEN_ROW = 22; // gid a, gid b, keys a b, plane point, f, t
 void           SetShapeSurfaceFunction(ShapeSurfaceFn fn) { surface_fn = fn; }
 ShapeSurfaceFn GetShapeSurfaceFunction() { return surface_fn; }
 
-bool Sim::WantSurfaces() const
+bool SimImpl::WantSurfaces() const
 {
   bool round = true;
   for (PetscInt s = 0; s < lib_.Size(); ++s) round = round && NarrowPhaseKindOps(lib_[s].kind).isotropic;
@@ -208,7 +208,7 @@ bool H5WriteStringAttr(hid_t loc, const char name[], const std::string &v)
 // (vertices in the body frame, triangles), and in group/surface the mesh of every grain placed by
 // its position and orientation (x + R(q) v), grains in gid order, with per-triangle shape and gid.
 // Rank 0 gathers (gid, shape, x, q) and writes; sn gets the counts.
-PetscErrorCode Sim::WriteSurfaces(const std::string &group, SnapshotInfo *sn)
+PetscErrorCode SimImpl::WriteSurfaces(const std::string &group, SnapshotInfo *sn)
 {
   const int           W = 9; // gid, shape, x[3], q[4]
   std::vector<double> mine((size_t)n_owned_ * W), all;
@@ -397,13 +397,13 @@ PetscErrorCode NamedWrite(MPI_Comm comm, const char what[], const char option[],
   std::string mine, msg;
   if (bad) mine = "writing " + std::string(what) + " to " + path + " (" + option + ") failed" + (io_dataset.empty() ? "" : " at " + io_dataset) + ": " + first_error + ". Likely cause: " + LikelyCause(path);
   PetscCall(FirstMessage(comm, mine, &msg));
-  SetOutputFailure(msg); // a run stops after it (Sim::Run), its summary says why
+  SetOutputFailure(msg); // a run stops after it (SimImpl::Run), its summary says why
   SETERRQ(comm, PETSC_ERR_FILE_WRITE, "%s", msg.c_str());
 }
 
 } // namespace
 
-PetscErrorCode Sim::WriteSnapshot()
+PetscErrorCode SimImpl::WriteSnapshot()
 {
   PetscFunctionBegin;
   PetscInt n = n_owned_, ntot = 0, width = 3;
@@ -413,7 +413,7 @@ PetscErrorCode Sim::WriteSnapshot()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
+PetscErrorCode SimImpl::WriteCheckpoint(const std::string &path)
 {
   PetscFunctionBegin;
   double rows[2] = {(double)n_owned_, 0}, tot[2];
@@ -426,7 +426,7 @@ PetscErrorCode Sim::WriteCheckpoint(const std::string &path)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::WriteSnapshotNow()
+PetscErrorCode SimImpl::WriteSnapshotNow()
 {
   PetscViewer v = nullptr;
   ViewerGuard vg{&v};
@@ -477,7 +477,7 @@ PetscErrorCode Sim::WriteSnapshotNow()
 // stay (later ones, from a run that went on past the checkpoint, are unlinked),
 // and new snapshots are appended to the same file and XDMF series. A file of
 // another series (another run's snapshots) is refused before anything changes.
-PetscErrorCode Sim::ReadSnapshotList()
+PetscErrorCode SimImpl::ReadSnapshotList()
 {
   std::string packed; // group \t time \t n \t field,field \n ...
   PetscFunctionBegin;
@@ -603,7 +603,7 @@ PetscErrorCode Sim::ReadSnapshotList()
 }
 
 // The sidecar lists only snapshots that are complete on disk; rewritten atomically.
-PetscErrorCode Sim::WriteXdmf()
+PetscErrorCode SimImpl::WriteXdmf()
 {
   std::ostringstream s;
   PetscFunctionBegin;
@@ -655,7 +655,7 @@ PetscErrorCode Sim::WriteXdmf()
 // Everything needed to continue bit for bit: the state, the forces of the
 // current state (the next step's first half kick uses them), and the
 // tangential springs. Written to a temporary file, then renamed.
-PetscErrorCode Sim::WriteCheckpointNow(const std::string &file)
+PetscErrorCode SimImpl::WriteCheckpointNow(const std::string &file)
 {
   PetscViewer v = nullptr;
   ViewerGuard vg{&v};
@@ -707,7 +707,7 @@ PetscErrorCode Sim::WriteCheckpointNow(const std::string &file)
     PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_series", PETSC_STRING, series_.c_str()));
     PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_file", PETSC_STRING, output_file_.c_str()));
   }
-  // The scene it belongs to: a restart compares these (Sim::AllowRestartChanges).
+  // The scene it belongs to: a restart compares these (SimImpl::AllowRestartChanges).
   std::vector<std::pair<std::string, std::string>> scene;
   PetscInt                                         ntot;
   PetscCall(SceneDescription(&scene));
@@ -725,7 +725,7 @@ PetscErrorCode Sim::WriteCheckpointNow(const std::string &file)
 // A checkpoint is read as strictly as a shape library: every row and attribute must be
 // one ReefDEM writes (finite, unit quaternions, known flags, ids unique and in range),
 // else the restart stops, naming the file, the dataset, the row and the value.
-PetscErrorCode Sim::CheckCheckpointContents(const std::string &path, const std::vector<double> &st, const std::vector<double> &calm, const std::vector<double> &hs,
+PetscErrorCode SimImpl::CheckCheckpointContents(const std::string &path, const std::vector<double> &st, const std::vector<double> &calm, const std::vector<double> &hs,
                                             const std::vector<double> &fz, double next, double dt, PetscInt nstored)
 {
   std::string bad, first;
@@ -780,7 +780,7 @@ PetscErrorCode Sim::CheckCheckpointContents(const std::string &path, const std::
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::ReadCheckpoint(const std::string &path)
+PetscErrorCode SimImpl::ReadCheckpoint(const std::string &path)
 {
   PetscViewer         v;
   std::vector<double> st, hs;

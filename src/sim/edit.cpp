@@ -1,17 +1,17 @@
 // Sim: edits of a running scene that drivers make between phases (the column
 // collapse trims its packing and opens its gate).
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 
 #include <algorithm>
 
 namespace reef {
 
-PetscErrorCode Sim::RemoveParticles(const std::function<bool(const ParticleRecord &)> &pred, PetscInt *n)
+PetscErrorCode SimImpl::RemoveParticles(const std::function<bool(const ParticleRecord &)> &pred, PetscInt *n)
 {
   std::vector<PetscInt> out;
   PetscInt              nloc, nglob;
   PetscFunctionBegin;
-  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before removing particles");
+  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call SimImpl::SetUp() before removing particles");
   // Drop the ghosts first: they sit at the tail, where removal takes its fill-ins from.
   PetscCall(RestoreFields());
   PetscCall(DMSwarmSetLocalSizes(sw_, n_owned_, -1));
@@ -36,7 +36,7 @@ PetscErrorCode Sim::RemoveParticles(const std::function<bool(const ParticleRecor
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::RemoveWallPlane(const std::string &name)
+PetscErrorCode SimImpl::RemoveWallPlane(const std::string &name)
 {
   PetscInt found = 0;
   PetscFunctionBegin;

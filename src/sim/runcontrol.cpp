@@ -1,7 +1,7 @@
 // Run control: the run length, SIGTERM/SIGINT, the scene a checkpoint belongs
 // to (with the documented -restart_allow overrides), and the final-state CSV.
 #include <reef/runcontrol.hpp>
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 
 #include <cmath>
 #include <csignal>
@@ -66,7 +66,7 @@ const char *kSceneParts[] = {"shapes", "particles", "law", "material", "walls", 
 
 struct sigaction old_term, old_int;
 
-// The one SIGTERM/SIGINT handler (Sim::Run, and drivers between runs): the first
+// The one SIGTERM/SIGINT handler (SimImpl::Run, and drivers between runs): the first
 // signal is remembered, a second kills; the same signal again within a second is one
 // request delivered twice (timeout(1) signals the child and then its process group).
 volatile sig_atomic_t first_signal = 0;
@@ -126,7 +126,7 @@ std::string ShapeTemplateHash(const ShapeTemplate &t)
   return Hex(h.h);
 }
 
-PetscErrorCode Sim::SceneDescription(std::vector<std::pair<std::string, std::string>> *parts) const
+PetscErrorCode SimImpl::SceneDescription(std::vector<std::pair<std::string, std::string>> *parts) const
 {
   std::string text;
   PetscFunctionBegin;
@@ -175,7 +175,7 @@ PetscErrorCode Sim::SceneDescription(std::vector<std::pair<std::string, std::str
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AllowRestartChanges(const std::string &list)
+PetscErrorCode SimImpl::AllowRestartChanges(const std::string &list)
 {
   PetscFunctionBegin;
   std::stringstream ss(list);
@@ -191,7 +191,7 @@ PetscErrorCode Sim::AllowRestartChanges(const std::string &list)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject)
+PetscErrorCode SimImpl::RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject)
 {
   char     *names[16];
   PetscInt  n = 16;
@@ -209,7 +209,7 @@ PetscErrorCode Sim::RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject
 
 // Compares the scene stored in a checkpoint with this run's; parts listed by
 // -restart_allow (or AllowRestartChanges) may differ.
-PetscErrorCode Sim::CheckScene(const std::string &path, const std::vector<std::pair<std::string, std::string>> &stored, PetscInt n_stored)
+PetscErrorCode SimImpl::CheckScene(const std::string &path, const std::vector<std::pair<std::string, std::string>> &stored, PetscInt n_stored)
 {
   std::vector<std::pair<std::string, std::string>> now;
   PetscFunctionBegin;
@@ -242,7 +242,7 @@ PetscErrorCode Sim::CheckScene(const std::string &path, const std::vector<std::p
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::CheckRunLength()
+PetscErrorCode SimImpl::CheckRunLength()
 {
   PetscFunctionBegin;
   if (t_final_ >= 0 && time_ > t_final_ + 1e-9 * dt_) {
@@ -262,7 +262,7 @@ PetscErrorCode Sim::CheckRunLength()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::CatchSignals(bool on)
+PetscErrorCode SimImpl::CatchSignals(bool on)
 {
   PetscFunctionBegin;
   if (on) PetscCall(InstallHandler(&old_term, &old_int));
@@ -290,7 +290,7 @@ PetscErrorCode InterruptSignalled(MPI_Comm comm, bool *any)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::WriteStateCSV(const std::string &path)
+PetscErrorCode SimImpl::WriteStateCSV(const std::string &path)
 {
   std::vector<ParticleRecord> parts;
   PetscFunctionBegin;

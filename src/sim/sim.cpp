@@ -2,7 +2,7 @@
 #include <reef/private/narrowphase.hpp>
 #include <reef/private/rigid.hpp>
 #include <reef/runcontrol.hpp>
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 #include <reef/shapelib.hpp>
 
 #include <algorithm>
@@ -11,14 +11,14 @@
 
 namespace reef {
 
-Sim::Sim(MPI_Comm comm)
+SimImpl::SimImpl(MPI_Comm comm)
 {
   comm_ = comm;
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
 }
 
-Sim::~Sim()
+SimImpl::~SimImpl()
 {
   if (held_) (void)RestoreFields();
   if (ghost_sf_) (void)PetscSFDestroy(&ghost_sf_);
@@ -28,7 +28,7 @@ Sim::~Sim()
   if (real4_ != MPI_DATATYPE_NULL) MPI_Type_free(&real4_);
 }
 
-PetscErrorCode Sim::SetFromOptions()
+PetscErrorCode SimImpl::SetFromOptions()
 {
   PetscInt  n;
   PetscBool set, analytic = PETSC_TRUE;
@@ -178,7 +178,7 @@ static PetscErrorCode ShapeMaterialOption(const char prefix[], std::string *name
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
+PetscErrorCode SimImpl::AddShapeFromOptions(const char prefix[], PetscInt *index)
 {
   std::unique_ptr<Shape> s;
   PetscFunctionBegin;
@@ -188,7 +188,7 @@ PetscErrorCode Sim::AddShapeFromOptions(const char prefix[], PetscInt *index)
 }
 
 // Reads the options of a shape made by ShapeCreateType, sets it up and adds it.
-PetscErrorCode Sim::AddDriverShape(const char prefix[], std::unique_ptr<Shape> s, PetscInt *index)
+PetscErrorCode SimImpl::AddDriverShape(const char prefix[], std::unique_ptr<Shape> s, PetscInt *index)
 {
   PetscBool   view = PETSC_FALSE;
   PetscInt    i;
@@ -205,13 +205,13 @@ PetscErrorCode Sim::AddDriverShape(const char prefix[], std::unique_ptr<Shape> s
   PetscFunctionReturn(0);
 }
 
-void Sim::SetShapeMaterial(PetscInt s, const std::string &name)
+void SimImpl::SetShapeMaterial(PetscInt s, const std::string &name)
 {
   if ((size_t)s >= tmat_name_.size()) tmat_name_.resize(s + 1);
   tmat_name_[s] = name;
 }
 
-PetscErrorCode Sim::AddShapesFromOptions(const char prefix[], std::unique_ptr<Shape> fallback)
+PetscErrorCode SimImpl::AddShapesFromOptions(const char prefix[], std::unique_ptr<Shape> fallback)
 {
   char      file[PETSC_MAX_PATH_LEN] = "", as[32] = "native";
   PetscBool set;
@@ -235,7 +235,7 @@ PetscErrorCode Sim::AddShapesFromOptions(const char prefix[], std::unique_ptr<Sh
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index)
+PetscErrorCode SimImpl::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *index)
 {
   PetscFunctionBegin;
   PetscCheck(t, comm_, PETSC_ERR_ARG_NULL, "No shape template given");
@@ -251,7 +251,7 @@ PetscErrorCode Sim::AddShape(std::shared_ptr<const ShapeTemplate> t, PetscInt *i
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::AddParticles(const std::vector<ParticleRecord> &parts)
+PetscErrorCode SimImpl::AddParticles(const std::vector<ParticleRecord> &parts)
 {
   PetscInt n = (PetscInt)parts.size(), off = 0, tot = 0;
   PetscFunctionBegin;
@@ -273,7 +273,7 @@ PetscErrorCode Sim::AddParticles(const std::vector<ParticleRecord> &parts)
 
 // -steps counts steps from now (after a restart: beyond the checkpoint);
 // -t_final is an absolute time; with both, the run ends at whichever comes first.
-PetscInt Sim::StepsToRun() const
+PetscInt SimImpl::StepsToRun() const
 {
   PetscInt n = -1;
   if (t_final_ >= 0 && dt_ > 0) n = (PetscInt)std::max(0.0, std::min((double)PETSC_MAX_INT, std::ceil((t_final_ - time_) / dt_ - 1e-9)));
@@ -282,7 +282,7 @@ PetscInt Sim::StepsToRun() const
 }
 
 // Fills the derived per-particle arrays (owned and ghost) from the shape index.
-void Sim::UpdateDerived()
+void SimImpl::UpdateDerived()
 {
   const PetscInt n = n_owned_ + n_ghost_;
   mass_.resize(n), imass_.resize(n), inertia_.resize(3 * n), bradius_.resize(n), round_.resize(n);
@@ -296,7 +296,7 @@ void Sim::UpdateDerived()
   }
 }
 
-ParticleArrays Sim::Arrays()
+ParticleArrays SimImpl::Arrays()
 {
   ParticleArrays a;
   a.n = n_owned_, a.x = fl_.x, a.v = fl_.v, a.w = fl_.w, a.q = fl_.q, a.f = fl_.f, a.t = fl_.t;
@@ -309,7 +309,7 @@ ParticleArrays Sim::Arrays()
   return a;
 }
 
-PetscErrorCode Sim::CheckTimeStep()
+PetscErrorCode SimImpl::CheckTimeStep()
 {
   PetscFunctionBegin;
   dt_crit_ = PETSC_MAX_REAL;
@@ -377,7 +377,7 @@ PetscErrorCode Sim::CheckTimeStep()
 // refused here: none at all, or so few that a wall coming from some direction gets more
 // than halfway from the surface to the centre before it meets one (one node: the grain
 // turns and sinks through the floor).
-PetscErrorCode Sim::CheckContactNodes()
+PetscErrorCode SimImpl::CheckContactNodes()
 {
   std::vector<double> dx, dy, dz;
   PetscFunctionBegin;
@@ -424,11 +424,11 @@ PetscErrorCode Sim::CheckContactNodes()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::SetUp()
+PetscErrorCode SimImpl::SetUp()
 {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(REEF_Setup, 0, 0, 0, 0));
-  PetscCheck(law_, comm_, PETSC_ERR_ORDER, "Call Sim::SetFromOptions() before Sim::SetUp()");
+  PetscCheck(law_, comm_, PETSC_ERR_ORDER, "Call SimImpl::SetFromOptions() before SimImpl::SetUp()");
   PetscCheck(lib_.Size() > 0, comm_, PETSC_ERR_ORDER, "The simulation has no shapes: add one before SetUp()");
   tmass_.resize(lib_.Size()), tinertia_.resize(3 * lib_.Size());
   tmat_.assign(lib_.Size(), 0);
@@ -497,10 +497,10 @@ PetscErrorCode Sim::SetUp()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Step()
+PetscErrorCode SimImpl::Step()
 {
   PetscFunctionBegin;
-  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before stepping");
+  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call SimImpl::SetUp() before stepping");
   if (!held_) PetscCall(GetFields());
   ParticleArrays a = Arrays();
   PetscCall(PetscLogEventBegin(REEF_Integrate, 0, 0, 0, 0));
@@ -541,7 +541,7 @@ PetscErrorCode Sim::Step()
 }
 
 // Stops the run, on every rank, at the first particle whose state is not finite or too fast.
-PetscErrorCode Sim::CheckState()
+PetscErrorCode SimImpl::CheckState()
 {
   double bad[6] = {-1, 0, 0, 0, 0, 0}; // gid, cause, value, x, y, z
   PetscFunctionBegin;
@@ -568,7 +568,7 @@ PetscErrorCode Sim::CheckState()
   PetscFunctionReturn(0);
 }
 
-InteractionInput Sim::PairInput()
+InteractionInput SimImpl::PairInput()
 {
   InteractionInput in;
   in.n_owned = n_owned_, in.n_ghost = n_ghost_;
@@ -579,7 +579,7 @@ InteractionInput Sim::PairInput()
   return in;
 }
 
-PetscErrorCode Sim::ComputeForces()
+PetscErrorCode SimImpl::ComputeForces()
 {
   InteractionResult res;
   PetscFunctionBegin;
@@ -597,18 +597,18 @@ PetscErrorCode Sim::ComputeForces()
 
 // A snapshot or checkpoint that could not be written (reported, and kept by OutputFailure)
 // ends the run, not the program: any other error goes on up.
-PetscErrorCode Sim::KeepOutputFailure(PetscErrorCode ierr)
+PetscErrorCode SimImpl::KeepOutputFailure(PetscErrorCode ierr)
 {
   PetscFunctionBegin;
   if (ierr == PETSC_ERR_FILE_WRITE && !OutputFailure().empty()) PetscFunctionReturn(0);
   PetscFunctionReturn(ierr);
 }
 
-PetscErrorCode Sim::Run()
+PetscErrorCode SimImpl::Run()
 {
   PetscLogStage stage;
   PetscFunctionBegin;
-  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call Sim::SetUp() before Run()");
+  PetscCheck(setup_, comm_, PETSC_ERR_ORDER, "Call SimImpl::SetUp() before Run()");
   if (!options_checked_) PetscCall(CheckUnusedOptions(comm_)); // every option is read by now: a misspelt one stops the run before its work
   options_checked_ = true;
   PetscCall(PetscLogStageGetId("ReefTimeLoop", &stage)); // Run() may be called once per phase
@@ -628,7 +628,7 @@ PetscErrorCode Sim::Run()
   bool           interrupted = false;
   for (PetscInt s = 0; s < n && !stop_; ++s) {
     PetscCall(Step());
-    if (hook_) PetscCall(hook_(*this));
+    if (hook_) PetscCall(hook_(*self_));
     if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor());
     // A write that fails (a full disk) stops the run here, as a signal would: its error
     // is reported, the previous checkpoint stays, and the driver still writes its summary.
@@ -656,7 +656,7 @@ PetscErrorCode Sim::Run()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Monitor()
+PetscErrorCode SimImpl::Monitor()
 {
   SimStats s;
   PetscFunctionBegin;
@@ -669,7 +669,7 @@ PetscErrorCode Sim::Monitor()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Stats(SimStats *s)
+PetscErrorCode SimImpl::Stats(SimStats *s)
 {
   double   loc[5] = {0, 0, 0, 0, 0}, glob[5];
   PetscInt nl[2] = {n_owned_, n_contacts_local_}, ng[2];
@@ -706,7 +706,7 @@ PetscErrorCode Sim::Stats(SimStats *s)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
+PetscErrorCode SimImpl::Gather(std::vector<ParticleRecord> &parts)
 {
   PetscFunctionBegin;
   if (!sw_) { // before SetUp (a generator looking at the particles added so far): those still to insert
@@ -730,7 +730,7 @@ PetscErrorCode Sim::Gather(std::vector<ParticleRecord> &parts)
 }
 
 // Every rank's records on every rank, sorted by global id.
-PetscErrorCode Sim::AllGatherSorted(const std::vector<ParticleRecord> &mine, std::vector<ParticleRecord> &parts) const
+PetscErrorCode SimImpl::AllGatherSorted(const std::vector<ParticleRecord> &mine, std::vector<ParticleRecord> &parts) const
 {
   PetscFunctionBegin;
   int              nb = (int)(mine.size() * sizeof(ParticleRecord));
@@ -743,11 +743,11 @@ PetscErrorCode Sim::AllGatherSorted(const std::vector<ParticleRecord> &mine, std
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
+PetscErrorCode SimImpl::Contacts(std::vector<PairReport> &out)
 {
   std::vector<PairReport> mine;
   PetscFunctionBegin;
-  PetscCheck(!batch_ || record_contacts_, comm_, PETSC_ERR_ORDER, "Call Sim::SetRecordContacts(true) before SetUp() to report sphere contacts");
+  PetscCheck(!batch_ || record_contacts_, comm_, PETSC_ERR_ORDER, "Call SimImpl::SetRecordContacts(true) before SetUp() to report sphere contacts");
   PetscCall(inter_.Reports(PairInput(), &mine));
   int              nb = (int)(mine.size() * sizeof(PairReport));
   std::vector<int> counts(size_), displs(size_ + 1, 0);
@@ -759,7 +759,7 @@ PetscErrorCode Sim::Contacts(std::vector<PairReport> &out)
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::SetParticleVelocity(int64_t gid, const double v[3], const double w[3])
+PetscErrorCode SimImpl::SetParticleVelocity(int64_t gid, const double v[3], const double w[3])
 {
   PetscFunctionBegin;
   if (!held_) PetscCall(GetFields());
@@ -771,7 +771,7 @@ PetscErrorCode Sim::SetParticleVelocity(int64_t gid, const double v[3], const do
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::View(PetscViewer v) const
+PetscErrorCode SimImpl::View(PetscViewer v) const
 {
   PetscFunctionBegin;
   PetscCall(PetscViewerASCIIPrintf(v, "ReefDEM simulation: %" PetscInt_FMT " shapes, dt %g s (critical %g s), domain [%g, %g] x [%g, %g] x [%g, %g], skin %g m\n", lib_.Size(), dt_,

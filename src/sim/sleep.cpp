@@ -7,7 +7,7 @@
 // net force or torque passes twice the threshold (a grain lands on it, a
 // neighbour leaves, a wall goes), or when a driver sets its velocity. The kept
 // forces of frozen pairs are the pair pipeline's (Interactions::UseFrozen).
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 
 #include <cmath>
 
@@ -18,7 +18,7 @@ namespace reef {
 // the only change sleeping makes to a grain's state) and wakes those whose net
 // force has changed. The decision uses the grain's own state alone, so it is the
 // same on any number of ranks.
-PetscErrorCode Sim::UpdateSleep()
+PetscErrorCode SimImpl::UpdateSleep()
 {
   PetscFunctionBegin;
   const double g = std::sqrt(gravity_[0] * gravity_[0] + gravity_[1] * gravity_[1] + gravity_[2] * gravity_[2]);

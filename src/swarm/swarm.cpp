@@ -8,7 +8,7 @@
 // (A = smaller gid), each rank applying the force to its own particle, so no
 // forces travel back and results do not depend on the rank count.
 #include <reef/private/narrowphase.hpp>
-#include <reef/sim.hpp>
+#include <reef/private/simimpl.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 
 namespace reef {
 
-PetscErrorCode Sim::CreateSwarm()
+PetscErrorCode SimImpl::CreateSwarm()
 {
   PetscFunctionBegin;
   // Domain: given, or the box around particles and walls with room to move.
@@ -87,11 +87,11 @@ PetscErrorCode Sim::CreateSwarm()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::GetFields()
+PetscErrorCode SimImpl::GetFields()
 {
   PetscFunctionBegin;
   if (held_) PetscFunctionReturn(0);
-  PetscCheck(sw_, comm_, PETSC_ERR_ORDER, "The particles are not set up yet: call Sim::SetUp() before stepping, writing output or asking for statistics");
+  PetscCheck(sw_, comm_, PETSC_ERR_ORDER, "The particles are not set up yet: call SimImpl::SetUp() before stepping, writing output or asking for statistics");
   PetscCall(DMSwarmGetField(sw_, field::X, NULL, NULL, (void **)&fl_.x));
   PetscCall(DMSwarmGetField(sw_, field::V, NULL, NULL, (void **)&fl_.v));
   PetscCall(DMSwarmGetField(sw_, field::W, NULL, NULL, (void **)&fl_.w));
@@ -107,7 +107,7 @@ PetscErrorCode Sim::GetFields()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::RestoreFields()
+PetscErrorCode SimImpl::RestoreFields()
 {
   PetscFunctionBegin;
   if (!held_) PetscFunctionReturn(0);
@@ -127,7 +127,7 @@ PetscErrorCode Sim::RestoreFields()
   PetscFunctionReturn(0);
 }
 
-PetscInt Sim::OwnerRank(const double x[3]) const
+PetscInt SimImpl::OwnerRank(const double x[3]) const
 {
   PetscInt c[3];
   for (int a = 0; a < 3; ++a) {
@@ -137,7 +137,7 @@ PetscInt Sim::OwnerRank(const double x[3]) const
   return c[0] + nproc_[0] * (c[1] + nproc_[1] * c[2]);
 }
 
-PetscErrorCode Sim::Rebuild()
+PetscErrorCode SimImpl::Rebuild()
 {
   PetscFunctionBegin;
   PetscCall(Migrate());
@@ -147,7 +147,7 @@ PetscErrorCode Sim::Rebuild()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::Migrate()
+PetscErrorCode SimImpl::Migrate()
 {
   PetscInt nbefore, nafter;
   PetscFunctionBegin;
@@ -229,7 +229,7 @@ PetscErrorCode Sim::Migrate()
 // the exact kernels, 1 + nodes/60 for a grain on the node path (about 100 for
 // 6,000 nodes: the measured cost ratio of an LS grain to a sphere in a bed).
 // Results do not depend on the cuts (pairs are summed in gid order).
-PetscErrorCode Sim::BalanceCuts()
+PetscErrorCode SimImpl::BalanceCuts()
 {
   const int nb = 4096;
   PetscFunctionBegin;
@@ -261,7 +261,7 @@ PetscErrorCode Sim::BalanceCuts()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::BuildGhosts()
+PetscErrorCode SimImpl::BuildGhosts()
 {
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(REEF_Ghosts, 0, 0, 0, 0));
@@ -324,7 +324,7 @@ PetscErrorCode Sim::BuildGhosts()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::UpdateGhosts()
+PetscErrorCode SimImpl::UpdateGhosts()
 {
   PetscFunctionBegin;
   if (!ghost_sf_) PetscFunctionReturn(0);
@@ -344,7 +344,7 @@ PetscErrorCode Sim::UpdateGhosts()
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode Sim::BuildNeighbours()
+PetscErrorCode SimImpl::BuildNeighbours()
 {
   std::vector<std::pair<PetscInt, PetscInt>> all, cand;
   PetscFunctionBegin;
@@ -383,7 +383,7 @@ PetscErrorCode Sim::BuildNeighbours()
 }
 
 // Sends each history entry to the new owners of its owned particles.
-PetscErrorCode Sim::MigrateHistory(const std::vector<PetscMPIInt> &dest)
+PetscErrorCode SimImpl::MigrateHistory(const std::vector<PetscMPIInt> &dest)
 {
   PetscFunctionBegin;
   std::unordered_map<int64_t, PetscMPIInt> where;

@@ -1,11 +1,13 @@
 // The data of a Sim: swarm fields, shapes and objects, the pair pipeline
-// (Interactions), and the run state. Sim derives from it privately; only Sim's own sources use it.
+// (Interactions), and the run state. SimImpl (reef/private/simimpl.hpp) derives from it;
+// only Sim's own sources use it.
 #pragma once
 
 #include <reef/contact.hpp>
 #include <reef/detector.hpp>
 #include <reef/integrator.hpp>
 #include <reef/private/interaction.hpp>
+#include <reef/sim.hpp> // Material, ParticleRecord
 #include <reef/shape.hpp>
 #include <reef/wall.hpp>
 
