@@ -146,7 +146,7 @@ bool SimImpl::WantSurfaces() const
 {
   bool round = true;
   for (PetscInt s = 0; s < lib_.Size(); ++s) round = round && NarrowPhaseKindOps(lib_[s].kind).isotropic;
-  return output_surfaces_ && !round && surface_fn;
+  return out_.output_surfaces && !round && surface_fn;
 }
 
 namespace {
@@ -232,7 +232,7 @@ PetscErrorCode SimImpl::WriteSurfaces(const std::string &group, SnapshotInfo *sn
   if (rank_ == 0) {
     for (PetscInt s = (PetscInt)surf_x_.size(); s < lib_.Size(); ++s) {
       surf_x_.emplace_back(), surf_tri_.emplace_back();
-      PetscCall(surface_fn(lib_[s], surface_cells_, &surf_x_.back(), &surf_tri_.back()));
+      PetscCall(surface_fn(lib_[s], out_.surface_cells, &surf_x_.back(), &surf_tri_.back()));
     }
     const size_t        np = all.size() / W;
     std::vector<size_t> order(np);
@@ -267,7 +267,7 @@ PetscErrorCode SimImpl::WriteSurfaces(const std::string &group, SnapshotInfo *sn
     void       *data;
     H5Eget_auto2(H5E_DEFAULT, &fn, &data);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // failures are reported below, by name
-    const hid_t f  = H5Fopen(output_file_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t f  = H5Fopen(out_.output_file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     bool        ok = f >= 0;
     if (ok && H5Lexists(f, "shapes", H5P_DEFAULT) <= 0) {
       const hid_t g = H5Gcreate2(f, "shapes", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -300,7 +300,7 @@ PetscErrorCode SimImpl::WriteSurfaces(const std::string &group, SnapshotInfo *sn
     }
     if (f >= 0 && H5Fclose(f) < 0) ok = false;
     H5Eset_auto2(H5E_DEFAULT, fn, data);
-    if (!ok) PetscCall(PetscSNPrintf(err, sizeof(err), "cannot write the grain surfaces of %s into %s (-output_file)", group.c_str(), output_file_.c_str()));
+    if (!ok) PetscCall(PetscSNPrintf(err, sizeof(err), "cannot write the grain surfaces of %s into %s (-output_file)", group.c_str(), out_.output_file.c_str()));
     counts[0] = nv, counts[1] = nt;
   }
   PetscCallMPI(MPI_Bcast(err, sizeof(err), MPI_CHAR, 0, comm_));
@@ -408,8 +408,8 @@ PetscErrorCode SimImpl::WriteSnapshot()
   PetscFunctionBegin;
   PetscInt n = n_owned_, ntot = 0, width = 3;
   PetscCallMPI(MPI_Allreduce(&n, &ntot, 1, MPIU_INT, MPI_SUM, comm_));
-  for (const std::string &f : SnapshotFields(output_fields_, lib_)) width += OutputFieldWidth(f);
-  PetscCall(NamedWrite(comm_, "a snapshot", "-output_file", output_file_, 8.0 * width * ntot + 16384, [&]() { return WriteSnapshotNow(); }));
+  for (const std::string &f : SnapshotFields(out_.output_fields, lib_)) width += OutputFieldWidth(f);
+  PetscCall(NamedWrite(comm_, "a snapshot", "-output_file", out_.output_file, 8.0 * width * ntot + 16384, [&]() { return WriteSnapshotNow(); }));
   PetscFunctionReturn(0);
 }
 
@@ -435,15 +435,15 @@ PetscErrorCode SimImpl::WriteSnapshotNow()
   PetscFunctionBegin;
   if (!held_) PetscCall(GetFields());
   PetscCall(PetscSNPrintf(grp, sizeof(grp), "/snapshot_%06" PetscInt_FMT, step_));
-  const std::vector<std::string> fields = SnapshotFields(output_fields_, lib_);
-  PetscCall(PetscViewerHDF5Open(comm_, output_file_.c_str(), snapshot_list_.empty() ? FILE_MODE_WRITE : FILE_MODE_APPEND, &v));
+  const std::vector<std::string> fields = SnapshotFields(out_.output_fields, lib_);
+  PetscCall(PetscViewerHDF5Open(comm_, out_.output_file.c_str(), snapshot_list_.empty() ? FILE_MODE_WRITE : FILE_MODE_APPEND, &v));
   if (snapshot_list_.empty()) { // a new file: it records the series it holds
-    if (series_.empty()) {
-      if (rank_ == 0) PetscCallCXX(series_ = NewSeriesId());
-      series_.resize(16);
-      PetscCallMPI(MPI_Bcast(&series_[0], 16, MPI_CHAR, 0, comm_));
+    if (out_.series.empty()) {
+      if (rank_ == 0) PetscCallCXX(out_.series = NewSeriesId());
+      out_.series.resize(16);
+      PetscCallMPI(MPI_Bcast(&out_.series[0], 16, MPI_CHAR, 0, comm_));
     }
-    PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "series", PETSC_STRING, series_.c_str()));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/", "series", PETSC_STRING, out_.series.c_str()));
   }
   PetscCall(PetscViewerHDF5PushGroup(v, grp));
   const PetscInt n = n_owned_;
@@ -485,13 +485,13 @@ PetscErrorCode SimImpl::ReadSnapshotList()
   std::string other; // why the file is not this series'
   if (rank_ == 0) {
     PetscBool exists;
-    PetscCall(PetscTestFile(output_file_.c_str(), 'r', &exists));
+    PetscCall(PetscTestFile(out_.output_file.c_str(), 'r', &exists));
     if (exists) {
       H5E_auto2_t fn;
       void       *data;
       H5Eget_auto2(H5E_DEFAULT, &fn, &data);
       H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-      const hid_t fr = H5Fis_hdf5(output_file_.c_str()) > 0 ? H5Fopen(output_file_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
+      const hid_t fr = H5Fis_hdf5(out_.output_file.c_str()) > 0 ? H5Fopen(out_.output_file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT) : -1;
       std::string there;
       if (fr >= 0) {
         there = H5ReadStringAttr(fr, "series");
@@ -500,14 +500,14 @@ PetscErrorCode SimImpl::ReadSnapshotList()
       H5Eset_auto2(H5E_DEFAULT, fn, data);
       if (fr < 0) other = "it is not an HDF5 file";
       else if (there.empty()) other = "it records no snapshot series (not written by this ReefDEM)";
-      else if (there != restart_series_)
+      else if (there != out_.restart_series)
         other = "it holds the snapshots of another run (series " + there + "), while the checkpoint " +
-                (restart_series_.empty() ? std::string("continues a run that wrote no snapshots") : "continues series " + restart_series_ + (restart_output_.empty() ? "" : ", written to " + restart_output_));
-      else series_ = there;
+                (out_.restart_series.empty() ? std::string("continues a run that wrote no snapshots") : "continues series " + out_.restart_series + (out_.restart_output.empty() ? "" : ", written to " + out_.restart_output));
+      else out_.series = there;
     }
     if (exists && other.empty()) {
-      const hid_t f = H5Fopen(output_file_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-      PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-restart: cannot open the snapshot file %s (-output_file) to append to it", output_file_.c_str());
+      const hid_t f = H5Fopen(out_.output_file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+      PetscCheck(f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-restart: cannot open the snapshot file %s (-output_file) to append to it", out_.output_file.c_str());
       std::vector<std::string> names;
       H5Literate(
         f, H5_INDEX_NAME, H5_ITER_INC, nullptr,
@@ -574,13 +574,13 @@ PetscErrorCode SimImpl::ReadSnapshotList()
   PetscCheck(other.empty(), comm_, PETSC_ERR_FILE_UNEXPECTED,
              "-restart %s with -output_file %s: %s. Appending to it would drop its later snapshots and mix two runs in one series; nothing was changed. Give a new -output_file, "
              "or the one the run that wrote the checkpoint wrote to",
-             restart_file_.c_str(), output_file_.c_str(), other.c_str());
-  if (series_.empty()) series_ = restart_series_;
+             out_.restart_file.c_str(), out_.output_file.c_str(), other.c_str());
+  if (out_.series.empty()) out_.series = out_.restart_series;
   {
-    long long sl = (long long)series_.size();
+    long long sl = (long long)out_.series.size();
     PetscCallMPI(MPI_Bcast(&sl, 1, MPI_LONG_LONG, 0, comm_));
-    series_.resize((size_t)sl);
-    if (sl) PetscCallMPI(MPI_Bcast(&series_[0], (int)sl, MPI_CHAR, 0, comm_));
+    out_.series.resize((size_t)sl);
+    if (sl) PetscCallMPI(MPI_Bcast(&out_.series[0], (int)sl, MPI_CHAR, 0, comm_));
   }
   int len = (int)packed.size();
   PetscCallMPI(MPI_Bcast(&len, 1, MPI_INT, 0, comm_));
@@ -607,7 +607,7 @@ PetscErrorCode SimImpl::WriteXdmf()
 {
   std::ostringstream s;
   PetscFunctionBegin;
-  const std::string h5 = Basename(output_file_);
+  const std::string h5 = Basename(out_.output_file);
   s << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n <Domain>\n  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const SnapshotInfo &sn : snapshot_list_) {
     s << "   <Grid Name=\"" << sn.group.substr(1) << "\" GridType=\"Uniform\">\n    <Time Value=\"" << sn.time << "\"/>\n";
@@ -645,7 +645,7 @@ PetscErrorCode SimImpl::WriteXdmf()
     s << "  </Grid>\n";
   }
   s << " </Domain>\n</Xdmf>\n";
-  std::string xmf = output_file_;
+  std::string xmf = out_.output_file;
   const size_t dot = xmf.rfind(".h5");
   xmf = (dot != std::string::npos ? xmf.substr(0, dot) : xmf) + ".xmf";
   PetscCall(WriteFileAtomic(comm_, xmf, s.str()));
@@ -675,7 +675,7 @@ PetscErrorCode SimImpl::WriteCheckpointNow(const std::string &file)
     if (k == 20) return (double)fl_.flags[i];
     return (double)fl_.gid[i];
   }));
-  if (sleep_velocity_ > 0) { // who is asleep, and the forces of the frozen pairs (a restart uses them as the run would)
+  if (sleep_.On()) { // who is asleep, and the forces of the frozen pairs (a restart uses them as the run would)
     PetscCall(WriteRows(comm_, v, "calm", n, 1, [&](PetscInt i, PetscInt) -> double { return (double)fl_.calm[i]; }));
     std::vector<std::array<double, FROZEN_ROW>> fz;
     auto add = [&](uint64_t key, const FrozenPair &p) {
@@ -703,9 +703,9 @@ PetscErrorCode SimImpl::WriteCheckpointNow(const std::string &file)
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "step", PETSC_INT, &step_));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, &next));
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "dt", PETSC_REAL, &dt_));
-  if (!series_.empty()) { // the snapshot series a restart from it continues
-    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_series", PETSC_STRING, series_.c_str()));
-    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_file", PETSC_STRING, output_file_.c_str()));
+  if (!out_.series.empty()) { // the snapshot series a restart from it continues
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_series", PETSC_STRING, out_.series.c_str()));
+    PetscCall(PetscViewerHDF5WriteAttribute(v, "/checkpoint", "output_file", PETSC_STRING, out_.output_file.c_str()));
   }
   // The scene it belongs to: a restart compares these (SimImpl::AllowRestartChanges).
   std::vector<std::pair<std::string, std::string>> scene;
@@ -827,8 +827,8 @@ PetscErrorCode SimImpl::ReadCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "step", PETSC_INT, NULL, &step_));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "next_gid", PETSC_REAL, NULL, &next));
   PetscCall(PetscViewerHDF5ReadAttribute(v, "/checkpoint", "dt", PETSC_REAL, NULL, &dt));
-  restart_series_.clear(), restart_output_.clear();
-  for (auto [key, dst] : {std::make_pair("output_series", &restart_series_), std::make_pair("output_file", &restart_output_)}) {
+  out_.restart_series.clear(), out_.restart_output.clear();
+  for (auto [key, dst] : {std::make_pair("output_series", &out_.restart_series), std::make_pair("output_file", &out_.restart_output)}) {
     PetscBool has;
     PetscCall(PetscViewerHDF5HasAttribute(v, "/checkpoint", key, &has));
     if (!has) continue;
@@ -858,7 +858,7 @@ PetscErrorCode SimImpl::ReadCheckpoint(const std::string &path)
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   PetscCall(CheckCheckpointContents(path, st, calm, hs, fz, next, dt, nstored));
-  PetscCheck(dt == dt_ || restart_allow_.count("dt") || restart_allow_.count("all"), comm_, PETSC_ERR_ARG_WRONG,
+  PetscCheck(dt == dt_ || out_.restart_allow.count("dt") || out_.restart_allow.count("all"), comm_, PETSC_ERR_ARG_WRONG,
              "Checkpoint %s was written with dt %g s, but this run has -dt %g s: an exact restart needs the same dt (-restart_allow dt to change it on purpose)", path.c_str(), dt, dt_);
   PetscCall(CheckScene(path, stored, nstored));
   pending_.clear();

@@ -62,8 +62,6 @@ PetscErrorCode ViewText(const T &obj, std::string *text)
   PetscFunctionReturn(0);
 }
 
-const char *kSceneParts[] = {"shapes", "particles", "law", "material", "walls", "gravity", "domain", "dt", "integrator"};
-
 struct sigaction old_term, old_int;
 
 // The one SIGTERM/SIGINT handler (SimImpl::Run, and drivers between runs): the first
@@ -175,37 +173,7 @@ PetscErrorCode SimImpl::SceneDescription(std::vector<std::pair<std::string, std:
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode SimImpl::AllowRestartChanges(const std::string &list)
-{
-  PetscFunctionBegin;
-  std::stringstream ss(list);
-  std::string       item, valid;
-  for (const char *p : kSceneParts) valid += std::string(valid.empty() ? "" : ", ") + p;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    bool ok = item == "all";
-    for (const char *p : kSceneParts) ok = ok || item == p;
-    PetscCheck(ok, comm_, PETSC_ERR_ARG_WRONG, "-restart_allow: unknown scene part \"%s\"; valid parts are %s, all", item.c_str(), valid.c_str());
-    restart_allow_.insert(item);
-  }
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode SimImpl::RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject)
-{
-  char     *names[16];
-  PetscInt  n = 16;
-  PetscBool set;
-  PetscFunctionBegin;
-  PetscCall(PetscOptionsStringArray("-restart_allow",
-                                    "Scene parts a -restart may change on purpose: shapes,particles,law,material,walls,gravity,domain,dt,integrator or all (the rest must match the checkpoint)",
-                                    "Sim", names, &n, &set));
-  for (PetscInt i = 0; set && i < n; ++i) {
-    PetscCall(AllowRestartChanges(names[i]));
-    PetscCall(PetscFree(names[i]));
-  }
-  PetscFunctionReturn(0);
-}
+PetscErrorCode SimImpl::AllowRestartChanges(const std::string &list) { return out_.AllowRestartChanges(comm_, list); }
 
 // Compares the scene stored in a checkpoint with this run's; parts listed by
 // -restart_allow (or AllowRestartChanges) may differ.
@@ -214,11 +182,11 @@ PetscErrorCode SimImpl::CheckScene(const std::string &path, const std::vector<st
   std::vector<std::pair<std::string, std::string>> now;
   PetscFunctionBegin;
   PetscCall(SceneDescription(&now));
-  const bool all = restart_allow_.count("all") > 0;
+  const bool all = out_.restart_allow.count("all") > 0;
   PetscCheck(!stored.empty() || all, comm_, PETSC_ERR_FILE_UNEXPECTED,
              "Checkpoint %s does not record its scene (written by an older ReefDEM): pass -restart_allow all to restart from it anyway", path.c_str());
   for (auto &[name, text] : now) {
-    if (all || restart_allow_.count(name)) continue;
+    if (all || out_.restart_allow.count(name)) continue;
     if (name == "particles") {
       // Particles come from the checkpoint; a driver that generated a different number asks for another scene.
       PetscInt mine = (PetscInt)pending_.size(), gen;
@@ -248,7 +216,7 @@ PetscErrorCode SimImpl::CheckRunLength()
   if (t_final_ >= 0 && time_ > t_final_ + 1e-9 * dt_) {
     PetscCheck(steps_ >= 0, comm_, PETSC_ERR_ARG_WRONG,
                "The run is already at t = %g s (checkpoint %s), past -t_final %g s: give a later -t_final (an absolute time) or -steps N (steps beyond the checkpoint)", time_,
-               restart_file_.c_str(), t_final_);
+               out_.restart_file.c_str(), t_final_);
   }
   PetscCheck(steps_ >= 0 || t_final_ >= 0, comm_, PETSC_ERR_ARG_WRONG, "Give the length of the run: -steps N or -t_final T (s)");
   if (t_final_ >= 0)

@@ -23,7 +23,6 @@ SimImpl::~SimImpl()
   if (held_) (void)RestoreFields();
   if (ghost_sf_) (void)PetscSFDestroy(&ghost_sf_);
   if (sw_) (void)DMDestroy(&sw_);
-  if (da_) (void)DMDestroy(&da_);
   if (real3_ != MPI_DATATYPE_NULL) MPI_Type_free(&real3_);
   if (real4_ != MPI_DATATYPE_NULL) MPI_Type_free(&real4_);
 }
@@ -43,14 +42,6 @@ PetscErrorCode SimImpl::SetFromOptions()
   PetscCall(PetscOptionsBoundedInt("-steps", "Number of steps to run (after -restart: steps beyond the checkpoint); with -t_final too, the run ends at whichever comes first", "Sim", steps_, &steps_, &set, 0));
   PetscCall(PetscOptionsReal("-t_final", "Absolute end time (s), also after -restart; with -steps too, the run ends at whichever comes first", "Sim", t_final_, &t_final_, &set));
   PetscCheck(!set || (t_final_ >= 0 && std::isfinite(t_final_)), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-t_final must be a finite time >= 0 s, got %g", t_final_);
-  PetscCall(PetscOptionsReal("-sleep_velocity", "Grains slower than this (m/s, spin times bounding radius too) and in equilibrium for -sleep_steps steps are frozen until their net force changes; 0: off", "Sim",
-                             sleep_velocity_, &sleep_velocity_, &set));
-  PetscCheck(sleep_velocity_ >= 0 && std::isfinite(sleep_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sleep_velocity must be a speed >= 0 m/s (0: no sleeping), got %g", sleep_velocity_);
-  PetscCall(PetscOptionsReal("-sleep_force", "Equilibrium for sleeping: net force under this fraction of the weight (torque: times the bounding radius); it wakes above twice that", "Sim",
-                             sleep_force_, &sleep_force_, NULL));
-  PetscCheck(sleep_force_ > 0 && std::isfinite(sleep_force_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-sleep_force must be a positive fraction of the weight, got %g", sleep_force_);
-  PetscCall(PetscOptionsBoundedInt("-sleep_steps", "Steps in a row at rest before a grain falls asleep", "Sim", sleep_steps_, &sleep_steps_, NULL, 2));
-  PetscCall(PetscOptionsBool("-sleep_cache", "Keep the forces of pairs of two sleeping grains instead of recomputing them (off: a check of the cache)", "Sim", sleep_cache_, &sleep_cache_, NULL));
   PetscCall(PetscOptionsReal("-dt_safety", "Largest allowed dt as a fraction of the critical time step", "Sim", dt_safety_, &dt_safety_, NULL));
   PetscCheck(dt_safety_ > 0 && dt_safety_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-dt_safety must be a fraction of the critical time step in (0, 1], got %g (beyond 1 the run is unstable: -dt_force runs a larger dt on purpose)", dt_safety_);
@@ -69,10 +60,6 @@ PetscErrorCode SimImpl::SetFromOptions()
     PetscCheck(set == set_lo || domain_set_, comm_, PETSC_ERR_ARG_WRONG, "Give both -domain_lo and -domain_hi, or neither");
     domain_set_ = domain_set_ || set; // a domain given in code (SetDomain) stays set
   }
-  n = 3;
-  PetscCall(PetscOptionsIntArray("-domain_procs", "Ranks along x,y,z (default: all along x)", "Sim", procs_, &n, &set));
-  for (PetscInt k = 0; set && k < n; ++k) PetscCheck(procs_[k] > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE, "-domain_procs needs positive rank counts, got %" PetscInt_FMT " along axis %" PetscInt_FMT, procs_[k], k);
-  PetscCall(PetscOptionsBool("-domain_balance", "Move the subdomain cuts, at each neighbour-list rebuild, to the quantiles of the particles' estimated cost (1 a sphere, 1 + nodes/60 a node-path grain)", "Sim", balance_, &balance_, NULL));
   PetscCall(PetscOptionsBool("-domain_remove_outside", "Remove (and count) particles that leave the domain instead of stopping", "Sim", remove_outside_, &remove_outside_, NULL));
   PetscCall(PetscOptionsReal("-skin", "Verlet skin (m); 0: -skin_factor times the largest bounding radius", "Sim", skin_, &skin_, NULL));
   PetscCheck(skin_ >= 0 && std::isfinite(skin_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-skin must be a finite distance >= 0 m (0: from -skin_factor), got %g", skin_);
@@ -109,41 +96,14 @@ PetscErrorCode SimImpl::SetFromOptions()
   PetscCall(PetscOptionsBool("-contact_node_patches", "Nodes of spherical surfaces stand for patches of their sphere against walls (an LS or SH sphere rolls as a sphere; docs/contact.md)", "Sim",
                              node_patches_, &node_patches_, NULL));
   PetscCall(PetscOptionsBool("-narrow_coherence", "Keep each pair's possibly intruding nodes between steps (exact: the same records as a full scan)", "Sim", coherence_, &coherence_, NULL));
-  PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
-  PetscCall(PetscOptionsBoundedInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL, 0));
-  PetscCall(PetscStrncpy(buf, "reef_output.h5", sizeof(buf)));
-  PetscCall(PetscOptionsString("-output_file", "HDF5 snapshot file (an .xmf sidecar is written beside it)", "Sim", buf, buf, sizeof(buf), NULL));
-  output_file_ = buf;
-  {
-    char    *names[16];
-    PetscInt nf = 16;
-    PetscCall(PetscOptionsStringArray("-output_fields", "Fields written besides positions: velocity,omega,quaternion,force,torque,shape,gid (non-spherical grains: quaternion,shape always)", "Sim", names, &nf, &set));
-    if (set) {
-      output_fields_.clear();
-      for (PetscInt i = 0; i < nf; ++i) {
-        output_fields_.emplace_back(names[i]);
-        PetscCall(PetscFree(names[i]));
-      }
-    }
-    for (const std::string &f : output_fields_)
-      PetscCheck(OutputFieldWidth(f) > 0, comm_, PETSC_ERR_ARG_WRONG, "-output_fields: unknown field \"%s\"; valid fields are velocity, omega, quaternion, force, torque, shape, gid", f.c_str());
-  }
-  PetscCall(PetscOptionsBool("-output_surfaces", "Snapshots of non-spherical grains hold every grain's surface (templates once in /shapes, each snapshot's grains in /snapshot_N/surface, shown by the .xmf)", "Sim",
-                             output_surfaces_, &output_surfaces_, NULL));
-  PetscCall(PetscOptionsRangeInt("-output_surface_cells", "Grid cells across a template's bounding sphere for its viewer surface", "Sim", surface_cells_, &surface_cells_, NULL, 4, 256));
-  buf[0] = 0;
-  PetscCall(PetscOptionsString("-checkpoint", "Checkpoint file written at the end (and every -checkpoint_interval steps)", "Sim", buf, buf, sizeof(buf), NULL));
-  checkpoint_file_ = buf;
-  PetscCall(PetscOptionsBoundedInt("-checkpoint_interval", "Checkpoint every this many steps (0: only at the end)", "Sim", checkpoint_interval_, &checkpoint_interval_, NULL, 0));
-  buf[0] = 0;
-  PetscCall(PetscOptionsString("-restart", "Continue from this checkpoint file", "Sim", buf, buf, sizeof(buf), NULL));
-  restart_file_ = buf;
-  PetscCall(RestartAllowFromOptions(PetscOptionsObject));
   nw = 16;
   PetscCall(PetscOptionsStringArray("-walls", "Further walls a,b,...: each made from -a_wall_type and its options under the prefix a_", "Sim", wnames, &nw, &set));
   if (!set) nw = 0;
   PetscOptionsEnd();
   PetscCall(NarrowReachFromOptions(comm_, &reach_));
+  PetscCall(decomp_.SetFromOptions(comm_));
+  PetscCall(sleep_.SetFromOptions(comm_));
+  PetscCall(out_.SetFromOptions(comm_));
   if (steps_ < 0 && t_final_ < 0 && default_t_final_ >= 0) t_final_ = default_t_final_;
 
   // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
@@ -301,10 +261,8 @@ ParticleArrays SimImpl::Arrays()
   ParticleArrays a;
   a.n = n_owned_, a.x = fl_.x, a.v = fl_.v, a.w = fl_.w, a.q = fl_.q, a.f = fl_.f, a.t = fl_.t;
   a.mass = imass_.data(), a.inertia = inertia_.data(), a.round = round_.data();
-  if (sleep_velocity_ > 0) {
-    frozen_.resize(n_owned_);
-    for (PetscInt i = 0; i < n_owned_; ++i) frozen_[i] = Asleep(i);
-    a.frozen = frozen_.data();
+  if (sleep_.On()) {
+    a.frozen = sleep_.Frozen(n_owned_, fl_.calm);
   }
   return a;
 }
@@ -482,18 +440,18 @@ PetscErrorCode SimImpl::SetUp()
     is.planes = &planes_, is.plane_E = &plane_E_, is.plane_nu = &plane_nu_, is.E = mat_.E, is.nu = mat_.nu;
     is.batch = batch_, is.coherence = coherence_, is.reach = reach_, is.record = record_contacts_;
     is.patches = patches_.empty() ? nullptr : &patches_;
-    is.sleep = sleep_velocity_ > 0, is.sleep_cache = sleep_cache_, is.sleep_steps = sleep_steps_;
+    is.sleep = sleep_.On(), is.sleep_cache = sleep_.Cache(), is.sleep_steps = sleep_.Steps();
     inter_.SetUp(is);
   }
-  if (!restart_file_.empty()) PetscCall(ReadCheckpoint(restart_file_));
-  if (!restart_file_.empty() && output_interval_ > 0) PetscCall(ReadSnapshotList()); // the restart appends to the series
+  if (!out_.restart_file.empty()) PetscCall(ReadCheckpoint(out_.restart_file));
+  if (!out_.restart_file.empty() && out_.output_interval > 0) PetscCall(ReadSnapshotList()); // the restart appends to the series
   PetscCall(CheckRunLength());
   PetscCall(CreateSwarm());
   PetscCall(Rebuild());
   if (!restarted_) PetscCall(ComputeForces()); // a checkpoint carries the forces of its state
   setup_ = true;
   PetscCall(PetscLogEventEnd(REEF_Setup, 0, 0, 0, 0));
-  if (output_interval_ > 0 && restart_file_.empty()) PetscCall(WriteSnapshot());
+  if (out_.output_interval > 0 && out_.restart_file.empty()) PetscCall(WriteSnapshot());
   PetscFunctionReturn(0);
 }
 
@@ -531,7 +489,7 @@ PetscErrorCode SimImpl::Step()
   if (std::sqrt(gmax) > 0.5 * skin_ || wmove > 0.5 * skin_ || gpend) PetscCall(Rebuild());
   else PetscCall(UpdateGhosts());
   PetscCall(ComputeForces());
-  if (sleep_velocity_ > 0) PetscCall(UpdateSleep());
+  if (sleep_.On()) PetscCall(UpdateSleep());
   a = Arrays();
   PetscCall(PetscLogEventBegin(REEF_Integrate, 0, 0, 0, 0));
   integ_->DampForces(a);
@@ -618,7 +576,7 @@ PetscErrorCode SimImpl::Run()
   const double   t0 = MPI_Wtime();
   run_total_        = n;
   monitor_t0_ = t0, monitor_step0_ = step_;
-  if (monitor_interval_ > 0) PetscCall(Monitor());
+  if (out_.monitor_interval > 0) PetscCall(Monitor());
   stop_ = false;
   // SIGTERM/SIGINT (a batch system's time limit, Ctrl-C): the step in progress
   // finishes on every rank, the checkpoint is written and Run returns; the
@@ -629,11 +587,11 @@ PetscErrorCode SimImpl::Run()
   for (PetscInt s = 0; s < n && !stop_; ++s) {
     PetscCall(Step());
     if (hook_) PetscCall(hook_(*self_));
-    if (monitor_interval_ > 0 && step_ % monitor_interval_ == 0) PetscCall(Monitor());
+    if (out_.monitor_interval > 0 && step_ % out_.monitor_interval == 0) PetscCall(Monitor());
     // A write that fails (a full disk) stops the run here, as a signal would: its error
     // is reported, the previous checkpoint stays, and the driver still writes its summary.
-    if (output_interval_ > 0 && step_ % output_interval_ == 0) PetscCall(KeepOutputFailure(WriteSnapshot()));
-    if (!checkpoint_file_.empty() && checkpoint_interval_ > 0 && step_ % checkpoint_interval_ == 0 && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(checkpoint_file_)));
+    if (out_.output_interval > 0 && step_ % out_.output_interval == 0) PetscCall(KeepOutputFailure(WriteSnapshot()));
+    if (!out_.checkpoint_file.empty() && out_.checkpoint_interval > 0 && step_ % out_.checkpoint_interval == 0 && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(out_.checkpoint_file)));
     if (!OutputFailure().empty()) break;
     if (stop_signal_) {
       interrupted = true;
@@ -646,12 +604,12 @@ PetscErrorCode SimImpl::Run()
   }
   steps_taken_  = step_ - step0;
   wall_seconds_ = MPI_Wtime() - t0;
-  if (!checkpoint_file_.empty() && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(checkpoint_file_)));
+  if (!out_.checkpoint_file.empty() && OutputFailure().empty()) PetscCall(KeepOutputFailure(WriteCheckpoint(out_.checkpoint_file)));
   PetscCall(CatchSignals(false));
   if (interrupted)
     PetscCall(PetscPrintf(comm_, "Signal %d: stopped after step %" PetscInt_FMT " (t = %.6e s)%s%s\n", InterruptSignal(), step_, time_,
-                          !resume_note_.empty()           ? "; " : checkpoint_file_.empty() ? "; no -checkpoint given, nothing to restart from" : "; checkpoint written to ",
-                          !resume_note_.empty() ? resume_note_.c_str() : checkpoint_file_.c_str()));
+                          !out_.resume_note.empty()           ? "; " : out_.checkpoint_file.empty() ? "; no -checkpoint given, nothing to restart from" : "; checkpoint written to ",
+                          !out_.resume_note.empty() ? out_.resume_note.c_str() : out_.checkpoint_file.c_str()));
   PetscCall(PetscLogStagePop());
   PetscFunctionReturn(0);
 }
@@ -663,7 +621,7 @@ PetscErrorCode SimImpl::Monitor()
   PetscCall(Stats(&s));
   const double el = MPI_Wtime() - monitor_t0_, rate = el > 0 ? (step_ - monitor_step0_) / el : 0;
   char asleep[64] = "";
-  if (sleep_velocity_ > 0) PetscCall(PetscSNPrintf(asleep, sizeof(asleep), "  asleep %" PetscInt_FMT, s.n_asleep));
+  if (sleep_.On()) PetscCall(PetscSNPrintf(asleep, sizeof(asleep), "  asleep %" PetscInt_FMT, s.n_asleep));
   PetscCall(PetscPrintf(comm_, "step %8" PetscInt_FMT " / %" PetscInt_FMT "  t %.6e s  KE %.6e J  contacts %" PetscInt_FMT "  particles %" PetscInt_FMT "%s  %.1f steps/s\n", step_,
                         monitor_step0_ + run_total_, time_, s.kinetic, s.n_contacts, s.n_particles, asleep, rate));
   PetscFunctionReturn(0);
@@ -791,9 +749,8 @@ PetscErrorCode SimImpl::View(PetscViewer v) const
   if (det_) PetscCall(det_->View(v));
   for (auto &w : walls_) PetscCall(w->View(v));
   PetscCall(PetscViewerASCIIPrintf(v, "neighbour-list rebuilds so far %" PetscInt_FMT "\n", rebuilds_));
-  if (sleep_velocity_ > 0)
-    PetscCall(PetscViewerASCIIPrintf(v, "sleeping grains: calm for %" PetscInt_FMT " steps under %g m/s and %g of the weight; %.0f pair evaluations saved so far%s\n", sleep_steps_, sleep_velocity_,
-                                     sleep_force_, inter_.SleepSkipped(), sleep_cache_ ? "" : " (-sleep_cache 0: frozen pairs recomputed)"));
+  PetscCall(decomp_.View(v));
+  PetscCall(sleep_.View(v, inter_.SleepSkipped()));
   PetscCall(PetscViewerASCIIPrintf(v, "tangential history %s, rotations %s\n", use_history_ ? "kept" : "not allocated (frictionless)", rotate_ ? "integrated" : "skipped (no torque can arise)"));
   PetscCall(PetscViewerASCIIPopTab(v));
   PetscFunctionReturn(0);

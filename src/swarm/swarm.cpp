@@ -39,29 +39,7 @@ PetscErrorCode SimImpl::CreateSwarm()
   }
   for (int a = 0; a < 3; ++a)
     PetscCheck(hi_[a] > lo_[a], comm_, PETSC_ERR_ARG_OUTOFRANGE, "-domain_hi must exceed -domain_lo on every axis (axis %d: %g <= %g)", a, hi_[a], lo_[a]);
-  // DMDA: its ownership ranges are the domain decomposition.
-  PetscInt m = procs_[0] > 0 ? procs_[0] : size_, n = procs_[1] > 0 ? procs_[1] : 1, p = procs_[2] > 0 ? procs_[2] : 1;
-  PetscCheck(m * n * p == size_, comm_, PETSC_ERR_ARG_WRONG, "-domain_procs %" PetscInt_FMT ",%" PetscInt_FMT ",%" PetscInt_FMT " does not multiply to the %d ranks", m, n, p, size_);
-  const PetscInt cells = 4 * std::max(m, std::max(n, p));
-  PetscCall(DMDACreate3d(comm_, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DM_BOUNDARY_NONE, DMDA_STENCIL_BOX, std::max<PetscInt>(cells, m), std::max<PetscInt>(cells, n),
-                         std::max<PetscInt>(cells, p), m, n, p, 1, 1, NULL, NULL, NULL, &da_));
-  PetscCall(DMSetUp(da_));
-  PetscCall(DMDASetUniformCoordinates(da_, lo_[0], hi_[0], lo_[1], hi_[1], lo_[2], hi_[2]));
-  {
-    const PetscInt *l[3];
-    PetscInt        M[3], P[3];
-    PetscCall(DMDAGetInfo(da_, NULL, &M[0], &M[1], &M[2], &P[0], &P[1], &P[2], NULL, NULL, NULL, NULL, NULL, NULL));
-    PetscCall(DMDAGetOwnershipRanges(da_, &l[0], &l[1], &l[2]));
-    for (int a = 0; a < 3; ++a) {
-      cuts_[a].assign(P[a] + 1, lo_[a]);
-      PetscInt c = 0;
-      for (PetscInt q = 0; q < P[a]; ++q) {
-        c += l[a][q];
-        cuts_[a][q + 1] = lo_[a] + (hi_[a] - lo_[a]) * (double)c / (double)M[a];
-      }
-      nproc_[a] = P[a];
-    }
-  }
+  PetscCall(decomp_.Create(comm_, size_, lo_.data(), hi_.data())); // the DMDA's ownership ranges: the first cuts
   PetscCall(DMCreate(comm_, &sw_));
   PetscCall(DMSetType(sw_, DMSWARM));
   PetscCall(DMSetDimension(sw_, 3));
@@ -125,16 +103,6 @@ PetscErrorCode SimImpl::RestoreFields()
   fl_   = Fields();
   held_ = false;
   PetscFunctionReturn(0);
-}
-
-PetscInt SimImpl::OwnerRank(const double x[3]) const
-{
-  PetscInt c[3];
-  for (int a = 0; a < 3; ++a) {
-    const auto &cu = cuts_[a];
-    c[a]           = (PetscInt)(std::upper_bound(cu.begin() + 1, cu.end() - 1, x[a]) - (cu.begin() + 1));
-  }
-  return c[0] + nproc_[0] * (c[1] + nproc_[1] * c[2]);
 }
 
 PetscErrorCode SimImpl::Rebuild()
@@ -203,10 +171,10 @@ PetscErrorCode SimImpl::Migrate()
   }
   if (size_ > 1) {
     PetscInt   *rank;
-    if (balance_) PetscCall(BalanceCuts());
+    if (decomp_.Balanced()) PetscCall(BalanceCuts());
     PetscCall(GetFields());
     std::vector<PetscMPIInt> dest(n_owned_);
-    for (PetscInt i = 0; i < n_owned_; ++i) dest[i] = (PetscMPIInt)OwnerRank(fl_.x + 3 * i);
+    for (PetscInt i = 0; i < n_owned_; ++i) dest[i] = (PetscMPIInt)decomp_.Owner(fl_.x + 3 * i);
     if (use_history_) PetscCall(MigrateHistory(dest));
     PetscCall(RestoreFields());
     PetscCall(DMSwarmGetField(sw_, DMSwarmField_rank, NULL, NULL, (void **)&rank));
@@ -221,42 +189,17 @@ PetscErrorCode SimImpl::Migrate()
   PetscFunctionReturn(0);
 }
 
-// A uniform split of the domain box leaves ranks idle where the grains are not
-// (a column before it collapses fills a sixth of its domain) and treats a
-// 6,000-node grain like a sphere. Along each split axis the cuts go to the
-// quantiles of a cost histogram (4,096 bins over the domain, summed over the
-// ranks, so every rank computes the same cuts). The estimate: 1 for a sphere on
-// the exact kernels, 1 + nodes/60 for a grain on the node path (about 100 for
-// 6,000 nodes: the measured cost ratio of an LS grain to a sphere in a bed).
-// Results do not depend on the cuts (pairs are summed in gid order).
+// The cost estimate of -domain_balance: 1 for a sphere on the exact kernels, 1 + nodes/60
+// for a grain on the node path (about 100 for 6,000 nodes: the measured cost ratio of an
+// LS grain to a sphere in a bed).
 PetscErrorCode SimImpl::BalanceCuts()
 {
-  const int nb = 4096;
   PetscFunctionBegin;
   PetscCall(GetFields());
-  std::vector<double> wt(lib_.Size());
+  std::vector<double> wt(lib_.Size()), w(n_owned_);
   for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = texact_[s] ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
-  for (int a = 0; a < 3; ++a) {
-    if (nproc_[a] < 2) continue;
-    std::vector<double> h(nb, 0.0), g(nb);
-    const double        w = (hi_[a] - lo_[a]) / nb;
-    for (PetscInt i = 0; i < n_owned_; ++i) {
-      const int b = std::min(nb - 1, std::max(0, (int)((fl_.x[3 * i + a] - lo_[a]) / w)));
-      h[b] += wt[fl_.shape[i]];
-    }
-    PetscCallMPI(MPI_Allreduce(h.data(), g.data(), nb, MPI_DOUBLE, MPI_SUM, comm_));
-    double total = 0;
-    for (double v : g) total += v;
-    if (!(total > 0)) continue;
-    // Cut q at the first bin edge where the cumulative cost reaches q/P of the total.
-    double   c = 0;
-    PetscInt q = 1;
-    for (int b = 0; b < nb && q < nproc_[a]; ++b) {
-      c += g[b];
-      while (q < nproc_[a] && c >= total * (double)q / (double)nproc_[a]) cuts_[a][q++] = lo_[a] + (b + 1) * w;
-    }
-    for (; q < nproc_[a]; ++q) cuts_[a][q] = hi_[a];
-  }
+  for (PetscInt i = 0; i < n_owned_; ++i) w[i] = wt[fl_.shape[i]];
+  PetscCall(decomp_.Balance(comm_, lo_.data(), hi_.data(), n_owned_, fl_.x, w.data()));
   PetscCall(RestoreFields());
   PetscFunctionReturn(0);
 }
@@ -276,14 +219,7 @@ PetscErrorCode SimImpl::BuildGhosts()
       const double *x = fl_.x + 3 * i;
       for (PetscMPIInt r = 0; r < size_; ++r) {
         if (r == rank_) continue;
-        const PetscInt c[3] = {r % nproc_[0], (r / nproc_[0]) % nproc_[1], r / (nproc_[0] * nproc_[1])};
-        double         d2   = 0;
-        for (int a = 0; a < 3; ++a) {
-          const double blo = cuts_[a][c[a]], bhi = cuts_[a][c[a] + 1];
-          const double e   = x[a] < blo ? blo - x[a] : (x[a] > bhi ? x[a] - bhi : 0);
-          d2 += e * e;
-        }
-        if (d2 < gw * gw) send[r].push_back(i);
+        if (decomp_.Distance2(r, x) < gw * gw) send[r].push_back(i);
       }
     }
     PetscCall(RestoreFields());
@@ -334,12 +270,12 @@ PetscErrorCode SimImpl::UpdateGhosts()
   PetscCall(PetscSFBcastBegin(ghost_sf_, real3_, fl_.v, fl_.v, MPI_REPLACE));
   PetscCall(PetscSFBcastBegin(ghost_sf_, real3_, fl_.w, fl_.w, MPI_REPLACE));
   PetscCall(PetscSFBcastBegin(ghost_sf_, real4_, fl_.q, fl_.q, MPI_REPLACE));
-  if (sleep_velocity_ > 0) PetscCall(PetscSFBcastBegin(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE)); // who is asleep
+  if (sleep_.On()) PetscCall(PetscSFBcastBegin(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE)); // who is asleep
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.x, fl_.x, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.v, fl_.v, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real3_, fl_.w, fl_.w, MPI_REPLACE));
   PetscCall(PetscSFBcastEnd(ghost_sf_, real4_, fl_.q, fl_.q, MPI_REPLACE));
-  if (sleep_velocity_ > 0) PetscCall(PetscSFBcastEnd(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE));
+  if (sleep_.On()) PetscCall(PetscSFBcastEnd(ghost_sf_, MPIU_INT, fl_.calm, fl_.calm, MPI_REPLACE));
   PetscCall(PetscLogEventEnd(REEF_Ghosts, 0, 0, 0, 0));
   PetscFunctionReturn(0);
 }

@@ -97,7 +97,7 @@ public:
   PetscInt StepsTaken() const { return steps_taken_; }
   // What a run stopped by a signal continues from, for the message Run() prints then (a
   // driver that keeps its own state, e.g. a fill in progress); default: the -checkpoint file.
-  void SetResumeNote(const std::string &note) { resume_note_ = note; }
+  void SetResumeNote(const std::string &note) { out_.resume_note = note; }
   // Whether the last Run() was stopped early by SIGTERM or SIGINT.
   bool     Interrupted() const { return InterruptSignal() != 0; }
 
@@ -133,11 +133,11 @@ public:
   // Remove (and count) particles that leave the domain (-domain_remove_outside overrides).
   void SetRemoveOutside(bool on) { remove_outside_ = on ? PETSC_TRUE : PETSC_FALSE; }
   // Continue from this checkpoint at SetUp (as -restart FILE).
-  void SetRestartFile(const std::string &path) { restart_file_ = path; }
+  void SetRestartFile(const std::string &path) { out_.restart_file = path; }
   // Run length of the next Run(), in simulated time (absolute, s); clears -steps. Any time.
   void SetFinalTime(double t) { t_final_ = t, steps_ = -1; }
   double FinalTime() const { return t_final_; }
-  const std::string &OutputFile() const { return output_file_; }
+  const std::string &OutputFile() const { return out_.output_file; }
   // Whether SetUp restarted from a checkpoint.
   bool Restarted() const { return restarted_; }
   // Removes the particles for which pred is true (collective; pred sees each owned particle
@@ -161,12 +161,11 @@ public:
   PetscErrorCode MigrateHistory(const std::vector<PetscMPIInt> &dest);
   PetscErrorCode BuildNeighbours();
   PetscErrorCode UpdateSleep();
-  bool           Asleep(PetscInt i) const { return sleep_velocity_ > 0 && fl_.calm[i] >= sleep_steps_; }
+  bool           Asleep(PetscInt i) const { return sleep_.Asleep(fl_.calm[i]); }
   PetscErrorCode ComputeForces();
   PetscErrorCode CheckState();
   PetscErrorCode CheckTimeStep();
   PetscErrorCode CheckContactNodes(); // every template can carry a contact on the path it takes
-  PetscInt       OwnerRank(const double x[3]) const;
   InteractionInput PairInput(); // the particles as the pair pipeline reads them, this step
   void           UpdateDerived();
   ParticleArrays Arrays();
@@ -177,7 +176,6 @@ public:
   PetscErrorCode ReadCheckpoint(const std::string &path);
   PetscErrorCode CheckCheckpointContents(const std::string &path, const std::vector<double> &st, const std::vector<double> &calm, const std::vector<double> &hs,
                                          const std::vector<double> &fz, double next, double dt, PetscInt nstored);
-  PetscErrorCode RestartAllowFromOptions(PetscOptionItems *PetscOptionsObject);
   PetscErrorCode CheckScene(const std::string &path, const std::vector<std::pair<std::string, std::string>> &stored, PetscInt n_stored);
   PetscErrorCode CheckRunLength();
   PetscErrorCode CatchSignals(bool on);

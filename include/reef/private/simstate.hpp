@@ -7,6 +7,7 @@
 #include <reef/detector.hpp>
 #include <reef/integrator.hpp>
 #include <reef/private/interaction.hpp>
+#include <reef/private/simparts.hpp>
 #include <reef/sim.hpp> // Material, ParticleRecord
 #include <reef/shape.hpp>
 #include <reef/wall.hpp>
@@ -31,7 +32,7 @@ struct SimState {
 
   MPI_Comm    comm_;
   PetscMPIInt rank_ = 0, size_ = 1;
-  DM          da_ = nullptr, sw_ = nullptr;
+  DM          sw_ = nullptr;
   PetscSF     ghost_sf_ = nullptr;
   MPI_Datatype real3_ = MPI_DATATYPE_NULL, real4_ = MPI_DATATYPE_NULL;
   Fields      fl_;
@@ -60,13 +61,10 @@ struct SimState {
   // Pair evaluation: the candidates between rebuilds, what each pair carries between
   // steps (springs pointer, node lists, frozen force) and the scratch of a step.
   Interactions inter_;
-  // Sleeping grains (-sleep_velocity V > 0): a particle calm for sleep_steps_ steps in a row
-  // (speed and spin under V, net force and torque under sleep_force_ of its weight) is frozen;
-  // pairs of two frozen bodies keep their force (in inter_); it wakes when its net force passes twice that.
-  double   sleep_velocity_ = 0, sleep_force_ = 0.01;
-  PetscInt sleep_steps_ = 2000;
-  PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
-  std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
+  // Sim's sub-objects (reef/private/simparts.hpp): decomposition, sleeping, output.
+  SimDecomposition decomp_;
+  SimSleep         sleep_;
+  SimOutput        out_;
   PetscBool coherence_ = PETSC_TRUE;
   NarrowReach reach_;                               // the node lists' reach policy (-narrow_reach_*)
   PetscBool node_patches_ = PETSC_TRUE;             // -contact_node_patches
@@ -82,23 +80,14 @@ struct SimState {
   bool     domain_set_ = false;
   double   default_dt_fraction_ = 0;
   PetscInt run_total_ = 0;
-  std::vector<double> cuts_[3]; // subdomain boundaries along each axis
-  PetscInt nproc_[3] = {1, 1, 1};
   bool     restarted_ = false, stop_ = false;
   // surf_nv, surf_nt: vertices and triangles of the snapshot's grain surfaces (0: none).
   struct SnapshotInfo { std::string group; double time; PetscInt n; std::vector<std::string> fields; long long surf_nv = 0, surf_nt = 0; };
-  PetscBool output_surfaces_ = PETSC_TRUE;
-  PetscInt  surface_cells_   = 12;
   std::vector<std::vector<double>>        surf_x_;   // per template: viewer mesh vertices (body frame), rank 0 only
   std::vector<std::vector<std::uint32_t>> surf_tri_; // per template: its triangles
-  std::set<std::string> restart_allow_;
   PetscInt steps_taken_ = 0;
   int      stop_signal_ = 0; // signal seen by any rank at the last step's reduction
   std::vector<SnapshotInfo> snapshot_list_;
-  // The snapshot series: an id in the -output_file root, carried by checkpoints, so that a
-  // restart appends only to the file of the run it continues.
-  std::string series_, restart_series_, restart_output_;
-  std::string resume_note_; // Sim::SetResumeNote
   bool        options_checked_ = false; // -options_left_error looked at before the first step
   std::vector<double>      rot_; // 9 per particle (owned + ghost): body -> world, this step
 
@@ -109,15 +98,10 @@ struct SimState {
   PetscBool dt_force_ = PETSC_FALSE, remove_outside_ = PETSC_FALSE;
   double   gravity_[3] = {0, 0, -9.81};
   std::array<double, 3> lo_{{-1, -1, -1}}, hi_{{1, 1, 1}};
-  PetscInt procs_[3] = {0, 1, 1};
-  PetscBool balance_ = PETSC_TRUE;
   double   skin_ = 0, skin_factor_ = 0.2, potential_contact_ = 0;
   PetscInt n_contacts_local_ = 0;
   double   max_velocity_ = 1e3;
 
-  PetscInt monitor_interval_ = 0, output_interval_ = 0, checkpoint_interval_ = 0;
-  std::string output_file_, checkpoint_file_, restart_file_;
-  std::vector<std::string> output_fields_;
   bool     setup_ = false;
   double   wall_seconds_ = 0, monitor_t0_ = 0;
   PetscInt monitor_step0_ = 0;
