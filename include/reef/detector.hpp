@@ -21,6 +21,10 @@ public:
 using DetectorCreateFn = PetscErrorCode (*)(std::unique_ptr<Detector> *);
 PetscErrorCode DetectorRegister(const char name[], DetectorCreateFn create);
 PetscErrorCode DetectorCreate(MPI_Comm comm, const char prefix[], std::unique_ptr<Detector> *det);
+// Driver life cycle (as IntegratorCreateType): the type of -detector_type, else deftype,
+// then setters, then DetectorSetFromOptions, whose options override the setters.
+PetscErrorCode DetectorCreateType(MPI_Comm comm, const char prefix[], const char deftype[], std::unique_ptr<Detector> *det);
+PetscErrorCode DetectorSetFromOptions(Detector &det);
 PetscErrorCode DetectorCreate_Cells(std::unique_ptr<Detector> *);
 
 } // namespace reef

@@ -193,9 +193,10 @@ public:
   // Scene set-up in code, for drivers (PETSc style: set in code, then
   // SetFromOptions, where the options still override). Call before SetFromOptions:
   // objects given here are used instead of creating them from -contact_type,
-  // -integrator_type, -detector_type; walls add to the one -wall_type makes.
+  // -integrator_type, -detector_type (made by *CreateType, setters, *SetFromOptions); walls add to the one -wall_type makes.
   void SetContactLaw(std::unique_ptr<ContactLaw> law);
   void SetIntegrator(std::unique_ptr<Integrator> integ);
+  void SetDetector(std::unique_ptr<Detector> det);
   void AddWall(std::unique_ptr<Wall> wall);
   // The wall of -wall_type made by the driver with its scene's defaults (WallCreateType,
   // setters, WallSetFromOptions): Sim then makes none from -wall_type itself.

@@ -52,6 +52,7 @@ void Sim::SetResumeNote(const std::string &note) {  impl_->SetResumeNote(note); 
 bool Sim::Interrupted() const { return impl_->Interrupted(); }
 void Sim::SetContactLaw(std::unique_ptr<ContactLaw> law) {  impl_->SetContactLaw(std::move(law)); }
 void Sim::SetIntegrator(std::unique_ptr<Integrator> integ) {  impl_->SetIntegrator(std::move(integ)); }
+void Sim::SetDetector(std::unique_ptr<Detector> det) { impl_->SetDetector(std::move(det)); }
 void Sim::AddWall(std::unique_ptr<Wall> wall) {  impl_->AddWall(std::move(wall)); }
 void Sim::SetWall(std::unique_ptr<Wall> wall) {  impl_->SetWall(std::move(wall)); }
 void Sim::SetDefaultGravity(const double g[3]) {  impl_->SetDefaultGravity(g); }

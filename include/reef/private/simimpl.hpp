@@ -107,6 +107,7 @@ public:
   // -integrator_type, -detector_type; walls add to the one -wall_type makes.
   void SetContactLaw(std::unique_ptr<ContactLaw> law) { law_ = std::move(law); }
   void SetIntegrator(std::unique_ptr<Integrator> integ) { integ_ = std::move(integ); }
+  void SetDetector(std::unique_ptr<Detector> det) { det_ = std::move(det); }
   void AddWall(std::unique_ptr<Wall> wall) { walls_.push_back(std::move(wall)); }
   // The wall of -wall_type made by the driver with its scene's defaults (WallCreateType,
   // setters, WallSetFromOptions): Sim then makes none from -wall_type itself.

@@ -79,3 +79,32 @@ TEST(Registry, BadParameterNamesOption)
   EXPECT_NE(law->SetUp(), 0);
   EXPECT_NE(last_error.find("-contact_kn"), std::string::npos) << last_error;
 }
+
+// The detector's driver life cycle: CreateType gives the driver's default type unless
+// -detector_type names another; SetFromOptions then reads its options; the detector
+// finds exactly the pairs whose bounding spheres come within the skin.
+TEST(Registry, DetectorCreateTypeAndFindPairs)
+{
+  OptionsGuard g;
+  ASSERT_EQ(ReefCoreInitialize(), 0);
+  std::unique_ptr<Detector> det;
+  ASSERT_EQ(DetectorCreateType(PETSC_COMM_WORLD, NULL, DETECTOR_CELLS, &det), 0);
+  ASSERT_TRUE(det);
+  EXPECT_EQ(det->Type(), DETECTOR_CELLS);
+  ASSERT_EQ(DetectorSetFromOptions(*det), 0);
+  // Three unit spheres on the x axis at 0, 2.05, 5: only the first two come within 0.1.
+  const PetscReal x[] = {0, 0, 0, 2.05, 0, 0, 5, 0, 0};
+  const double    r[] = {1, 1, 1};
+  std::vector<std::pair<PetscInt, PetscInt>> pairs;
+  ASSERT_EQ(det->FindPairs(3, x, r, 0.1, pairs), 0);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0], std::make_pair((PetscInt)0, (PetscInt)1));
+  pairs.clear();
+  ASSERT_EQ(det->FindPairs(3, x, r, 0.01, pairs), 0); // gap 0.05 > skin 0.01
+  EXPECT_TRUE(pairs.empty());
+  // An unknown type named by the option is refused with the valid ones listed.
+  PetscOptionsSetValue(NULL, "-detector_type", "octree");
+  std::unique_ptr<Detector> bad;
+  EXPECT_NE(DetectorCreateType(PETSC_COMM_WORLD, NULL, DETECTOR_CELLS, &bad), 0);
+  EXPECT_NE(last_error.find("cells"), std::string::npos) << last_error;
+}
