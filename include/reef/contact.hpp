@@ -435,4 +435,21 @@ inline void PairAddWrench(ContactPair &pr, const BodyState &A, const BodyState &
   pr.ta[2] -= Td[2] + r[0] * Fd[1] - r[1] * Fd[0];
 }
 
+// A particle material. A run has the default one (-material_*) and any named in
+// -materials a,b (options -a_material_*); a shape takes one by -shape_material NAME.
+struct Material {
+  std::string name;      // empty: the default material
+  double density = 2650; // kg/m^3
+  double E = 0, nu = 0;  // for Hertz (0: unset)
+};
+
+// A contact of the last step (walls have gid_a = -1 - wall plane index).
+struct PairReport {
+  int64_t gid_a, gid_b;
+  double  depth;  // overlap estimate: exact for spheres, deepest node otherwise
+  double  n[3];   // normal from A to B
+  double  f[3];   // force on B
+  PetscInt nodes; // intruding node records
+};
+
 } // namespace reef

@@ -49,22 +49,7 @@ struct ParticleRecord {
   double   f[3] = {0, 0, 0}, t[3] = {0, 0, 0}; // contact + wall force and torque of the last step (gravity excluded)
 };
 
-// A particle material. A run has the default one (-material_*) and any named in
-// -materials a,b (options -a_material_*); a shape takes one by -shape_material NAME.
-struct Material {
-  std::string name;      // empty: the default material
-  double density = 2650; // kg/m^3
-  double E = 0, nu = 0;  // for Hertz (0: unset)
-};
-
-// A contact of the last step (walls have gid_a = -1 - wall plane index).
-struct PairReport {
-  int64_t gid_a, gid_b;
-  double  depth;  // overlap estimate: exact for spheres, deepest node otherwise
-  double  n[3];   // normal from A to B
-  double  f[3];   // force on B
-  PetscInt nodes; // intruding node records
-};
+// Material and PairReport (a contact of the last step) are in reef/contact.hpp.
 
 // Global quantities of the current state (collective).
 struct SimStats {

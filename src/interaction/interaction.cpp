@@ -1,7 +1,6 @@
 // Interactions: candidates to forces (include/reef/private/interaction.hpp).
 #include <reef/private/interaction.hpp>
 #include <reef/private/spherebatch.hpp>
-#include <reef/sim.hpp> // Material, PairReport
 
 #include <type_traits>
 

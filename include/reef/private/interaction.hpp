@@ -24,8 +24,6 @@
 
 namespace reef {
 
-struct Material;   // reef/sim.hpp
-struct PairReport; // reef/sim.hpp
 
 // A pair whose two bodies are asleep: its force at their frozen state, kept
 // while both stay asleep (the keys are the steps they fell asleep at), so the
