@@ -19,6 +19,7 @@
 // on its surface) against a copy of itself, averaged over -orientations
 // orientation pairs, for each void-node mode at the same node count.
 #include <reef/ls.hpp>
+#include <reef/private/lseval.hpp>
 #include <reef/reef.hpp>
 
 #include <ctime>

@@ -5,6 +5,7 @@
 //   bench_sh -mode cost  -out sh_cost.csv       ns per SDF evaluation and per contact job
 //            [-table_ntheta n]                  the table's resolution (-shape_sh_table_ntheta, 96)
 #include <reef/private/narrowphase.hpp>
+#include <reef/private/sheval.hpp>
 #include <reef/sh.hpp>
 
 #include <chrono>

@@ -1,6 +1,7 @@
-# Core: object model, sphere shape, contact laws, integrators, swarm, pair pipeline, I/O, Sim.
+# Core: object model, sphere shape, contact laws, integrators, swarm, pair pipeline, I/O, Sim;
+# register (the core's registration) sits above them all.
 reef_module(reef_core DIRS sys shape/interface shape/impls/sphere contact integrator
-  detector wall generator swarm interaction sim io)
+  detector wall generator swarm interaction sim io register)
 
 # Geometry shared by the shapes and the image pipeline: meshes, distance transform, iso-surfaces.
 reef_module(reef_geom DIRS geom DEPENDS reef_core)

@@ -41,6 +41,7 @@ static PetscErrorCode Run()
 
 int main(int argc, char **argv)
 {
+  PetscCall(reef::FileOptionRegister("-output", reef::FileRole::Prefix, {".json", ".raw", "_labels.json", "_labels.raw", "_truth.json", ".tif", ".h5"}));
   PetscCall(reef::ReefInitialize(&argc, &argv, NULL, help)); // checks the files and option files first
   PetscCall(Run());
   PetscCall(reef::ReefFinalize());

@@ -148,6 +148,8 @@ static PetscErrorCode Run()
 
 int main(int argc, char **argv)
 {
+  PetscCall(FileOptionRegister("-o", FileRole::Out)); // checked with the run's other files
+  PetscCall(FileOptionRegister("-source", FileRole::In));
   PetscCall(ReefInitialize(&argc, &argv, NULL, help));
   PetscCall(Run());
   PetscCall(ReefFinalize());

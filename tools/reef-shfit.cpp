@@ -94,6 +94,7 @@ static PetscErrorCode Run()
 
 int main(int argc, char **argv)
 {
+  for (const char *o : {"-o", "-csv", "-study_csv"}) PetscCall(FileOptionRegister(o, FileRole::Out)); // checked with the run's other files
   PetscCall(ReefInitialize(&argc, &argv, NULL, help));
   PetscCall(Run());
   PetscCall(ReefFinalize());

@@ -148,6 +148,7 @@ static PetscErrorCode Run(AppCtx *ctx)
 int main(int argc, char **argv)
 {
   AppCtx ctx;
+  PetscCall(FileOptionRegister("-csv", FileRole::Out)); // checked with the run's other files
   PetscCall(ReefInitialize(&argc, &argv, NULL, help));
   PetscCall(ProcessOptions(&ctx));
   PetscCall(Run(&ctx));

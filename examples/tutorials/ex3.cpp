@@ -127,6 +127,7 @@ static PetscErrorCode Run(AppCtx *ctx)
 int main(int argc, char **argv)
 {
   AppCtx ctx;
+  PetscCall(FileOptionRegister("-final_state", FileRole::Out)); // checked with the run's other files
   PetscCall(ReefInitialize(&argc, &argv, NULL, help));
   PetscCall(ProcessOptions(&ctx));
   PetscCall(Run(&ctx));

@@ -106,4 +106,8 @@ private:
   std::unique_ptr<ColumnCollapseImpl> impl_;
 };
 
+// The scene's file options (-collapse_profile, -collapse_speed, -collapse_plot,
+// -collapse_packing), for the run's file checks; ReefInitializePackage calls it.
+PetscErrorCode ColumnCollapseRegisterFileOptions();
+
 } // namespace reef

@@ -76,4 +76,8 @@ PetscErrorCode PipelineRunVolume(const PipelineOptions &opt, Volume *vol, std::v
 // The summary object of the -summary contract (and the fuller morphology report).
 nlohmann::json PipelineSummary(const PipelineOptions &opt, const std::vector<ParticleResult> &res, const PipelineStats &stats, bool full);
 
+// The pipeline's file options (-input, -ct_library, -ct_csv, -ct_morph), for the run's
+// file checks; ReefInitializePackage calls it.
+PetscErrorCode CTPipelineRegisterFileOptions();
+
 } // namespace reef

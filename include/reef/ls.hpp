@@ -7,7 +7,6 @@
 // straight loop. See docs/levelset.md for the method and its bounds.
 #pragma once
 
-#include <reef/private/narrowphase.hpp>
 #include <reef/geom.hpp>
 #include <reef/shape.hpp>
 
@@ -295,29 +294,6 @@ const LSGrid<T> &LSGeometryGrid(const LSGeometry &g)
   else return *g.gi;
 }
 
-// Narrow-phase evaluator of a level-set template stored with values of type T.
-template <class T>
-struct LSEval {
-  const LSGrid<T>                 *g;
-  typename LSGrid<T>::Box          box;
-  explicit LSEval(const ShapeTemplate &t) : g(&LSGeometryGrid<T>(*static_cast<const LSGeometry *>(t.geometry.get()))), box(g->Bounds()) {}
-  double Sdf(const double p[3], double gr[3]) const { return g->Eval(box, p, gr); }
-  bool   BallOutside(const double c[3], double r) const { return g->BallOutside(box, c, r); }
-  double OutsideRadius(const double c[3]) const { return g->OutsideRadius(box, c); }
-  bool   BallOutsideClear(const double c[3], double r, double *rc) const { return g->BallOutside(box, c, r, rc); }
-  double SdfClear(const double p[3], double gr[3], double *clear) const { return g->Eval(box, p, gr, clear); } // bit for bit Sdf and OutsideRadius
-  // SdfClear where p is in the grid box (bit for bit); off it, only OffBox's clearance.
-  double SdfClearOff(const double p[3], double gr[3], double *clear, bool *off) const
-  {
-    if ((*off = LSGrid<T>::OffBox(box, p, clear))) return -1;
-    return g->Eval(box, p, gr, clear);
-  }
-};
-
-// The kernel registered for ShapeKind::LevelSet: splits the jobs by the storage
-// precision of the SDF owner and runs IntrudeKernel<LSEval<T>> on each group.
-void LSIntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out);
-
 // Surface projection (eq. 25), iterated: q <- q - Phi grad Phi / |grad Phi|^2.
 // Returns |Phi| at the result.
 template <class G>
@@ -445,5 +421,17 @@ inline constexpr int LS_BUILD_VERSION = 1;
 PetscErrorCode LSGeometryCreate(const LSGrid<double> &g, LSPrecision prec, double band, std::shared_ptr<LSGeometry> *geo);
 
 PetscErrorCode ShapeCreate_LS(std::unique_ptr<Shape> *);
+
+// Registration of the level-set type and kind (shape type, kernel, library type and
+// builder, -shape_ls_file); ReefInitializePackage calls it.
+PetscErrorCode ShapeLSRegisterAll();
+// Shape-library entries as LS templates (-shape_library_as ls): the build spec of an
+// entry (its grid; else the mesh a registered representation makes of it; else a
+// sphere of its radius) and the builder.
+struct ShapeLibraryEntry;
+using LSLibraryMeshFn = PetscErrorCode (*)(const ShapeLibraryEntry &e, std::shared_ptr<Mesh> *mesh); // leaves *mesh null when it has none
+PetscErrorCode LSRegisterLibraryMesh(const char rep[], LSLibraryMeshFn fn);
+PetscErrorCode ShapeLibraryLSSpec(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, LSBuildSpec *sp);
+PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
 
 } // namespace reef

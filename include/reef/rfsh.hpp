@@ -76,9 +76,9 @@ PetscErrorCode RFSHEntry(const RFSHGrain &g, const std::string &source, long lon
 // Reads the -rfsh_* options (and -shape_sh_degree) under prefix.
 PetscErrorCode RFSHOptionsFromOptions(MPI_Comm comm, const char prefix[], RFSHOptions *opt);
 
-// Builders behind -shape_library_as sh and ls (registered by ReefInitializePackage).
-PetscErrorCode ShapeLibraryBuild_SH(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
-PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
+// RF-SH's types: the generator rfsh, the LS template cache of a library (builder of
+// many), -generator_rfsh_source; ReefInitializePackage calls it.
+PetscErrorCode RFSHRegisterAll();
 // Generator "rfsh": virtual grains drawn from a source (-generator_rfsh_source), placed on a lattice.
 inline constexpr const char *GENERATOR_RFSH = "rfsh";
 class Generator;

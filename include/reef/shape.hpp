@@ -19,9 +19,14 @@ inline constexpr const char *SHAPE_SPHERE = "sphere";
 inline constexpr const char *SHAPE_LS     = "ls";
 inline constexpr const char *SHAPE_SH     = "sh";
 
-// Kinds select the narrow-phase kernel at compile time (one instantiation per kind).
-// Plane: a wall, as the SDF owner of a wall pair (reef/private/narrowphase.hpp); no particle has it.
-enum class ShapeKind : int { Sphere = 0, LevelSet = 1, Harmonic = 2, Plane = 3, Count = 4 };
+// A kind is the SDF family of a template: it selects the narrow-phase kernel (one
+// instantiation per kind) and what the pair pipeline may assume of it. The set is
+// open: a kind registers its operations from its own folder (ShapeKindRegister in
+// reef/private/narrowphase.hpp) and gets an id. The ids named here are the built-in
+// kinds'; Plane is a wall as the SDF owner of a wall pair (no particle has it).
+enum class ShapeKind : int { Sphere = 0, LevelSet = 1, Harmonic = 2, Plane = 3 };
+// Whether the kind's SDF ignores orientation (a ball), as its registration says.
+bool ShapeKindIsotropic(ShapeKind kind);
 
 // A group of consecutive surface nodes with a bounding sphere (body frame), so
 // that a group lying outside the other particle is skipped without touching its nodes.
@@ -133,6 +138,8 @@ private:
 // Sphere geometry; its SDF is analytic.
 struct SphereGeometry { double radius; };
 PetscErrorCode ShapeCreate_Sphere(std::unique_ptr<Shape> *);
+// Registers the sphere's shape type, kind and library builder (ReefCoreInitialize calls it).
+PetscErrorCode ShapeSphereRegisterAll();
 // Builds a sphere template directly (tests, generators).
 PetscErrorCode SphereTemplateCreate(double radius, PetscInt nodes, std::shared_ptr<ShapeTemplate> *t);
 

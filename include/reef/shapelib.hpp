@@ -12,6 +12,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace reef {
@@ -50,6 +51,8 @@ struct ShapeLibraryEntry {
   double inertia[3] = {0, 0, 0}; // principal moments per unit density (m^5)
   // Morphology descriptors (reef-ct's definitions): a_yx, a_zx, sphericity, roundness, porosity, ...
   std::map<std::string, double> morph;
+  // Parameters of a registered type of its own (ShapeLibraryRegisterType), by attribute name.
+  std::map<std::string, std::vector<double>> params;
 
   bool HasSH() const { return sh_degree >= 0; }
   bool HasLS() const { return !ls.phi.empty(); }
@@ -71,6 +74,34 @@ private:
   long long   file_ = -1;
 };
 
+// One group of a library file as a type's reader and writer see it (attributes only).
+class ShapeLibraryGroup {
+public:
+  ShapeLibraryGroup(long long id, std::string where) : id_(id), where_(std::move(where)) {}
+  const std::string &Where() const { return where_; } // "Shape library F, group G", for messages
+  bool   PutReal(const char name[], const double *v, size_t n = 1);
+  bool   PutString(const char name[], const std::string &v);
+  size_t Count(const char name[]) const;                          // values of attribute name (0: absent)
+  bool   GetReal(const char name[], double *v, size_t n = 1) const; // exactly n values
+  bool   GetString(const char name[], std::string *v) const;
+private:
+  long long   id_;
+  std::string where_;
+};
+// A type of group (the "type" attribute, a template's native representation). The
+// built-in types' data (sh_coeffs, the phi grid, radius) are fields of the entry that
+// the reader and writer here handle; a type of its own stores its parameters
+// (ShapeLibraryEntry::params) through write and read. Each kind registers its type.
+struct ShapeLibraryType {
+  std::string              name;  // "sphere", "sh", "ls", ...
+  std::vector<std::string> attrs; // its own scalar attributes (not morphology descriptors)
+  PetscErrorCode (*write)(ShapeLibraryGroup &g, const ShapeLibraryEntry &e) = nullptr; // every entry: writes what it holds of this type
+  PetscErrorCode (*read)(const ShapeLibraryGroup &g, ShapeLibraryEntry *e)  = nullptr; // every group: reads what it holds of this type
+  // A group of this native type holds what the type needs (where: the group, for messages).
+  PetscErrorCode (*check)(const ShapeLibraryEntry &e, const std::string &where) = nullptr;
+};
+PetscErrorCode ShapeLibraryRegisterType(const ShapeLibraryType &t);
+
 // Writes entries to PATH in one go (Open, Add each, Close).
 PetscErrorCode ShapeLibraryWrite(const std::string &path, const std::vector<ShapeLibraryEntry> &entries, const std::map<std::string, std::string> &attrs);
 // Reads every group of a library (data: also the LS grids). Each bad group is an error naming it and the cause.
@@ -84,6 +115,9 @@ PetscErrorCode ShapeLibraryReadEntry(const std::string &path, const std::string 
 // options of that shape type are read under prefix (-shape_ls_spacing, -shape_sh_nodes, ...).
 using ShapeLibraryBuildFn = PetscErrorCode (*)(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
 PetscErrorCode ShapeLibraryRegisterBuilder(const char as[], ShapeLibraryBuildFn fn);
+// A check, before any build, that an entry can be built in representation `as` (a message naming the group).
+using ShapeLibraryCheckFn = PetscErrorCode (*)(MPI_Comm comm, const std::string &path, const ShapeLibraryEntry &e);
+PetscErrorCode ShapeLibraryRegisterBuilderCheck(const char as[], ShapeLibraryCheckFn fn);
 // A representation may also register a builder of all its entries at once (the LS templates'
 // cache, include/reef/templatecache.hpp): ShapeLibraryLoad hands it every entry of the library
 // built in that representation, in file order, and it returns one template per entry.
@@ -107,5 +141,7 @@ PetscErrorCode ShapeCheckAllocation(double bytes, const std::string &what);
 PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::string &path, const std::string &as, ShapeLibrary *lib, ShapeLibraryLoadInfo *info);
 
 PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t);
+// The registered types' names, ", "-separated (messages).
+std::string ShapeLibraryTypeNames();
 
 } // namespace reef

@@ -41,8 +41,11 @@ extern PetscLogEvent REEF_Migrate, REEF_Ghosts, REEF_BroadPhase, REEF_NarrowPhas
   REEF_ContactLaw, REEF_Walls, REEF_Integrate, REEF_Output, REEF_Setup;
 
 // Registers the events and the core's types (sphere, linear, hertz, verlet, euler,
-// cells, plane, box, lattice, random); idempotent. Sim calls it.
+// cells, plane, box, lattice, random) and Sim's file options; idempotent. Sim and
+// every object lookup call it. Defined by the core's registration (src/register),
+// above every object: sys itself registers only the events (ReefEventsRegister).
 PetscErrorCode ReefCoreInitialize();
+PetscErrorCode ReefEventsRegister();
 // ReefCoreInitialize plus every other module's types; idempotent. Called by ReefInitialize.
 PetscErrorCode ReefInitializePackage();
 // PetscInitialize + ReefInitializePackage. Tutorials call this first, ReefFinalize last.
@@ -61,12 +64,26 @@ PetscErrorCode WriteFileAtFinalize(MPI_Comm comm, const std::string &path, const
 // Checks, before any work, that the output file `path` given by option `option`
 // can be written: its folder exists and is writable and the path is not a folder.
 PetscErrorCode CheckOutputPath(MPI_Comm comm, const char option[], const std::string &path);
-// Checks every file named in the options database by a file option of any ReefDEM
-// program or tool (outputs such as -summary, -checkpoint, -output_file and its .xmf,
-// -collapse_profile, -collapse_plot PREFIX; inputs such as -restart, -shape_library):
+// A file option of a program: each part registers its own (Sim and the output its
+// -summary, -checkpoint, ...; a scene, a kind, a tool theirs) before ReefInitialize
+// checks them. Out: a file written; In: a file read (FILE.h5:/group names FILE.h5);
+// InOut: either; Prefix: files written under a prefix, one per `beside` suffix.
+enum class FileRole { Out, In, InOut, Prefix };
+struct FileOption {
+  std::string              option;       // with its dash: "-summary"
+  FileRole                 role = FileRole::Out;
+  std::vector<std::string> beside;       // further files: path + suffix (Prefix: prefix + suffix)
+  std::string              ext_from, ext_to; // a sidecar: the path with ext_from replaced by ext_to (.h5 -> .xmf)
+  std::string              may_replace;  // an input option this output may be the same file as (replaced whole)
+};
+// Registers (or replaces) a file option; drivers register theirs before ReefInitialize.
+PetscErrorCode FileOptionRegister(const FileOption &o);
+PetscErrorCode FileOptionRegister(const std::string &option, FileRole role, const std::vector<std::string> &beside = {}, const std::string &ext_from = "", const std::string &ext_to = "",
+                                  const std::string &may_replace = "");
+// Checks every file named in the options database by a registered file option:
 // output folders exist and are writable, inputs exist, and no output is the same
-// file as another output or an input (-restart and -checkpoint may be one file).
-// ReefInitialize calls it, so a bad set of paths fails at start.
+// file as another output or an input (unless may_replace allows it). ReefInitialize
+// calls it, so a bad set of paths fails at start.
 PetscErrorCode CheckOutputOptions(MPI_Comm comm);
 
 // The first message, in rank order, of those the ranks hold ("" on a rank with none):

@@ -36,8 +36,7 @@ PetscErrorCode TemplateCacheWrite(const std::string &path, const std::string &ke
 // file of this format, version and key holding exactly n templates whose checksums hold.
 PetscErrorCode TemplateCacheRead(const std::string &path, const std::string &key, size_t n, std::vector<LSTemplateParts> *parts);
 
-// The LS entries' spec (LSBuildSpecFromOptions under prefix, plus the entry's source).
-PetscErrorCode ShapeLibraryLSSpec(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, LSBuildSpec *sp);
+// (The LS entries' spec: ShapeLibraryLSSpec, reef/ls.hpp.)
 // ShapeLibraryBuildManyFn of representation "ls": the cache, else the builds (registered by ReefInitializePackage).
 PetscErrorCode ShapeLibraryBuildMany_LS(MPI_Comm comm, const char prefix[], const std::string &path, const std::vector<const ShapeLibraryEntry *> &entries,
                                         std::vector<std::shared_ptr<ShapeTemplate>> *t);

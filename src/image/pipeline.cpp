@@ -455,4 +455,14 @@ nlohmann::json PipelineSummary(const PipelineOptions &o, const std::vector<Parti
   return j;
 }
 
+PetscErrorCode CTPipelineRegisterFileOptions()
+{
+  PetscFunctionBegin;
+  PetscCall(FileOptionRegister("-input", FileRole::In));
+  PetscCall(FileOptionRegister("-ct_library", FileRole::Out));
+  PetscCall(FileOptionRegister("-ct_csv", FileRole::Out));
+  PetscCall(FileOptionRegister("-ct_morph", FileRole::Out));
+  PetscFunctionReturn(0);
+}
+
 } // namespace reef

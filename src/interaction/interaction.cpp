@@ -14,6 +14,7 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
   const ShapeLibrary           &lib    = *set_.lib;
   const PetscInt                n      = in.n_owned + in.n_ghost;
   cand_                                = std::move(cand);
+  KernelTable();
   // Exact pairs of a fused kind (spheres) go to the law's fused kernel.
   fused_.resize(n);
   for (PetscInt i = 0; i < n; ++i) fused_[i] = set_.batch && NarrowPhaseKindOps(lib[in.shape[i]].kind).fused;
@@ -63,8 +64,8 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
       if (it != kept.end()) slots[c] = std::move(it->second);
     }
   };
-  carry(cand_cache_, cand_key_, keys, set_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
-  carry(wall_cache_, wall_key_, wkeys, set_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
+  carry(cand_cache_, cand_key_, keys, opt_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
+  carry(wall_cache_, wall_key_, wkeys, opt_.coherence, std::unordered_map<uint64_t, std::unique_ptr<NarrowCache>>());
   carry(cand_frozen_, cand_key_, keys, set_.sleep, std::move(frozen_restart_));
   carry(wall_frozen_, wall_key_, wkeys, set_.sleep, std::unordered_map<uint64_t, FrozenPair>());
   frozen_restart_.clear();
@@ -73,12 +74,32 @@ PetscErrorCode Interactions::Rebuild(const InteractionInput &in, std::vector<std
   PetscFunctionReturn(0);
 }
 
+// The pair table as the step reads it, remade when kinds were registered since.
+void Interactions::KernelTable()
+{
+  const size_t nk = (size_t)ShapeKindCount();
+  if (nk == nkinds_ && !slot_.empty()) return;
+  nkinds_ = nk;
+  kernels_.clear();
+  slot_.assign(nk * nk, -1);
+  for (size_t o = 0; o < nk; ++o)
+    for (size_t n = 0; n < nk; ++n) {
+      const IntrudeKernelFn fn = NarrowPhasePairKernel((ShapeKind)o, (ShapeKind)n);
+      if (!fn) continue;
+      size_t s = 0;
+      while (s < kernels_.size() && kernels_[s] != fn) ++s;
+      if (s == kernels_.size()) kernels_.push_back(fn);
+      slot_[o * nk + n] = (int)s;
+    }
+  jobs_.resize(kernels_.size()), wjobs_.resize(kernels_.size());
+}
+
 void Interactions::FillBody(const InteractionInput &in, PetscInt i, BodyState &b) const
 {
   const PetscInt       s = in.shape[i];
   const ShapeTemplate &t = (*set_.lib)[s];
   for (int k = 0; k < 3; ++k) b.x[k] = in.x[3 * i + k], b.v[k] = in.v[3 * i + k], b.w[k] = in.w[3 * i + k];
-  if (in.round[i] && (*set_.texact)[s]) // no kernel reads an exact isotropic body's orientation
+  if (in.round[i] && exact_[s]) // no kernel reads an exact isotropic body's orientation
     for (int k = 0; k < 9; ++k) b.R[k] = (k % 4 == 0) ? 1 : 0;
   else
     for (int k = 0; k < 9; ++k) b.R[k] = in.rot[9 * i + k];
@@ -124,6 +145,7 @@ void Interactions::PairJobs(const InteractionInput &in)
   pairs_.clear();
   bodies_.clear();
   rec_.clear();
+  const std::vector<NodePatches> *patches = Patches();
   for (auto &j : jobs_) j.clear();
   for (size_t c = 0; c < nc; ++c) {
     if (cand_slot_[c] >= 0) continue; // sphere pair: the fused kernel
@@ -144,7 +166,7 @@ void Interactions::PairJobs(const InteractionInput &in)
       FrozenPair &fp = cand_frozen_[c];
       if (UseFrozen(in, fp, SleepKey(in, i), SleepKey(in, j), nullptr, pr, k)) continue;
     }
-    if (set_.coherence) {
+    if (opt_.coherence) {
       std::unique_ptr<NarrowCache> &nc = cand_cache_[c];
       if (!nc) nc = std::make_unique<NarrowCache>();
       pr.cache = nc.get();
@@ -155,10 +177,10 @@ void Interactions::PairJobs(const InteractionInput &in)
     FillBody(in, j, bodies_[2 * k + 1]);
     const PetscInt       si = in.shape[i], sj = in.shape[j];
     const ShapeTemplate &ta = lib[si], &tb = lib[sj];
-    if (set_.patches && (*set_.patches)[si].whole_sphere && (*set_.patches)[sj].whole_sphere) {
+    if (patches && (*patches)[si].whole_sphere && (*patches)[sj].whole_sphere) {
       // Two grains whose every node is a patch of one sphere: the analytic sphere pair,
       // with the fitted radii (reef/private/patches.hpp).
-      const NodePatches &Pa = (*set_.patches)[si], &Pb = (*set_.patches)[sj];
+      const NodePatches &Pa = (*patches)[si], &Pb = (*patches)[sj];
       BodyState         &A = bodies_[2 * k], &B = bodies_[2 * k + 1];
       A.radius = Pa.sphere_R, B.radius = Pb.sphere_R;
       pr.analytic = true;
@@ -172,31 +194,36 @@ void Interactions::PairJobs(const InteractionInput &in)
       pr.end[0] = rec_.size();
       continue;
     }
-    if (ta.kind == tb.kind && (*set_.texact)[si] && (*set_.texact)[sj]) {
-      // Exact pairs under a law without the fused kernel: one exact record, the kind's.
+    if (const ExactPairFn exact = exact_[si] && exact_[sj] ? NarrowPhaseExactPair(ta.kind, tb.kind) : nullptr) {
+      // Exact pairs under a law without the fused kernel: one exact record, the pair table's.
       pr.analytic = true;
       pr.begin[0] = pr.end[0] = pr.begin[1] = pr.end[1] = rec_.size();
-      NarrowPhaseKindOps(ta.kind).exact_pair(ta, in.x + 3 * i, tb, in.x + 3 * j, rec_);
+      exact(ta, in.x + 3 * i, tb, in.x + 3 * j, rec_);
       pr.end[0] = rec_.size();
       continue;
     }
-    jobs_[(int)ta.kind].push_back(2 * k);
-    jobs_[(int)tb.kind].push_back(2 * k + 1);
+    // Each side is a job of the pair table's kernel for (SDF owner kind, node owner kind).
+    const int s0 = Slot(ta.kind, tb.kind), s1 = Slot(tb.kind, ta.kind);
+    if (s0 >= 0) jobs_[s0].push_back(2 * k);
+    if (s1 >= 0) jobs_[s1].push_back(2 * k + 1);
   }
-  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, set_.reach};
-  for (int kind = 0; kind < (int)ShapeKind::Count; ++kind)
-    if (kind != (int)ShapeKind::Plane && !jobs_[kind].empty()) NarrowPhaseGetKernel((ShapeKind)kind)(ni, jobs_[kind].data(), (PetscInt)jobs_[kind].size(), rec_);
+  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, opt_.reach};
+  for (size_t s = 0; s < kernels_.size(); ++s)
+    if (!jobs_[s].empty()) kernels_[s](ni, jobs_[s].data(), (PetscInt)jobs_[s].size(), rec_);
   npp_ = pairs_.size();
 }
 
 // Particle-wall pairs from the wall candidates of the last rebuild: a fused
 // grain's go to the fused kernel's wall records; the others are pairs whose A
-// is the plane, a body of analytic SDF (ShapeKind::Plane) in the node path.
+// is the plane, a body of analytic SDF (kind Plane) in the node path, each a job
+// of the pair table's kernel for (Plane, the grain's kind).
 void Interactions::WallJobs(const InteractionInput &in)
 {
   const std::vector<WallPlane> &planes = *set_.planes;
   const std::vector<double>    &pE = *set_.plane_E, &pnu = *set_.plane_nu;
   const ShapeLibrary           &lib = *set_.lib;
+  const std::vector<NodePatches> *patches = Patches();
+  for (auto &j : wjobs_) j.clear();
   for (size_t w = 0; w < planes.size(); ++w) planes[w].Point(in.time, &plane_pts_[3 * w]), planes[w].Velocity(in.time, &plane_vel_[3 * w]);
   if (plane_tpl_.size() != planes.size()) {
     plane_tpl_.clear();
@@ -227,7 +254,7 @@ void Interactions::WallJobs(const InteractionInput &in)
       FrozenPair &fp = wall_frozen_[(size_t)i * planes.size() + w];
       if (UseFrozen(in, fp, 0, SleepKey(in, i), p0, pr, k)) continue;
     }
-    if (set_.coherence) {
+    if (opt_.coherence) {
       std::unique_ptr<NarrowCache> &nc = wall_cache_[(size_t)i * planes.size() + w];
       if (!nc) nc = std::make_unique<NarrowCache>();
       pr.cache = nc.get();
@@ -240,18 +267,18 @@ void Interactions::WallJobs(const InteractionInput &in)
     for (int c = 0; c < 9; ++c) A.R[c] = (c % 4 == 0) ? 1 : 0;
     A.mass = 0, A.radius = 0, A.size = 0, A.shape = &plane_tpl_[w];
     FillBody(in, i, bodies_[2 * k + 1]);
-    if (set_.patches && (*set_.patches)[in.shape[i]].npatch > 0) bodies_[2 * k + 1].patches = &(*set_.patches)[in.shape[i]]; // walls only read them
+    if (patches && (*patches)[in.shape[i]].npatch > 0) bodies_[2 * k + 1].patches = &(*patches)[in.shape[i]]; // walls only read them
     A.E = pE[w] > 0 ? pE[w] : bodies_[2 * k + 1].E, A.nu = pE[w] > 0 ? pnu[w] : bodies_[2 * k + 1].nu; // unset: the particle's
     const ShapeTemplate &t = lib[in.shape[i]];
-    if ((*set_.texact)[in.shape[i]]) {
+    if (exact_[in.shape[i]]) {
       pr.analytic = true;
       NarrowPhaseKindOps(t.kind).exact_plane(t, x, pl.n, h, rec_);
-    } else jobs_[(int)ShapeKind::Plane].push_back(2 * k); // nodes of the grain behind the plane, by the kernel below
+    } else if (const int s = Slot(ShapeKind::Plane, t.kind); s >= 0) wjobs_[s].push_back(2 * k); // nodes of the grain behind the plane, by the kernels below
     pr.end[0] = rec_.size();
   }
-  auto &wj = jobs_[(int)ShapeKind::Plane];
-  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, set_.reach};
-  if (!wj.empty()) NarrowPhaseGetKernel(ShapeKind::Plane)(ni, wj.data(), (PetscInt)wj.size(), rec_);
+  NarrowInput ni{&pairs_, &bodies_, &stats_, in.dt, opt_.reach};
+  for (size_t s = 0; s < kernels_.size(); ++s)
+    if (!wjobs_[s].empty()) kernels_[s](ni, wjobs_[s].data(), (PetscInt)wjobs_[s].size(), rec_);
 }
 
 // The fused kernel adds its forces straight into the particle arrays; the law

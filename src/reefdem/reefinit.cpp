@@ -1,6 +1,6 @@
 // Package initialisation: the core's types plus every module's.
+#include <reef/collapse.hpp>
 #include <reef/contact.hpp>
-#include <reef/private/narrowphase.hpp>
 #include <reef/shape.hpp>
 #if HAVE_REEF_SH
   #include <reef/sh.hpp>
@@ -8,12 +8,13 @@
 #if HAVE_REEF_LS
   #include <reef/ls.hpp>
 #endif
+#if HAVE_REEF_IMAGE
+  #include <reef/ctpipeline.hpp>
+#endif
 #include <reef/shapelib.hpp>
 #include <reef/sim.hpp>
 #if HAVE_REEF_RFSH
-  #include <reef/generator.hpp>
   #include <reef/rfsh.hpp>
-  #include <reef/templatecache.hpp>
 #endif
 
 #include <cstdlib>
@@ -35,22 +36,23 @@ PetscErrorCode ReefInitializePackage()
   PetscCall(ReefCoreInitialize());
   PetscCall(ContactLawRegister(CONTACT_FENG, ContactLawCreate_Feng));
   SetShapeSurfaceFunction(ShapeSurfaceMesh); // grain surfaces in snapshots (-output_surfaces)
-#if HAVE_REEF_LS
-  PetscCall(ShapeRegister(SHAPE_LS, ShapeCreate_LS));
-  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::LevelSet, LSIntrudeKernel)); // IntrudeKernel<LSEval<double|float|int8>> by storage
-#endif
+  // Each module's types, kinds, library types and builders (-shape_library_as) and file options.
 #if HAVE_REEF_SH
-  PetscCall(ShapeRegister(SHAPE_SH, ShapeCreate_SH));
-  PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Harmonic, IntrudeKernel<SHEval>));
+  PetscCall(ShapeSHRegisterAll());
 #endif
-  // Shape libraries: how a group becomes a template in each representation (-shape_library_as).
-  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SPHERE, ShapeLibraryBuild_Sphere));
+#if HAVE_REEF_LS
+  PetscCall(ShapeLSRegisterAll());
+#endif
+#if HAVE_REEF_LS && HAVE_REEF_SH
+  PetscCall(LSRegisterLibraryMesh(SHAPE_SH, SHLibraryEntryMesh)); // an SH entry as a level set
+#endif
+#if HAVE_REEF_IMAGE
+  PetscCall(CTPipelineRegisterFileOptions());
+#endif
 #if HAVE_REEF_RFSH
-  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SH, ShapeLibraryBuild_SH));
-  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_LS, ShapeLibraryBuild_LS));
-  PetscCall(ShapeLibraryRegisterBuilderMany(SHAPE_LS, ShapeLibraryBuildMany_LS));
-  PetscCall(GeneratorRegister(GENERATOR_RFSH, GeneratorCreate_RFSH));
+  PetscCall(RFSHRegisterAll());
 #endif
+  PetscCall(ColumnCollapseRegisterFileOptions());
   PetscFunctionReturn(0);
 }
 

@@ -141,8 +141,8 @@ PetscErrorCode Sim::SceneDescription(std::vector<std::pair<std::string, std::str
   parts->push_back({"particles", ""}); // filled by the checkpoint writer (the count is global)
   PetscCall(ViewText(*law_, &text));
   // How pairs reach the law changes the forces as much as its parameters do.
-  text += std::string("; spheres ") + (analytic_spheres_ ? "analytic" : "by their nodes (-contact_sphere_analytic 0)") + ", node depth " + (law_->SmoothDepth() ? "smooth" : "deepest") +
-          " (-contact_point_depth), node patches " + (node_patches_ ? "on" : "off");
+  text += std::string("; spheres ") + (inter_.Options().analytic ? "analytic" : "by their nodes (-contact_sphere_analytic 0)") + ", node depth " + (law_->SmoothDepth() ? "smooth" : "deepest") +
+          " (-contact_point_depth), node patches " + (inter_.Options().node_patches ? "on" : "off");
   parts->push_back({"law", text});
   {
     // One material reads as it always has; named ones (-materials) follow with their shapes.

@@ -31,7 +31,7 @@ Sim::~Sim()
 PetscErrorCode Sim::SetFromOptions()
 {
   PetscInt  n;
-  PetscBool set, analytic = PETSC_TRUE;
+  PetscBool set;
   char      buf[PETSC_MAX_PATH_LEN];
   char     *wnames[16]; // -walls
   PetscInt  nw = 0;
@@ -104,11 +104,7 @@ PetscErrorCode Sim::SetFromOptions()
   }
   PetscCall(PetscOptionsReal("-max_velocity", "A particle faster than this stops the run as unstable (m/s)", "Sim", max_velocity_, &max_velocity_, NULL));
   PetscCheck(max_velocity_ > 0 && !std::isnan(max_velocity_), comm_, PETSC_ERR_ARG_OUTOFRANGE, "-max_velocity must be a positive speed (m/s), got %g", max_velocity_);
-  PetscCall(PetscOptionsBool("-contact_sphere_analytic", "Exact sphere-sphere and sphere-wall kernel (off: the SDF node path)", "Sim", analytic, &analytic, NULL));
-  analytic_spheres_ = analytic;
-  PetscCall(PetscOptionsBool("-contact_node_patches", "Nodes of spherical surfaces stand for patches of their sphere against walls (an LS or SH sphere rolls as a sphere; docs/contact.md)", "Sim",
-                             node_patches_, &node_patches_, NULL));
-  PetscCall(PetscOptionsBool("-narrow_coherence", "Keep each pair's possibly intruding nodes between steps (exact: the same records as a full scan)", "Sim", coherence_, &coherence_, NULL));
+  PetscCall(inter_.SetFromOptions(PetscOptionsObject)); // the pair pipeline's own options
   PetscCall(PetscOptionsBoundedInt("-monitor_interval", "Print progress every this many steps (0: never)", "Sim", monitor_interval_, &monitor_interval_, NULL, 0));
   PetscCall(PetscOptionsBoundedInt("-output_interval", "Write an HDF5 snapshot every this many steps (0: never)", "Sim", output_interval_, &output_interval_, NULL, 0));
   PetscCall(PetscStrncpy(buf, "reef_output.h5", sizeof(buf)));
@@ -143,7 +139,7 @@ PetscErrorCode Sim::SetFromOptions()
   PetscCall(PetscOptionsStringArray("-walls", "Further walls a,b,...: each made from -a_wall_type and its options under the prefix a_", "Sim", wnames, &nw, &set));
   if (!set) nw = 0;
   PetscOptionsEnd();
-  PetscCall(NarrowReachFromOptions(comm_, &reach_));
+  PetscCall(inter_.SetFromOptionsReach(comm_));
   if (steps_ < 0 && t_final_ < 0 && default_t_final_ >= 0) t_final_ = default_t_final_;
 
   // Objects a driver gave in code (SetContactLaw, SetIntegrator, AddWall) are kept.
@@ -327,7 +323,7 @@ PetscErrorCode Sim::CheckTimeStep()
   const bool area_law = law_->FaceStiffness(1.0, 1.0) > 0; // point laws: no face search
   for (PetscInt s = 0; area_law && s < lib_.Size(); ++s) {
     const ShapeTemplate &t = lib_[s];
-    if (texact_[s]) continue; // one exact point: no face
+    if (inter_.Exact(s)) continue; // one exact point: no face
     double       u[3], r2 = 0;
     const double A = SurfaceNodesFlattestPatch(t.nodes, 1e-3 * t.equivalent_diameter, u, &r2), Kn = law_->FaceStiffness(A, t.equivalent_diameter);
     if (!(Kn > 0)) continue;
@@ -383,10 +379,10 @@ PetscErrorCode Sim::CheckContactNodes()
   PetscFunctionBegin;
   SphereDirections(200, dx, dy, dz);
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
-    if (texact_[s]) continue;
+    if (inter_.Exact(s)) continue;
     const ShapeTemplate &t    = lib_[s];
     const char          *name = t.name.empty() ? t.type.c_str() : t.name.c_str();
-    const bool           ball = t.kind == ShapeKind::Sphere;
+    const bool           ball = NarrowPhaseKindOps(t.kind).exact_pair; // a kind of exact contacts, sent to the node path
     PetscCheck(t.nodes.size() > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "Shape %" PetscInt_FMT " (%s, type %s) has no surface nodes, so its grains could never touch anything%s: give -shape_%s_nodes N with N > 0%s", s, name, t.type.c_str(),
                ball ? " on the node path (-contact_sphere_analytic 0)" : "", t.type.c_str(), ball ? ", or leave -contact_sphere_analytic on" : "");
@@ -446,42 +442,27 @@ PetscErrorCode Sim::SetUp()
                lib_[s].name.c_str(), nm.c_str(), valid.empty() ? "none" : valid.c_str());
     one_elastic = one_elastic && mats_[tmat_[s]].E == mat_.E && mats_[tmat_[s]].nu == mat_.nu;
   }
-  bool all_exact = true, all_isotropic = true; // every template an exact point contact / orientation-free
-  texact_.assign(lib_.Size(), 0);
   for (PetscInt s = 0; s < lib_.Size(); ++s) {
     const double rho = mats_[tmat_[s]].density;
     tmass_[s]        = rho * lib_[s].volume;
     for (int k = 0; k < 3; ++k) tinertia_[3 * s + k] = rho * lib_[s].inertia[k];
-    const ShapeKindOps &ops = NarrowPhaseKindOps(lib_[s].kind);
-    texact_[s]              = analytic_spheres_ && ops.exact_pair && ops.exact_plane;
-    all_exact               = all_exact && texact_[s];
-    all_isotropic           = all_isotropic && ops.isotropic;
   }
+  PetscCall(inter_.SetKinds(lib_)); // the pipeline's kind policy: which templates take exact contacts
+  const bool all_exact = inter_.AllExact(), all_isotropic = inter_.AllIsotropic();
   PetscCall(CheckContactNodes());
   // Spheres without friction feel no torque: no rotation is integrated.
   rotate_      = !(all_isotropic && law_->Friction() <= 0);
   // History: tangential springs, and the damping state of pairs that go through the node path.
   use_history_ = law_->NeedsHistory() || (law_->Damped() && !all_exact);
-  batch_       = analytic_spheres_ && law_->HasSphereBatch() && one_elastic;
-  patches_.clear();
-  if (node_patches_) { // a pair of patches keeps its sphere's depth under either -contact_point_depth
-    patches_.resize(lib_.Size());
-    for (PetscInt s = 0; s < lib_.Size(); ++s)
-      if (!texact_[s] && lib_[s].nodes.size() > 0) {
-        const NodePatches &P = patches_[s];
-        PetscCall(NodePatchesBuild(lib_[s], &patches_[s]));
-        PetscCall(PetscInfo(NULL, "Node patches of shape %s: %" PetscInt_FMT " of %" PetscInt_FMT " nodes (the others points), margin %g m, fit rms %g m\n", lib_[s].name.c_str(), P.npatch,
-                            lib_[s].nodes.size(), P.margin, P.rms_fit));
-      }
-  }
+  batch_       = inter_.Fused(*law_, one_elastic);
+  PetscCall(inter_.BuildPatches(lib_));
   if (skin_ <= 0) skin_ = skin_factor_ * lib_.MaxBoundingRadius();
   PetscCall(CheckTimeStep());
   {
     InteractionSetup is;
-    is.law = law_.get(), is.history = use_history_ ? &history_ : nullptr, is.lib = &lib_, is.mats = &mats_, is.tmat = &tmat_, is.texact = &texact_;
+    is.law = law_.get(), is.history = use_history_ ? &history_ : nullptr, is.lib = &lib_, is.mats = &mats_, is.tmat = &tmat_;
     is.planes = &planes_, is.plane_E = &plane_E_, is.plane_nu = &plane_nu_, is.E = mat_.E, is.nu = mat_.nu;
-    is.batch = batch_, is.coherence = coherence_, is.reach = reach_, is.record = record_contacts_;
-    is.patches = patches_.empty() ? nullptr : &patches_;
+    is.batch = batch_, is.record = record_contacts_;
     is.sleep = sleep_velocity_ > 0, is.sleep_cache = sleep_cache_, is.sleep_steps = sleep_steps_;
     inter_.SetUp(is);
   }
@@ -589,7 +570,7 @@ PetscErrorCode Sim::ComputeForces()
   // Rotation matrices once per particle, not once per pair side.
   rot_.resize(9 * (size_t)(n_owned_ + n_ghost_));
   for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i)
-    if (!(round_[i] && texact_[fl_.shape[i]])) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
+    if (!(round_[i] && inter_.Exact(fl_.shape[i]))) QuatToMatrix(fl_.q + 4 * i, &rot_[9 * i]);
   PetscCall(inter_.Compute(PairInput(), &res));
   potential_contact_ = res.potential, n_contacts_local_ = res.contacts;
   PetscFunctionReturn(0);

@@ -235,7 +235,7 @@ PetscErrorCode Sim::BalanceCuts()
   PetscFunctionBegin;
   PetscCall(GetFields());
   std::vector<double> wt(lib_.Size());
-  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = texact_[s] ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = inter_.Exact(s) ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
   for (int a = 0; a < 3; ++a) {
     if (nproc_[a] < 2) continue;
     std::vector<double> h(nb, 0.0), g(nb);

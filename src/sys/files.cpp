@@ -1,6 +1,7 @@
-// The files of a run: every input and output named by an option of any ReefDEM
-// program, checked before any work (folders there and writable, inputs there, no
-// two of them the same file), and the temporary files to remove on exit.
+// The files of a run: every input and output named by a file option that the
+// program's parts registered (FileOptionRegister), checked before any work
+// (folders there and writable, inputs there, no two of them the same file), and
+// the temporary files to remove on exit. Sys knows no option by name.
 #include <reef/sys.hpp>
 
 #include <cstdio>
@@ -14,43 +15,13 @@ namespace reef {
 
 namespace {
 
-enum class Role { Out, In, InOut, Prefix };
+using Role = FileRole;
 
-// The file options of every ReefDEM program and tool (an option a program does not
-// have is simply not set). Suffixes: further files written beside the file, or
-// under the prefix.
-struct FileOption {
-  const char               *option;
-  Role                      role;
-  std::vector<const char *> beside;
-};
-
-const std::vector<FileOption> &FileOptions()
+// The file options programs registered (an option a program does not have is simply
+// not set), in registration order.
+std::vector<FileOption> &FileOptions()
 {
-  static const std::vector<FileOption> t = {
-    {"-summary", Role::Out, {}},
-    {"-final_state", Role::Out, {}},
-    {"-csv", Role::Out, {}},
-    {"-checkpoint", Role::Out, {}},
-    {"-output_file", Role::Out, {}}, // and its .xmf sidecar (Files below)
-    {"-collapse_profile", Role::Out, {}},
-    {"-collapse_speed", Role::Out, {}},
-    {"-collapse_plot", Role::Prefix, {"_profile.csv", "_speed.csv", "_fabric.csv", "_measures.json"}},
-    {"-collapse_packing", Role::InOut, {".fill.json", ".part"}},
-    {"-ct_library", Role::Out, {}},
-    {"-ct_csv", Role::Out, {}},
-    {"-ct_morph", Role::Out, {}},
-    {"-o", Role::Out, {}},
-    {"-study_csv", Role::Out, {}},
-    {"-output", Role::Prefix, {".json", ".raw", "_labels.json", "_labels.raw", "_truth.json", ".tif", ".h5"}},
-    {"-restart", Role::In, {}},
-    {"-shape_library", Role::In, {}},
-    {"-shape_ls_file", Role::In, {}},
-    {"-shape_sh_file", Role::In, {}},
-    {"-generator_rfsh_source", Role::In, {}},
-    {"-source", Role::In, {}},
-    {"-input", Role::In, {}},
-  };
+  static std::vector<FileOption> t;
   return t;
 }
 
@@ -59,12 +30,20 @@ struct RunFile {
   Role        role;
 };
 
+// Whether output `out` may be the same file as input `in` (FileOption::may_replace).
+bool MayReplace(const std::string &out, const std::string &in)
+{
+  for (const FileOption &o : FileOptions())
+    if (o.option == out && !o.may_replace.empty() && o.may_replace == in) return true;
+  return false;
+}
+
 // The files one option names.
 std::vector<RunFile> Files(const FileOption &o, const std::string &value)
 {
   std::vector<RunFile> f;
   if (o.role == Role::Prefix) {
-    for (const char *s : o.beside) f.push_back({o.option, value + s, Role::Out});
+    for (const std::string &s : o.beside) f.push_back({o.option, value + s, Role::Out});
     return f;
   }
   std::string path = value;
@@ -74,10 +53,10 @@ std::vector<RunFile> Files(const FileOption &o, const std::string &value)
     if (c != std::string::npos && stat(path.c_str(), &st) != 0) path = path.substr(0, c);
   }
   f.push_back({o.option, path, o.role});
-  for (const char *s : o.beside) f.push_back({o.option, path + s, o.role == Role::InOut ? Role::InOut : Role::Out});
-  if (!std::strcmp(o.option, "-output_file")) {
-    const size_t dot = path.rfind(".h5");
-    f.push_back({o.option, (dot != std::string::npos ? path.substr(0, dot) : path) + ".xmf", Role::Out});
+  for (const std::string &s : o.beside) f.push_back({o.option, path + s, o.role == Role::InOut ? Role::InOut : Role::Out});
+  if (!o.ext_to.empty()) { // a sidecar: the extension replaced (appended when absent)
+    const size_t dot = o.ext_from.empty() ? std::string::npos : path.rfind(o.ext_from);
+    f.push_back({o.option, (dot != std::string::npos ? path.substr(0, dot) : path) + o.ext_to, Role::Out});
   }
   return f;
 }
@@ -117,8 +96,8 @@ std::string CheckRunFiles(std::vector<RunFile> &files)
       if (id[i] != id[j] || a.option == b.option) continue;
       const bool a_out = a.role != Role::In, b_out = b.role != Role::In;
       if (!a_out && !b_out) continue; // two inputs may be one file
-      // A restart may go on writing the checkpoint it started from (it is replaced whole, atomically).
-      if ((a.option == "-restart" && b.option == "-checkpoint") || (a.option == "-checkpoint" && b.option == "-restart")) continue;
+      // An output that is replaced whole, atomically, may be the input it continues from (a restart's checkpoint).
+      if (MayReplace(a.option, b.option) || MayReplace(b.option, a.option)) continue;
       const RunFile &in = a_out ? b : a, &out = a_out ? a : b;
       if (!a_out || !b_out)
         return out.option + " " + out.path + " is the input file " + in.option + " " + in.path + " of this run: writing it would destroy it. Give " + out.option +
@@ -129,6 +108,35 @@ std::string CheckRunFiles(std::vector<RunFile> &files)
 }
 
 } // namespace
+
+PetscErrorCode FileOptionRegister(const FileOption &o)
+{
+  PetscFunctionBegin;
+  PetscCheck(!o.option.empty() && o.option[0] == '-', PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "A file option is named with its dash, got \"%s\"", o.option.c_str());
+  PetscCheck(o.role != Role::Prefix || !o.beside.empty(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "File option %s names a prefix but no file under it", o.option.c_str());
+  for (FileOption &x : FileOptions())
+    if (x.option == o.option) { // two parts of a program that read one option: the same files
+      PetscCallCXX(x = o);
+      PetscFunctionReturn(0);
+    }
+  PetscCallCXX(FileOptions().push_back(o));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode FileOptionRegister(const std::string &option, FileRole role, const std::vector<std::string> &beside, const std::string &ext_from, const std::string &ext_to,
+                                  const std::string &may_replace)
+{
+  FileOption o;
+  PetscFunctionBegin;
+  PetscCallCXX(o.option = option);
+  o.role = role;
+  PetscCallCXX(o.beside = beside);
+  PetscCallCXX(o.ext_from = ext_from);
+  PetscCallCXX(o.ext_to = ext_to);
+  PetscCallCXX(o.may_replace = may_replace);
+  PetscCall(FileOptionRegister(o));
+  PetscFunctionReturn(0);
+}
 
 PetscErrorCode FirstMessage(MPI_Comm comm, const std::string &mine, std::string *first)
 {
@@ -158,9 +166,9 @@ PetscErrorCode CheckOutputOptions(MPI_Comm comm)
   PetscFunctionBegin;
   for (const FileOption &o : FileOptions()) {
     buf[0] = 0;
-    PetscCall(PetscOptionsGetString(NULL, NULL, o.option, buf, sizeof(buf), &set));
+    PetscCall(PetscOptionsGetString(NULL, NULL, o.option.c_str(), buf, sizeof(buf), &set));
     if (!set) continue;
-    if (o.role != Role::In) PetscCall(CheckOutputPath(comm, o.option, o.role == Role::Prefix ? std::string(buf) + o.beside[0] : std::string(buf)));
+    if (o.role != Role::In) PetscCall(CheckOutputPath(comm, o.option.c_str(), o.role == Role::Prefix ? std::string(buf) + o.beside[0] : std::string(buf)));
     if (buf[0]) PetscCallCXX(for (RunFile &f : Files(o, buf)) files.push_back(f));
   }
   PetscCallMPI(MPI_Comm_rank(comm, &rank));

@@ -31,16 +31,9 @@ namespace reef {
 PetscClassId  REEF_CLASSID = 0;
 PetscLogEvent REEF_Migrate, REEF_Ghosts, REEF_BroadPhase, REEF_NarrowPhase, REEF_ContactLaw, REEF_Walls, REEF_Integrate, REEF_Output, REEF_Setup;
 
-PetscErrorCode ReefCoreRegisterAll(); // src/sys/corereg.cpp
-
-// Events and the core's types; safe to call many times. The full package
-// (ReefInitializePackage, in libreefdem) calls this and adds the other modules' types.
-PetscErrorCode ReefCoreInitialize()
+PetscErrorCode ReefEventsRegister()
 {
-  static bool done = false;
   PetscFunctionBegin;
-  if (done) PetscFunctionReturn(0);
-  done = true;
   PetscCall(PetscClassIdRegister("Reef", &REEF_CLASSID));
   PetscCall(PetscLogEventRegister("ReefSetUp", REEF_CLASSID, &REEF_Setup));
   PetscCall(PetscLogEventRegister("ReefMigrate", REEF_CLASSID, &REEF_Migrate));
@@ -51,7 +44,6 @@ PetscErrorCode ReefCoreInitialize()
   PetscCall(PetscLogEventRegister("ReefWalls", REEF_CLASSID, &REEF_Walls));
   PetscCall(PetscLogEventRegister("ReefIntegrate", REEF_CLASSID, &REEF_Integrate));
   PetscCall(PetscLogEventRegister("ReefOutput", REEF_CLASSID, &REEF_Output));
-  PetscCall(ReefCoreRegisterAll());
   PetscFunctionReturn(0);
 }
 

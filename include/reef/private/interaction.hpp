@@ -48,18 +48,22 @@ struct InteractionSetup {
   const ShapeLibrary               *lib     = nullptr;
   const std::vector<Material>      *mats    = nullptr; // materials, and the index of each template's
   const std::vector<PetscInt>      *tmat    = nullptr;
-  const std::vector<unsigned char> *texact  = nullptr; // per template: its kind's exact point contacts are used
   const std::vector<WallPlane>     *planes  = nullptr;
   const std::vector<double>        *plane_E = nullptr, *plane_nu = nullptr; // per plane (0: the particle's)
   double   E = 0, nu = 0;          // the default material: the fused kernel takes one
   bool     batch       = false;    // exact pairs of a fused kind run in the law's fused kernel
-  bool     coherence   = true;     // node lists between steps (-narrow_coherence)
-  NarrowReach reach = {};          // their reach policy (-narrow_reach_*)
-  const std::vector<struct NodePatches> *patches = nullptr; // per template (-contact_node_patches); null: none
   bool     record      = false;    // keep the fused kernel's per-pair results for Reports
   bool     sleep       = false;    // -sleep_velocity > 0
   bool     sleep_cache = true;     // frozen pairs keep their force (off: recomputed)
   PetscInt sleep_steps = 0;        // calm steps from which a grain is asleep
+};
+
+// The pipeline's own options (Interactions::SetFromOptions).
+struct InteractionOptions {
+  PetscBool   analytic     = PETSC_TRUE; // -contact_sphere_analytic: the kinds' exact point contacts, the fused kernel
+  PetscBool   node_patches = PETSC_TRUE; // -contact_node_patches
+  PetscBool   coherence    = PETSC_TRUE; // -narrow_coherence: node lists between steps
+  NarrowReach reach;                     // their reach policy (-narrow_reach_*)
 };
 
 // The particles at one step (owned, then ghosts).
@@ -83,6 +87,24 @@ struct InteractionResult {
 
 class Interactions {
 public:
+  // The options of the pipeline: -contact_sphere_analytic, -contact_node_patches and
+  // -narrow_coherence inside the caller's options block (Sim's), the node lists' reach
+  // policy (-narrow_reach_*) in a block of its own.
+  PetscErrorCode SetFromOptions(PetscOptionItems *PetscOptionsObject);
+  PetscErrorCode SetFromOptionsReach(MPI_Comm comm);
+  const InteractionOptions &Options() const { return opt_; }
+  // The kind policy of a library, before SetUp: a template takes its kind's exact point
+  // contacts (pairs and walls) when the kind has both and -contact_sphere_analytic is on;
+  // the others go through the node path.
+  PetscErrorCode SetKinds(const ShapeLibrary &lib);
+  bool Exact(PetscInt s) const { return exact_[s] != 0; }
+  bool AllExact() const;     // every template an exact point contact
+  bool AllIsotropic() const; // every template of an orientation-free kind
+  // The law's fused kernel takes the exact pairs of a fused kind (one material for all).
+  bool Fused(const ContactLaw &law, bool one_elastic) const { return opt_.analytic && law.HasSphereBatch() && one_elastic; }
+  // The node patches of every node-path template (-contact_node_patches).
+  PetscErrorCode BuildPatches(const ShapeLibrary &lib);
+
   void SetUp(const InteractionSetup &s) { set_ = s; }
   // At a rebuild: the candidate pairs (A = smaller gid, sorted by gid pair) and
   // the walls within radius + skin of each owned particle; per-slot state
@@ -114,7 +136,19 @@ private:
   void PairJobs(const InteractionInput &in);
   void WallJobs(const InteractionInput &in);
   PetscErrorCode Forces(const InteractionInput &in, InteractionResult *res);
+  void KernelTable();
+  int  Slot(ShapeKind owner, ShapeKind nodes) const { return slot_[(size_t)owner * nkinds_ + (size_t)nodes]; }
+  const std::vector<NodePatches> *Patches() const { return patches_.empty() ? nullptr : &patches_; }
 
+  InteractionOptions         opt_;
+  const ShapeLibrary        *kinds_lib_ = nullptr;
+  std::vector<unsigned char> exact_;   // per template: its kind's exact point contacts are used
+  std::vector<NodePatches>   patches_; // per template (-contact_node_patches; empty: none)
+  // The pair table (NarrowPhasePairKernel) as the step reads it: the distinct kernels in
+  // (owner kind, node kind) order, and the slot of each pair of kinds (-1: no kernel).
+  std::vector<IntrudeKernelFn> kernels_;
+  std::vector<int>             slot_;
+  size_t                       nkinds_ = 0;
   InteractionSetup set_;
   // Candidate slots between rebuilds, and what each carries: springs (looked up once
   // per rebuild), node lists (-narrow_coherence), frozen force, the key (gid A, gid B).
@@ -131,7 +165,7 @@ private:
   std::vector<uint64_t>              wall_key_;
   std::unordered_map<uint64_t, FrozenPair> frozen_restart_;
   std::vector<unsigned char>         fused_; // per particle: its exact pairs run in the fused kernel
-  std::vector<ShapeTemplate>         plane_tpl_; // per plane: its SDF for the narrow phase (ShapeKind::Plane)
+  std::vector<ShapeTemplate>         plane_tpl_; // per plane: its SDF for the narrow phase (kind Plane)
   std::vector<double>                plane_pts_, plane_vel_;
   // The fused sphere path: sphere-sphere candidates (slot s of candidate c: cand_slot_[c], -1: node path) and sphere-wall pairs.
   std::vector<std::pair<PetscInt, PetscInt>> scand_;
@@ -141,11 +175,12 @@ private:
   std::vector<int64_t>  bw_gid_;
   std::vector<double>   bw_point_, bw_normal_, bw_vel_, bw_E_, bw_nu_, bw_f_, bw_depth_;
   // Scratch of a step: pairs in candidate order, then wall pairs by particle; two bodies per pair;
-  // the intrusion records; the jobs of each SDF kind; the pairs of two frozen bodies computed, to keep.
+  // the intrusion records; the jobs of each kernel of the pair table (particle pairs, wall pairs);
+  // the pairs of two frozen bodies computed, to keep.
   std::vector<ContactPair> pairs_;
   std::vector<BodyState>   bodies_;
   Intrusions               rec_;
-  std::vector<PetscInt>    jobs_[(int)ShapeKind::Count];
+  std::vector<std::vector<PetscInt>> jobs_, wjobs_;
   std::vector<std::pair<PetscInt, FrozenPair *>> freeze_now_;
   size_t      npp_ = 0; // particle pairs in pairs_ (the rest are wall pairs)
   NarrowStats stats_;

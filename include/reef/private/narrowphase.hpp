@@ -65,8 +65,8 @@ using IntrudeKernelFn = void (*)(const NarrowInput &in, const PetscInt *jobs, Pe
 // point) into rec.
 using ExactPairFn  = void (*)(const ShapeTemplate &ta, const double xa[3], const ShapeTemplate &tb, const double xb[3], Intrusions &rec);
 using ExactPlaneFn = void (*)(const ShapeTemplate &t, const double x[3], const double n[3], double h, Intrusions &rec);
-// What the time step needs to know of a shape kind, registered with it, so that
-// Sim treats every kind alike (a new kind: one folder and one registration).
+// What the time step needs to know of a shape kind, registered with it from the
+// kind's own folder, so that Sim and the pair pipeline treat every kind alike.
 struct ShapeKindOps {
   IntrudeKernelFn kernel      = nullptr; // nodes of one body in the SDF of a body of this kind
   bool            isotropic   = false;   // the SDF ignores orientation: none integrated without torque, no rotation matrix
@@ -74,11 +74,24 @@ struct ShapeKindOps {
   ExactPlaneFn    exact_plane = nullptr; // exact contact with a wall plane
   bool            fused       = false;   // exact pairs run in the law's fused kernel from centroids and bounding radii alone
 };
-// Registers a kind's operations (NarrowPhaseRegisterKernel: the kernel alone).
+// A new kind: the next free id (the built-in kinds keep the ids of enum ShapeKind);
+// the same name again gives the same id with the new operations.
+PetscErrorCode      ShapeKindRegister(const char name[], const ShapeKindOps &ops, ShapeKind *kind);
+// The operations of a kind of known id (the built-in kinds; NarrowPhaseRegisterKernel: the kernel alone).
 PetscErrorCode      NarrowPhaseRegisterKind(ShapeKind kind, const ShapeKindOps &ops);
 PetscErrorCode      NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn);
+PetscInt            ShapeKindCount(); // one past the largest id registered
 const ShapeKindOps &NarrowPhaseKindOps(ShapeKind kind);
 IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind);
+// The pair tables. (SDF owner kind, node owner kind) -> the kernel of that pair side:
+// the owner kind's kernel unless a row for the two kinds is registered (a kernel that
+// knows both). (kind of A, kind of B) -> the exact one-point contact of the pair, used
+// when both templates take exact contacts: the kind's exact_pair for two of one kind,
+// else a registered row (A is the body of smaller gid; none: the node path).
+PetscErrorCode  NarrowPhaseRegisterPair(ShapeKind owner, ShapeKind nodes, IntrudeKernelFn fn);
+PetscErrorCode  NarrowPhaseRegisterExactPair(ShapeKind a, ShapeKind b, ExactPairFn fn);
+IntrudeKernelFn NarrowPhasePairKernel(ShapeKind owner, ShapeKind nodes);
+ExactPairFn     NarrowPhaseExactPair(ShapeKind a, ShapeKind b);
 
 // Temporal coherence of one pair side (nodes of I in the SDF of O). The side
 // keeps the nodes whose ball of radius `reach` is not certainly outside O

@@ -50,7 +50,7 @@ struct SimState {
   std::vector<std::unique_ptr<Wall>> walls_;
   std::vector<WallPlane>      planes_;
   ContactHistory history_;
-  bool use_history_ = false, rotate_ = true, analytic_spheres_ = true;
+  bool use_history_ = false, rotate_ = true;
 
   // Per-particle derived values (owned + ghost), rebuilt when fields move.
   std::vector<double> mass_, inertia_, bradius_;
@@ -65,16 +65,11 @@ struct SimState {
   PetscInt sleep_steps_ = 2000;
   PetscBool sleep_cache_ = PETSC_TRUE;              // off: frozen pairs are still recomputed (a test of the cache)
   std::vector<unsigned char> frozen_;               // per owned particle: asleep (the integrator leaves it as it is)
-  PetscBool coherence_ = PETSC_TRUE;
-  NarrowReach reach_;                               // the node lists' reach policy (-narrow_reach_*)
-  PetscBool node_patches_ = PETSC_TRUE;             // -contact_node_patches
-  std::vector<NodePatches> patches_;                // per template (empty: none)
   bool     batch_ = false;                          // the fused sphere path (the law's fused kernel)
   double   t_rebuild_ = 0;
   bool     record_contacts_ = false;
   std::vector<double>   plane_E_, plane_nu_;
   std::vector<double>   imass_;  // mass seen by the integrator (0: velocity prescribed)
-  std::vector<unsigned char> texact_; // per template: exact point contacts of its kind are used (-contact_sphere_analytic)
   std::vector<unsigned char> round_;  // per particle: isotropic kind (orientation not integrated without torque)
   int64_t  next_gid_ = 0;
   bool     domain_set_ = false;

@@ -8,8 +8,7 @@
 
 namespace reef {
 
-static Registry        ContactLawList;
-static ShapeKindOps    KindOps[(int)ShapeKind::Count];
+static Registry ContactLawList;
 
 PetscErrorCode ContactLawRegister(const char name[], ContactLawCreateFn create)
 {
@@ -26,38 +25,6 @@ PetscErrorCode ContactLawCreateType(MPI_Comm comm, const char prefix[], const ch
 
 PetscErrorCode ContactLawSetFromOptions(ContactLaw &law)
 { return ObjectSetFromOptions(law, "Contact law"); }
-
-PetscErrorCode NarrowPhaseRegisterKind(ShapeKind kind, const ShapeKindOps &ops)
-{
-  PetscFunctionBegin;
-  PetscCheck((int)kind >= 0 && kind < ShapeKind::Count, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Unknown shape kind %d", (int)kind);
-  KindOps[(int)kind] = ops;
-  PetscFunctionReturn(0);
-}
-
-PetscErrorCode NarrowPhaseRegisterKernel(ShapeKind kind, IntrudeKernelFn fn)
-{
-  ShapeKindOps ops;
-  ops.kernel = fn;
-  return NarrowPhaseRegisterKind(kind, ops);
-}
-
-PetscErrorCode NarrowReachFromOptions(MPI_Comm comm, NarrowReach *r)
-{
-  PetscFunctionBegin;
-  PetscOptionsBegin(comm, NULL, "Narrow-phase node lists (-narrow_coherence)", "Sim");
-  PetscCall(PetscOptionsReal("-narrow_reach_steps", "Steps of relative motion a pair's node list is made for", "Sim", r->steps, &r->steps, NULL));
-  PetscCall(PetscOptionsReal("-narrow_reach_floor", "Least reach of a new list, a fraction of the bounding radius", "Sim", r->floor, &r->floor, NULL));
-  PetscCall(PetscOptionsReal("-narrow_reach_cap", "Largest reach of a list, a fraction of the bounding radius", "Sim", r->cap, &r->cap, NULL));
-  PetscOptionsEnd();
-  PetscCheck(r->steps > 0 && std::isfinite(r->steps), comm, PETSC_ERR_ARG_OUTOFRANGE, "-narrow_reach_steps must be a positive number of steps, got %g", r->steps);
-  PetscCheck(r->floor > 0 && r->floor <= r->cap && r->cap <= 1, comm, PETSC_ERR_ARG_OUTOFRANGE,
-             "-narrow_reach_floor and -narrow_reach_cap are fractions of the bounding radius with 0 < floor <= cap <= 1, got %g and %g", r->floor, r->cap);
-  PetscFunctionReturn(0);
-}
-
-const ShapeKindOps &NarrowPhaseKindOps(ShapeKind kind) { return KindOps[(int)kind]; }
-IntrudeKernelFn     NarrowPhaseGetKernel(ShapeKind kind) { return KindOps[(int)kind].kernel; }
 
 PetscErrorCode ContactLaw::SetFromOptions(PetscOptionItems *PetscOptionsObject)
 {

@@ -62,8 +62,8 @@ std::vector<double> CollapseProfile(const Sim &sim, const CollapseGrains &sc, co
   std::vector<double> h(nb, 0.0);
   for (const ParticleRecord &p : parts) {
     const ShapeTemplate &t = sim.Shapes()[p.shape];
-    if (t.kind == ShapeKind::Sphere || t.nodes.size() == 0) {
-      const double r = t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter;
+    if (ShapeKindIsotropic(t.kind) || t.nodes.size() == 0) {
+      const double r = ShapeKindIsotropic(t.kind) ? t.bounding_radius : 0.5 * t.equivalent_diameter;
       const PetscInt b0 = std::max<PetscInt>(0, (PetscInt)std::floor((p.x[0] - r) / sc.bin)), b1 = std::min<PetscInt>(nb - 1, (PetscInt)std::floor((p.x[0] + r) / sc.bin));
       for (PetscInt b = b0; b <= b1; ++b) {
         const double lo = b * sc.bin, hi = lo + sc.bin, xc = std::min(std::max(p.x[0], lo), hi), e = std::fabs(xc - p.x[0]);
@@ -189,7 +189,7 @@ std::string GrainsCsv(const Sim &sim, const std::vector<ParticleRecord> &parts)
   o << "gid,x,y,z,r\n";
   for (auto &p : parts) {
     const ShapeTemplate &t = sim.Shapes()[p.shape];
-    o << p.gid << "," << p.x[0] << "," << p.x[1] << "," << p.x[2] << "," << (t.kind == ShapeKind::Sphere ? t.bounding_radius : 0.5 * t.equivalent_diameter) << "\n";
+    o << p.gid << "," << p.x[0] << "," << p.x[1] << "," << p.x[2] << "," << (ShapeKindIsotropic(t.kind) ? t.bounding_radius : 0.5 * t.equivalent_diameter) << "\n";
   }
   return o.str();
 }

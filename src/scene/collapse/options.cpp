@@ -99,4 +99,14 @@ PetscErrorCode ColumnCollapse::SetFromOptions()
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode ColumnCollapseRegisterFileOptions()
+{
+  PetscFunctionBegin;
+  PetscCall(FileOptionRegister("-collapse_profile", FileRole::Out));
+  PetscCall(FileOptionRegister("-collapse_speed", FileRole::Out));
+  PetscCall(FileOptionRegister("-collapse_plot", FileRole::Prefix, {"_profile.csv", "_speed.csv", "_fabric.csv", "_measures.json"}));
+  PetscCall(FileOptionRegister("-collapse_packing", FileRole::InOut, {".fill.json", ".part"}));
+  PetscFunctionReturn(0);
+}
+
 } // namespace reef

@@ -51,7 +51,7 @@ PetscErrorCode ColumnCollapseImpl::AddBoxAndGrains()
     PetscInt               a = 0;
     for (int k = 1; k < 3; ++k)
       if (I[k] < I[a]) a = k;
-    const bool distinct = lib[i].kind != ShapeKind::Sphere && (I.maxCoeff() - I.minCoeff()) > 1e-6 * I.maxCoeff();
+    const bool distinct = !ShapeKindIsotropic(lib[i].kind) && (I.maxCoeff() - I.minCoeff()) > 1e-6 * I.maxCoeff();
     sc.major.push_back(distinct ? (double)a : -1.0);
   }
   PetscFunctionReturn(0);

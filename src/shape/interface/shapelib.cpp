@@ -175,6 +175,19 @@ PetscErrorCode ReadGrid(hid_t g, const std::string &where, bool data, ShapeLibra
   PetscFunctionReturn(0);
 }
 
+std::vector<ShapeLibraryType> &Types()
+{
+  static std::vector<ShapeLibraryType> t;
+  return t;
+}
+
+const ShapeLibraryType *FindType(const std::string &name)
+{
+  for (const ShapeLibraryType &t : Types())
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
 struct AttrScan {
   ShapeLibraryEntry *e;
 };
@@ -183,6 +196,9 @@ herr_t ScanAttr(hid_t g, const char *name, const H5A_info_t *, void *op)
   ShapeLibraryEntry *e = static_cast<AttrScan *>(op)->e;
   for (const char *k : MASS_KEYS)
     if (!std::strcmp(k, name)) return 0;
+  for (const ShapeLibraryType &t : Types())
+    for (const std::string &k : t.attrs)
+      if (k == name) return 0;
   double v;
   if (AttrCount(g, name) == 1) {
     hid_t a = H5Aopen(g, name, H5P_DEFAULT), t = H5Aget_type(a);
@@ -208,6 +224,34 @@ const std::vector<std::pair<std::string, ShapeLibraryBuildFn>> &Builders(const c
 }
 
 } // namespace
+
+// ---- types and their groups
+
+bool ShapeLibraryGroup::PutReal(const char name[], const double *v, size_t n) { return PutD((hid_t)id_, name, v, n) >= 0; }
+bool ShapeLibraryGroup::PutString(const char name[], const std::string &v) { return PutS((hid_t)id_, name, v) >= 0; }
+size_t ShapeLibraryGroup::Count(const char name[]) const { return (size_t)AttrCount((hid_t)id_, name); }
+bool ShapeLibraryGroup::GetReal(const char name[], double *v, size_t n) const { return GetAttr((hid_t)id_, name, H5T_NATIVE_DOUBLE, v, (hssize_t)n); }
+bool ShapeLibraryGroup::GetString(const char name[], std::string *v) const { return GetS((hid_t)id_, name, v); }
+
+PetscErrorCode ShapeLibraryRegisterType(const ShapeLibraryType &t)
+{
+  PetscFunctionBegin;
+  PetscCheck(!t.name.empty() && t.name != "native", PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "A shape-library type needs a name other than native");
+  for (ShapeLibraryType &x : Types())
+    if (x.name == t.name) {
+      PetscCallCXX(x = t);
+      PetscFunctionReturn(0);
+    }
+  PetscCallCXX(Types().push_back(t));
+  PetscFunctionReturn(0);
+}
+
+std::string ShapeLibraryTypeNames()
+{
+  std::string s;
+  for (const ShapeLibraryType &t : Types()) s += (s.empty() ? "" : ", ") + t.name;
+  return s;
+}
 
 // ---- writer
 
@@ -255,8 +299,8 @@ PetscErrorCode ShapeLibraryWriter::Add(const ShapeLibraryEntry &x)
   PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "ShapeLibraryWriter::Add before Open");
   PetscCheck(!x.name.empty() && x.name.find('/') == std::string::npos && x.name != "." , PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
              "Shape library %s: template name \"%s\" is not a valid group name (non-empty, no '/')", path_.c_str(), x.name.c_str());
-  PetscCheck(x.type == SHAPE_SH || x.type == SHAPE_LS || x.type == SHAPE_SPHERE, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG,
-             "Shape library %s, group %s: type \"%s\"; valid types are sh, ls, sphere", path_.c_str(), x.name.c_str(), x.type.c_str());
+  PetscCheck(FindType(x.type), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "Shape library %s, group %s: type \"%s\"; valid types are %s", path_.c_str(), x.name.c_str(), x.type.c_str(),
+             ShapeLibraryTypeNames().c_str());
   PetscCheck(std::isfinite(x.weight) && x.weight > 0, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "Shape library %s, group %s: draw weight %g must be positive", path_.c_str(),
              x.name.c_str(), x.weight);
   const hid_t f = (hid_t)file_;
@@ -294,6 +338,11 @@ PetscErrorCode ShapeLibraryWriter::Add(const ShapeLibraryEntry &x)
     e |= s < 0 ? -1 : WriteGrid(s, sub.second);
     if (s >= 0) H5Gclose(s);
   }
+  ShapeLibraryGroup grp((long long)g, "Shape library " + path_ + ", group " + x.name);
+  PetscErrorCode    ierr = 0;
+  for (const ShapeLibraryType &t : Types())
+    if (t.write && !ierr) ierr = t.write(grp, x); // the group stays open for the error's message
+  PetscCall(ierr);
   H5Gclose(g);
   PetscCheck(e >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "Shape library %s: writing group %s failed (disk full?)", path_.c_str(), x.name.c_str());
   PetscFunctionReturn(0);
@@ -333,9 +382,10 @@ static PetscErrorCode ReadEntry(hid_t f, const std::string &path, const std::str
   PetscErrorCode ierr;
   auto           body = [&]() -> PetscErrorCode {
     PetscFunctionBegin;
-    PetscCheck(GetS(g, "type", &e->type), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: no type attribute (sh, ls or sphere): not a shape-library group", where.c_str());
-    PetscCheck(e->type == SHAPE_SH || e->type == SHAPE_LS || e->type == SHAPE_SPHERE, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
-               "%s: type \"%s\"; valid types are sh, ls, sphere", where.c_str(), e->type.c_str());
+    PetscCheck(GetS(g, "type", &e->type), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: no type attribute (%s): not a shape-library group", where.c_str(),
+               ShapeLibraryTypeNames().c_str());
+    const ShapeLibraryType *type = FindType(e->type);
+    PetscCheck(type, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type \"%s\"; valid types are %s", where.c_str(), e->type.c_str(), ShapeLibraryTypeNames().c_str());
     if (AttrCount(g, "weight")) {
       PetscCheck(GetAttr(g, "weight", H5T_NATIVE_DOUBLE, &e->weight, 1), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: weight is not one number", where.c_str());
       PetscCheck(std::isfinite(e->weight) && e->weight > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: draw weight %g must be positive", where.c_str(), e->weight);
@@ -389,11 +439,10 @@ static PetscErrorCode ReadEntry(hid_t f, const std::string &path, const std::str
                "%s: level-set spacing %g m is not below the grain's size %g m (equivalent diameter): the grid cannot hold the grain; the library is damaged", where.c_str(),
                e->ls.spacing, size);
     if (!data && has_ls) e->ls.phi.assign(1, 0.0f); // marks the grid as present
-    if (e->type == SHAPE_SH) PetscCheck(e->HasSH(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sh but no sh_coeffs dataset", where.c_str());
-    if (e->type == SHAPE_LS) PetscCheck(has_ls, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type ls but no phi dataset", where.c_str());
-    if (e->type == SHAPE_SPHERE)
-      PetscCheck(std::isfinite(e->radius) && e->radius > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sphere needs a positive radius attribute, got %g", where.c_str(),
-                 e->radius);
+    const ShapeLibraryGroup grp((long long)g, where);
+    for (const ShapeLibraryType &t : Types())
+      if (t.read) PetscCall(t.read(grp, e));
+    if (type->check) PetscCall(type->check(*e, where)); // the native type's own parts are there
     PetscFunctionReturn(0);
   };
   ierr = body(); // on an error the group is left open: the message must reach the error handler
@@ -483,6 +532,26 @@ PetscErrorCode ShapeLibraryRegisterBuilder(const char as[], ShapeLibraryBuildFn 
 }
 
 namespace {
+std::vector<std::pair<std::string, ShapeLibraryCheckFn>> &BuilderChecks()
+{
+  static std::vector<std::pair<std::string, ShapeLibraryCheckFn>> c;
+  return c;
+}
+} // namespace
+
+PetscErrorCode ShapeLibraryRegisterBuilderCheck(const char as[], ShapeLibraryCheckFn fn)
+{
+  PetscFunctionBegin;
+  for (auto &x : BuilderChecks())
+    if (x.first == as) {
+      x.second = fn;
+      PetscFunctionReturn(0);
+    }
+  PetscCallCXX(BuilderChecks().emplace_back(as, fn));
+  PetscFunctionReturn(0);
+}
+
+namespace {
 std::vector<std::pair<std::string, ShapeLibraryBuildManyFn>> &ManyBuilders()
 {
   static std::vector<std::pair<std::string, ShapeLibraryBuildManyFn>> b;
@@ -502,19 +571,6 @@ PetscErrorCode ShapeLibraryRegisterBuilderMany(const char as[], ShapeLibraryBuil
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
-{
-  PetscInt nodes = 1000;
-  PetscFunctionBegin;
-  double r = e.radius > 0 ? e.radius : 0.5 * e.equivalent_diameter;
-  PetscCheck(r > 0, comm, PETSC_ERR_ARG_WRONG, "Group %s: no radius or equivalent diameter to make a sphere of", e.name.c_str());
-  PetscCall(PetscOptionsGetInt(NULL, prefix, "-shape_sphere_nodes", &nodes, NULL));
-  std::shared_ptr<ShapeTemplate> s;
-  PetscCall(SphereTemplateCreate(r, nodes, &s));
-  *t = s;
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode ShapeLibraryBuildOne(MPI_Comm comm, const char prefix[], const std::string &path, const ShapeLibraryEntry &e, const std::string &rep, ShapeLibraryBuildFn fn,
                                     std::shared_ptr<ShapeTemplate> *t)
 {
@@ -530,8 +586,12 @@ PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::s
 {
   std::vector<ShapeLibraryEntry> entries;
   PetscFunctionBegin;
-  PetscCheck(as == "native" || as == SHAPE_SH || as == SHAPE_LS || as == SHAPE_SPHERE, comm, PETSC_ERR_ARG_WRONG,
-             "-shape_library_as %s; valid values are sh, ls, sphere, native", as.c_str());
+  {
+    std::string valid;
+    bool        known = as == "native";
+    for (auto &b : Builders()) known = known || b.first == as, valid += b.first + ", ";
+    PetscCheck(known, comm, PETSC_ERR_ARG_WRONG, "-shape_library_as %s; valid values are %snative", as.c_str(), valid.c_str());
+  }
   PetscCall(ShapeLibraryRead(path, true, &entries));
   ShapeLibraryLoadInfo in;
   in.as = as;
@@ -540,12 +600,8 @@ PetscErrorCode ShapeLibraryLoad(MPI_Comm comm, const char prefix[], const std::s
   for (size_t i = 0; i < entries.size(); ++i) {
     const ShapeLibraryEntry &e   = entries[i];
     const std::string       &rep = reps[i] = as == "native" ? e.type : as;
-    if (rep == SHAPE_SH)
-      PetscCheck(e.HasSH(), comm, PETSC_ERR_ARG_WRONG, "Shape library %s, group %s: -shape_library_as sh needs SH coefficients (sh_coeffs), the group has type %s without them",
-                 path.c_str(), e.name.c_str(), e.type.c_str());
-    if (rep == SHAPE_LS)
-      PetscCheck(e.HasLS() || e.HasSH() || e.radius > 0, comm, PETSC_ERR_ARG_WRONG,
-                 "Shape library %s, group %s: -shape_library_as ls needs a level-set grid, SH coefficients or a sphere radius", path.c_str(), e.name.c_str());
+    for (auto &c : BuilderChecks()) // what the representation needs of a group, before any build
+      if (c.first == rep && c.second) PetscCall(c.second(comm, path, e));
   }
   // Representations with a builder of many entries at once (a cache of built templates) get all theirs in one call.
   for (auto &mb : ManyBuilders()) {

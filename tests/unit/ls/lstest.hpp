@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include "options_guard.hpp"
 #include <reef/ls.hpp>
+#include <reef/private/lseval.hpp>
 
 #include <memory>
 #include <string>

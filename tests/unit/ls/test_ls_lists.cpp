@@ -8,6 +8,7 @@
 // rotational part of the lists' motion bound covers that.
 #include <gtest/gtest.h>
 #include <reef/ls.hpp>
+#include <reef/private/lseval.hpp>
 
 #include <cmath>
 #include <cstdint>

@@ -1,5 +1,6 @@
 // Spherical-harmonic shapes: basis, fitting, mass properties, evaluator, stretch, table.
 // Every expected value comes from a formula (docs/validation.md), never from a run.
+#include <reef/private/sheval.hpp>
 #include <reef/sh.hpp>
 
 #include <gtest/gtest.h>

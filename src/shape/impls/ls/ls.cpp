@@ -2,7 +2,7 @@
 // voxel volume, a triangle mesh or a grid file, moves it to the principal
 // frame, computes mass properties and surface nodes, and stores the values
 // in the requested precision.
-#include <reef/ls.hpp>
+#include <reef/private/lseval.hpp>
 #include <reef/shapelib.hpp>
 
 

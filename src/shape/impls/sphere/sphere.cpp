@@ -1,6 +1,7 @@
 // Shape "sphere": analytic SDF Phi = R - |x| and Fibonacci surface nodes.
 #include <reef/private/narrowphase.hpp>
 #include <reef/shape.hpp>
+#include <reef/shapelib.hpp>
 
 #include <cmath>
 
@@ -105,6 +106,42 @@ PetscErrorCode ShapeCreate_Sphere(std::unique_ptr<Shape> *s)
 {
   PetscFunctionBegin;
   PetscCallCXX(*s = std::make_unique<ShapeSphere>());
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
+{
+  PetscInt nodes = 1000;
+  PetscFunctionBegin;
+  double r = e.radius > 0 ? e.radius : 0.5 * e.equivalent_diameter;
+  PetscCheck(r > 0, comm, PETSC_ERR_ARG_WRONG, "Group %s: no radius or equivalent diameter to make a sphere of", e.name.c_str());
+  PetscCall(PetscOptionsGetInt(NULL, prefix, "-shape_sphere_nodes", &nodes, NULL));
+  std::shared_ptr<ShapeTemplate> s;
+  PetscCall(SphereTemplateCreate(r, nodes, &s));
+  *t = s;
+  PetscFunctionReturn(0);
+}
+
+namespace {
+// A library group of type sphere holds its radius.
+PetscErrorCode SphereLibraryCheck(const ShapeLibraryEntry &e, const std::string &where)
+{
+  PetscFunctionBegin;
+  PetscCheck(std::isfinite(e.radius) && e.radius > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sphere needs a positive radius attribute, got %g", where.c_str(), e.radius);
+  PetscFunctionReturn(0);
+}
+} // namespace
+
+// The sphere type and kind, registered from here (ReefCoreInitialize calls it).
+PetscErrorCode ShapeSphereRegisterAll()
+{
+  ShapeLibraryType lt;
+  PetscFunctionBegin;
+  lt.name = SHAPE_SPHERE, lt.check = SphereLibraryCheck; // the radius: a field of every entry
+  PetscCall(ShapeLibraryRegisterType(lt));
+  PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
+  PetscCall(NarrowPhaseRegisterKind(ShapeKind::Sphere, SphereKindOps())); // nodes, exact contacts, the fused kernel
+  PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SPHERE, ShapeLibraryBuild_Sphere)); // -shape_library_as sphere
   PetscFunctionReturn(0);
 }
 

@@ -1,4 +1,6 @@
-// Registration of the core's types (explicit, not by static initialisers).
+// Registration of the core: the events, every core type, the core kinds and Sim's
+// file options, in one place above the objects (explicit, not by static initialisers).
+// Sys below knows none of them; modules register theirs in ReefInitializePackage.
 #include <reef/contact.hpp>
 #include <reef/detector.hpp>
 #include <reef/generator.hpp>
@@ -9,11 +11,16 @@
 
 namespace reef {
 
-PetscErrorCode ReefCoreRegisterAll()
+PetscErrorCode SimRegisterFileOptions(); // src/sim/simfiles.cpp
+
+PetscErrorCode ReefCoreInitialize()
 {
+  static bool done = false;
   PetscFunctionBegin;
-  PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
-  PetscCall(NarrowPhaseRegisterKind(ShapeKind::Sphere, SphereKindOps())); // nodes, exact contacts, the fused kernel
+  if (done) PetscFunctionReturn(0);
+  done = true;
+  PetscCall(ReefEventsRegister());
+  PetscCall(ShapeSphereRegisterAll()); // shape type, kind (nodes, exact contacts, the fused kernel), library builder
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Plane, IntrudeKernel<PlaneEval>)); // node-to-wall pairs
   PetscCall(ContactLawRegister(CONTACT_LINEAR, ContactLawCreate_Linear));
   PetscCall(ContactLawRegister(CONTACT_HERTZ, ContactLawCreate_Hertz));
@@ -25,6 +32,7 @@ PetscErrorCode ReefCoreRegisterAll()
   PetscCall(GeneratorRegister(GENERATOR_LATTICE, GeneratorCreate_Lattice));
   PetscCall(GeneratorRegister(GENERATOR_RANDOM, GeneratorCreate_Random));
   PetscCall(GeneratorRegister(GENERATOR_INSERT, GeneratorCreate_Insert));
+  PetscCall(SimRegisterFileOptions()); // -summary, -checkpoint, -output_file, -restart, -shape_library
   PetscFunctionReturn(0);
 }
 
