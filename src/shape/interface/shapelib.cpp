@@ -175,9 +175,40 @@ PetscErrorCode ReadGrid(hid_t g, const std::string &where, bool data, ShapeLibra
   PetscFunctionReturn(0);
 }
 
+// The built-in types' data are fields of every entry (radius, sh_coeffs, the phi grid),
+// read and written below; each type checks that a group of it holds its own.
+PetscErrorCode CheckSphere(const ShapeLibraryEntry &e, const std::string &where)
+{
+  PetscFunctionBegin;
+  PetscCheck(std::isfinite(e.radius) && e.radius > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sphere needs a positive radius attribute, got %g", where.c_str(), e.radius);
+  PetscFunctionReturn(0);
+}
+PetscErrorCode CheckSH(const ShapeLibraryEntry &e, const std::string &where)
+{
+  PetscFunctionBegin;
+  PetscCheck(e.HasSH(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sh but no sh_coeffs dataset", where.c_str());
+  PetscFunctionReturn(0);
+}
+PetscErrorCode CheckLS(const ShapeLibraryEntry &e, const std::string &where)
+{
+  PetscFunctionBegin;
+  PetscCheck(e.HasLS(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type ls but no phi dataset", where.c_str());
+  PetscFunctionReturn(0);
+}
+
+// The registered types: the built-in ones first (a library is read and written by tools
+// that register nothing), then those of other kinds (ShapeLibraryRegisterType).
 std::vector<ShapeLibraryType> &Types()
 {
   static std::vector<ShapeLibraryType> t;
+  if (t.empty()) {
+    const std::pair<const char *, PetscErrorCode (*)(const ShapeLibraryEntry &, const std::string &)> builtin[] = {{SHAPE_SH, CheckSH}, {SHAPE_LS, CheckLS}, {SHAPE_SPHERE, CheckSphere}};
+    for (auto &b : builtin) {
+      ShapeLibraryType x;
+      x.name = b.first, x.check = b.second;
+      t.push_back(x);
+    }
+  }
   return t;
 }
 

@@ -26,14 +26,6 @@ PetscErrorCode CheckEntry(MPI_Comm comm, const std::string &path, const ShapeLib
   PetscFunctionReturn(0);
 }
 
-// A library group of type ls holds its grid.
-PetscErrorCode LibraryCheck(const ShapeLibraryEntry &e, const std::string &where)
-{
-  PetscFunctionBegin;
-  PetscCheck(e.HasLS(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type ls but no phi dataset", where.c_str());
-  PetscFunctionReturn(0);
-}
-
 } // namespace
 
 PetscErrorCode LSRegisterLibraryMesh(const char rep[], LSLibraryMeshFn fn)
@@ -94,10 +86,7 @@ PetscErrorCode ShapeLibraryBuild_LS(MPI_Comm comm, const char prefix[], const Sh
 
 PetscErrorCode ShapeLSRegisterAll()
 {
-  ShapeLibraryType lt;
   PetscFunctionBegin;
-  lt.name = SHAPE_LS, lt.check = LibraryCheck; // the grid: a field of every entry (ls, ls_more)
-  PetscCall(ShapeLibraryRegisterType(lt));
   PetscCall(ShapeRegister(SHAPE_LS, ShapeCreate_LS));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::LevelSet, LSIntrudeKernel)); // IntrudeKernel<LSEval<double|float|int8>> by storage
   PetscCall(ShapeLibraryRegisterBuilder(SHAPE_LS, ShapeLibraryBuild_LS));

@@ -16,14 +16,6 @@ PetscErrorCode CheckEntry(MPI_Comm comm, const std::string &path, const ShapeLib
   PetscFunctionReturn(0);
 }
 
-// A library group of type sh holds its coefficients.
-PetscErrorCode LibraryCheck(const ShapeLibraryEntry &e, const std::string &where)
-{
-  PetscFunctionBegin;
-  PetscCheck(e.HasSH(), PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sh but no sh_coeffs dataset", where.c_str());
-  PetscFunctionReturn(0);
-}
-
 } // namespace
 
 PetscErrorCode ShapeLibraryBuild_SH(MPI_Comm comm, const char prefix[], const ShapeLibraryEntry &e, std::shared_ptr<ShapeTemplate> *t)
@@ -65,10 +57,7 @@ PetscErrorCode SHLibraryEntryMesh(const ShapeLibraryEntry &e, std::shared_ptr<Me
 
 PetscErrorCode ShapeSHRegisterAll()
 {
-  ShapeLibraryType lt;
   PetscFunctionBegin;
-  lt.name = SHAPE_SH, lt.check = LibraryCheck; // the coefficients: fields of every entry
-  PetscCall(ShapeLibraryRegisterType(lt));
   PetscCall(ShapeRegister(SHAPE_SH, ShapeCreate_SH));
   PetscCall(NarrowPhaseRegisterKernel(ShapeKind::Harmonic, IntrudeKernel<SHEval>));
   PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SH, ShapeLibraryBuild_SH));

@@ -122,23 +122,10 @@ PetscErrorCode ShapeLibraryBuild_Sphere(MPI_Comm comm, const char prefix[], cons
   PetscFunctionReturn(0);
 }
 
-namespace {
-// A library group of type sphere holds its radius.
-PetscErrorCode SphereLibraryCheck(const ShapeLibraryEntry &e, const std::string &where)
-{
-  PetscFunctionBegin;
-  PetscCheck(std::isfinite(e.radius) && e.radius > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "%s: type sphere needs a positive radius attribute, got %g", where.c_str(), e.radius);
-  PetscFunctionReturn(0);
-}
-} // namespace
-
 // The sphere type and kind, registered from here (ReefCoreInitialize calls it).
 PetscErrorCode ShapeSphereRegisterAll()
 {
-  ShapeLibraryType lt;
   PetscFunctionBegin;
-  lt.name = SHAPE_SPHERE, lt.check = SphereLibraryCheck; // the radius: a field of every entry
-  PetscCall(ShapeLibraryRegisterType(lt));
   PetscCall(ShapeRegister(SHAPE_SPHERE, ShapeCreate_Sphere));
   PetscCall(NarrowPhaseRegisterKind(ShapeKind::Sphere, SphereKindOps())); // nodes, exact contacts, the fused kernel
   PetscCall(ShapeLibraryRegisterBuilder(SHAPE_SPHERE, ShapeLibraryBuild_Sphere)); // -shape_library_as sphere
