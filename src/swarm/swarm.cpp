@@ -197,7 +197,7 @@ PetscErrorCode SimImpl::BalanceCuts()
   PetscFunctionBegin;
   PetscCall(GetFields());
   std::vector<double> wt(lib_.Size()), w(n_owned_);
-  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = texact_[s] ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
+  for (PetscInt s = 0; s < lib_.Size(); ++s) wt[s] = inter_.Exact(s) ? 1.0 : 1.0 + lib_[s].nodes.size() / 60.0;
   for (PetscInt i = 0; i < n_owned_; ++i) w[i] = wt[fl_.shape[i]];
   PetscCall(decomp_.Balance(comm_, lo_.data(), hi_.data(), n_owned_, fl_.x, w.data()));
   PetscCall(RestoreFields());
