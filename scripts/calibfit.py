@@ -381,6 +381,14 @@ class Fit:
     def uncertain(self):
         return float(sum((self.post * r["v"] / r["tot"]).sum() for r in self.res.values()))
 
+    def correlation(self):
+        """Correlation matrix of the parameters under the posterior on the grid (unit box)."""
+        m = (self.post[:, None] * self.G).sum(0)
+        X = self.G - m
+        cov = (self.post[:, None, None] * X[:, :, None] * X[:, None, :]).sum(0)
+        sd = np.sqrt(np.maximum(np.diag(cov), 1e-300))
+        return cov / np.outer(sd, sd)
+
     def marginals(self):
         out = []
         for j, p in enumerate(self.vary):
@@ -424,6 +432,24 @@ def describe(m):
     if m["kind"] == "upper bound":
         return f"{m['name']} <= {hi:.4g} (90 %, one-sided: down to the box's edge {lo:.4g})"
     return f"{m['name']}: not constrained by the target over {lo:.4g} .. {hi:.4g}"
+
+
+def ridge_note(fit, margs):
+    """With several parameters: which the targets leave open, and a ridge of the posterior
+    (strongly correlated parameters: the targets fix a combination, not each)."""
+    if len(margs) < 2:
+        return ""
+    notes = [f"{m['name']} is not identifiable from these targets (its marginal posterior stays above half its peak at "
+             + ("both edges" if m["kind"] == "unconstrained" else "an edge") + " of the box)" for m in margs if m["kind"] == "unconstrained"]
+    c = fit.correlation()
+    given = {t["name"] for t in fit.targets}
+    more = [n for n in ("repose_angle", "runout_ratio", "final_height") if n not in given] + ([] if any(n.startswith("h(") for n in given) else ["--profile"])
+    for i in range(len(margs)):
+        for j in range(i + 1, len(margs)):
+            if abs(c[i, j]) > 0.9:
+                notes.append(f"{margs[i]['name']} and {margs[j]['name']} lie on a ridge of the posterior (correlation {c[i, j]:+.2f}): "
+                             "the targets fix a combination of them better than each" + (f"; another target ({', '.join(more)}) would separate them" if more else ""))
+    return "".join("; " + n for n in notes)
 
 
 def write_opts(args, extra_pairs, margs, path, targets):
@@ -637,6 +663,8 @@ def report(args, fit, evals, margs, targets, reason, extra_pairs, ran, wall):
         "one_sided": one([m["kind"] in ("lower bound", "upper bound") for m in margs]) if ok else None,
         "kind": one([m["kind"] for m in margs]) if ok else "unreachable",
         "posterior_mode": one([m["mode"] for m in margs]), "posterior_mean": one([m["mean"] for m in margs]),
+        "identifiable": one([m["kind"] == "two-sided" for m in margs]) if ok else None,
+        "posterior_correlation": fit.correlation().tolist() if len(fit.vary) > 1 else None,
         "reachable": ok, "stopped": reason,
         "evaluations": sum(len(e["summaries"]) for e in evals), "collapses_run_now": ran, "packings": fit.K,
         "box": {p["name"]: [p["lo"], p["hi"]] for p in fit.vary},
@@ -655,7 +683,7 @@ def report(args, fit, evals, margs, targets, reason, extra_pairs, ran, wall):
                             + ", ".join(f"{p['name']} {p['lo']:g}..{p['hi']:g}" for p in fit.vary) + ")")
         res["message"] = "; ".join(msgs) or "no point of the box gives all targets at once"
     else:
-        res["message"] = "; ".join(describe(m) for m in margs)
+        res["message"] = "; ".join(describe(m) for m in margs) + ridge_note(fit, margs)
     with open(os.path.join(args.out, "fit.json.part"), "w") as f:
         json.dump(res, f, indent=1)
     os.replace(os.path.join(args.out, "fit.json.part"), os.path.join(args.out, "fit.json"))

@@ -61,6 +61,7 @@ endif()
 # scripts/calibrate --fit (docs/calibration.md): a stand-in ex5 with a known response, bad input
 # refused before any collapse, and the tiny collapse end to end.
 reef_pytest(calibrate_fit_standin check_calibrate_fit.py fake)
+reef_pytest(calibrate_fit_standin_two check_calibrate_fit.py fake2)
 reef_pytest(calibrate_fit_bad_input check_calibrate_fit.py bad $<TARGET_FILE:ex5>)
 reef_pytest(calibrate_fit_tiny_collapse check_calibrate_fit.py ex5 $<TARGET_FILE:ex5>)
 reef_pytest(ex3_sleep check_sleep.py $<TARGET_FILE:ex3>)
@@ -83,7 +84,7 @@ endforeach()
 reef_labels(LABELS physics TESTS ${_physics})
 reef_labels(LABELS unit TESTS drivers_objects bad_input bad_input_setup faults_signals_restart ex3_wall_removal ex3_viewer_surfaces
   ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk
-  calibrate_fit_standin calibrate_fit_bad_input calibrate_fit_tiny_collapse)
+  calibrate_fit_standin calibrate_fit_standin_two calibrate_fit_bad_input calibrate_fit_tiny_collapse)
 foreach(t IN LISTS _all)
   get_property(_p TEST ${t} PROPERTY PROCESSORS)
   if(_p GREATER 1)

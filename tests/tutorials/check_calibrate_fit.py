@@ -1,6 +1,9 @@
 """scripts/calibrate --fit (docs/calibration.md).
 
-usage: check_calibrate_fit.py fake             a stand-in ex5 with a known response: a hidden mu is
+usage: check_calibrate_fit.py fake2            the stand-in with two parameters: mu and the rolling
+                                               resistance recovered from angle and runout; a parameter
+                                               the response ignores said not identifiable
+       check_calibrate_fit.py fake             a stand-in ex5 with a known response: a hidden mu is
                                                recovered, a saturated target gives a one-sided
                                                interval, an unreachable one is said; a rerun resumes
        check_calibrate_fit.py bad EX5          bad input stops with a clear message before any collapse
@@ -25,7 +28,7 @@ CALIBRATE = os.path.join(ROOT, "scripts", "calibrate")
 # chaotic part; -help lists what it reads; an option it does not know stops it (exit 2).
 FAKE = r'''#!/usr/bin/python3
 import json, math, os, sys
-KNOWN = {"-contact_mu": "0.7", "-contact_damping_ratio": "0.3", "-generator_seed": "1", "-collapse_packing": "",
+KNOWN = {"-contact_mu": "0.7", "-contact_damping_ratio": "0.3", "-contact_rolling_mu": "0", "-generator_seed": "1", "-collapse_packing": "",
          "-collapse_profile": "", "-output_file": "", "-summary": "", "-collapse_wall_limit": "-1"}
 opts, a, help_ = {}, sys.argv[1:], False
 def take(k, v):
@@ -55,8 +58,9 @@ else:
 if float(opts.get("-collapse_wall_limit", -1)) >= 0:
     print("fill: -collapse_wall_limit reached after pack 1"); sys.exit(0)
 off = [0.0, 1.5, -1.0, 0.5, -0.7][seed % 5]
-theta = 12 + 22 * (1 - math.exp(-mu / 0.15)) + off + 0.2 * math.sin(1000 * mu * seed)
-s = {"repose_angle": theta, "repose_fit_r2": 0.95, "runout_ratio": 0.8 + 3 * math.exp(-mu / 0.2), "final_height": 0.04,
+rr = float(opts.get("-contact_rolling_mu", 0))  # steepens the deposit and shortens the runout, in other proportions than mu
+theta = 12 + 22 * (1 - math.exp(-mu / 0.15)) + 40 * rr + off + 0.2 * math.sin(1000 * mu * seed)
+s = {"repose_angle": theta, "repose_fit_r2": 0.95, "runout_ratio": 0.8 + 3 * math.exp(-mu / 0.2) - 2 * rr, "final_height": 0.04,
      "at_rest": True, "n_particles": 113, "complete": True}
 json.dump(s, open(opts["-summary"], "w"))
 # The final profile: a flat top of 40 mm, then a flank at the repose angle down to the toe.
@@ -158,6 +162,48 @@ def fake(d):
     check("unreachable target: no calibrated.opts", not os.path.exists(os.path.join(d, "high", "calibrated.opts")))
 
 
+def theta2(mu, rr, seeds=(1, 2)):
+    import math
+    off = {1: 1.5, 2: -1.0}
+    return sum(12 + 22 * (1 - math.exp(-mu / 0.15)) + 40 * rr + off[s] + 0.2 * math.sin(1000 * mu * s) for s in seeds) / len(seeds)
+
+
+def fake2(d):
+    """Two parameters: mu and the rolling resistance from the angle and the runout (both
+    recovered); mu and a damping ratio the response ignores, from the angle alone (the fit
+    says the damping is not identifiable, and still finds mu)."""
+    import math
+    exe = os.path.join(d, "ex5")
+    open(exe, "w").write(FAKE)
+    os.chmod(exe, os.stat(exe).st_mode | stat.S_IXUSR)
+    base = os.path.join(d, "base.opts")
+    open(base, "w").write("# stand-in base\n-contact_mu 0.7\n-contact_rolling_mu 0.1\n-contact_damping_ratio 0.3\n")
+    common = ["--base", base, "--exe", exe, "--packings", 2, "--budget", 48, "--jobs", 2]
+    mu, rr = 0.2, 0.1
+    t, ro = theta2(mu, rr), 0.8 + 3 * math.exp(-mu / 0.2) - 2 * rr
+    rc, out = fit(["--fit", f"repose_angle={t}:0.5", "--fit", f"runout_ratio={ro}:0.02", "--vary", "contact_mu=0.05:0.9",
+                   "--vary", "contact_rolling_mu=0.0:0.3", "--out", os.path.join(d, "two")] + common)
+    r = json.load(open(os.path.join(d, "two", "fit.json")))
+    check("two parameters: ran", rc == 0, out[-300:])
+    check("two parameters: names and kinds", r["parameter"] == ["contact_mu", "contact_rolling_mu"] and r["identifiable"] == [True, True], f"{r['kind']}")
+    check("two parameters: mu 0.2 recovered within 0.08, interval holds it", abs(r["value"][0] - mu) <= 0.08 and r["interval"][0][0] <= mu <= r["interval"][0][1],
+          f"{r['value']} {r['interval']}")
+    check("two parameters: rolling 0.1 recovered within 0.05, interval holds it", abs(r["value"][1] - rr) <= 0.05 and r["interval"][1][0] <= rr <= r["interval"][1][1],
+          f"{r['value']} {r['interval']}")
+    check("two parameters: at most 48 collapses", r["evaluations"] <= 48, str(r["evaluations"]))
+    check("two parameters: a 2 x 2 posterior correlation", len(r["posterior_correlation"]) == 2 and abs(r["posterior_correlation"][0][1]) <= 1)
+    opts = open(os.path.join(d, "two", "calibrated.opts")).read()
+    check("two parameters: calibrated.opts sets both", f"-contact_mu {r['value'][0]:.6g}" in opts and f"-contact_rolling_mu {r['value'][1]:.6g}" in opts)
+
+    rc, out = fit(["--fit", f"repose_angle={theta2(0.2, 0.1)}:0.5", "--vary", "contact_mu=0.05:0.9", "--vary", "contact_damping_ratio=0.05:0.9",
+                   "--out", os.path.join(d, "damp")] + common)
+    r = json.load(open(os.path.join(d, "damp", "fit.json")))
+    check("an ignored parameter: ran", rc == 0, out[-300:])
+    check("an ignored parameter: the damping is said not identifiable", r["kind"][1] == "unconstrained" and r["identifiable"][1] is False
+          and "contact_damping_ratio is not identifiable" in out, f"{r['kind']}")
+    check("an ignored parameter: mu still recovered within 0.08", r["kind"][0] == "two-sided" and abs(r["value"][0] - 0.2) <= 0.08, f"{r['value']}")
+
+
 def bad(d, ex5):
     base = os.path.join(d, "tiny.opts")
     write_tiny(base)
@@ -224,6 +270,8 @@ with tempfile.TemporaryDirectory() as tmp:
     mode = sys.argv[1]
     if mode == "fake":
         fake(tmp)
+    elif mode == "fake2":
+        fake2(tmp)
     elif mode == "bad":
         bad(tmp, sys.argv[2])
     else:
