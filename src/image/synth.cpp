@@ -282,126 +282,145 @@ std::uint64_t Mix(std::uint64_t x)
   return x ^ (x >> 31);
 }
 
-} // namespace
-
-PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint16_t> *labels, std::vector<SynthParticle> *truth)
+// The shape of particle p: an envelope of equivalent diameter ed, redrawn (with check_ranges)
+// until its descriptors fall in the paper's ranges, else the closest of 40 draws.
+PetscErrorCode DrawParticleShape(const SynthOptions &o, bool stick, double ed, std::mt19937_64 &g, Particle *p)
 {
   PetscFunctionBegin;
-  const PetscInt N = o.nlump + o.nstick;
-  PetscCheck(N >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_nlump %d -ctgen_nstick %d: at least one particle is needed", (int)o.nlump, (int)o.nstick);
-  PetscCheck(N < 65535, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "%d particles: at most 65534 fit uint16 truth labels", (int)N);
-  PetscCheck(o.voxel > 0 && o.voxel < 1e-2, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_voxel %g; valid voxel sizes are 0 < h < 0.01 m", o.voxel);
-  PetscCheck(o.dmin > 0 && o.dmax >= o.dmin, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_dmin %g -ctgen_dmax %g: need 0 < dmin <= dmax", o.dmin, o.dmax);
-  std::mt19937_64       g(o.seed);
-  std::vector<Particle> P((size_t)N);
+  Morphology best;
+  double     bestScore = 1e300;
+  Envelope   bestEnv;
+  for (int attempt = 0; attempt < (o.check_ranges ? 40 : 1); ++attempt) {
+    Envelope e;
+    DrawEnvelope(stick, g, &e);
+    e.SetScale(std::cbrt(M_PI / 6 * ed * ed * ed / e.vol1));
+    if (!o.check_ranges) {
+      bestEnv = e;
+      break;
+    }
+    Morphology m;
+    PetscCall(CheckEnvelope(e, std::max(o.voxel, ed / 100), &m));
+    p->info.attempts   = attempt + 1;
+    const double score = InRange(stick, m) ? 0 : 1 + std::fabs(m.roundness - (stick ? 0.6 : 0.67)) + std::fabs(m.sphericity - (stick ? 0.78 : 0.88));
+    if (score < bestScore) {
+      bestScore = score;
+      best      = m;
+      bestEnv   = e;
+    }
+    if (score == 0) break;
+  }
+  p->env = bestEnv;
+  if (o.check_ranges) {
+    p->info.a_yx       = best.a_yx;
+    p->info.a_zx       = best.a_zx;
+    p->info.sphericity = best.sphericity;
+    p->info.roundness  = best.roundness;
+  }
+  PetscFunctionReturn(0);
+}
+
+void SetOrientation(const Eigen::Quaterniond &q, Particle *p)
+{
+  p->Q           = q.toRotationMatrix();
+  p->info.quat[0] = q.x();
+  p->info.quat[1] = q.y();
+  p->info.quat[2] = q.z();
+  p->info.quat[3] = q.w();
+}
+
+// The N particles' labels, types, shapes, orientations and target porosities, in label order.
+PetscErrorCode DrawParticles(const SynthOptions &o, PetscInt N, std::mt19937_64 &g, std::vector<Particle> *P)
+{
+  PetscFunctionBegin;
+  PetscCallCXX(P->assign((size_t)N, Particle()));
   for (PetscInt i = 0; i < N; ++i) {
-    Particle  &p     = P[(size_t)i];
+    Particle  &p     = (*P)[(size_t)i];
     const bool stick = i >= o.nlump;
     p.info.label     = (std::uint32_t)(i + 1);
     p.info.type      = stick ? "stick" : "lump";
     const double ed  = U(g, o.dmin, o.dmax);
-    Morphology   best;
-    double       bestScore = 1e300;
-    Envelope     bestEnv;
-    for (int attempt = 0; attempt < (o.check_ranges ? 40 : 1); ++attempt) {
-      Envelope e;
-      DrawEnvelope(stick, g, &e);
-      e.SetScale(std::cbrt(M_PI / 6 * ed * ed * ed / e.vol1));
-      if (!o.check_ranges) {
-        bestEnv = e;
-        break;
-      }
-      Morphology m;
-      PetscCall(CheckEnvelope(e, std::max(o.voxel, ed / 100), &m));
-      p.info.attempts = attempt + 1;
-      const double score = InRange(stick, m) ? 0 : 1 + std::fabs(m.roundness - (stick ? 0.6 : 0.67)) + std::fabs(m.sphericity - (stick ? 0.78 : 0.88));
-      if (score < bestScore) {
-        bestScore = score;
-        best      = m;
-        bestEnv   = e;
-      }
-      if (score == 0) break;
-    }
-    p.env = bestEnv;
-    if (o.check_ranges) {
-      p.info.a_yx       = best.a_yx;
-      p.info.a_zx       = best.a_zx;
-      p.info.sphericity = best.sphericity;
-      p.info.roundness  = best.roundness;
-    }
+    PetscCall(DrawParticleShape(o, stick, ed, g, &p));
     Eigen::Quaterniond q(Eigen::Vector4d(U(g, -1, 1), U(g, -1, 1), U(g, -1, 1), U(g, -1, 1)).normalized());
-    p.Q = q.toRotationMatrix();
-    p.info.quat[0] = q.x();
-    p.info.quat[1] = q.y();
-    p.info.quat[2] = q.z();
-    p.info.quat[3] = q.w();
-    p.phi_target   = std::clamp(o.porosity + U(g, -0.04, 0.04), 0.0, 0.6);
+    SetOrientation(q, &p);
+    p.phi_target = std::clamp(o.porosity + U(g, -0.04, 0.04), 0.0, 0.6);
   }
-  // Container: auto size is one column of particles; otherwise random sequential placement.
-  double rbmax = 0;
-  for (auto &p : P) rbmax = std::max(rbmax, p.env.rmax);
-  double D = o.cylinder_diameter, H = o.height;
-  const double h = o.voxel;
-  if (D <= 0) D = 2 * (rbmax + o.gap + o.wall) + 4 * h;
-  const double Ri = 0.5 * D - o.wall;
-  PetscCheck(Ri > rbmax + o.gap, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-             "-ctgen_cylinder_diameter %g m is too small for a particle of bounding radius %g m (need > %g m)", D, rbmax, 2 * (rbmax + o.gap + o.wall));
-  if (H <= 0) {
-    double z = o.gap;
-    for (auto &p : P) {
-      const double rr = Ri - p.env.rmax - o.gap, a = U(g, 0, 2 * M_PI), s = rr > 0 ? U(g, 0, rr) : 0;
-      z += p.env.rmax;
-      p.c = Eigen::Vector3d(0.5 * D + s * std::cos(a), 0.5 * D + s * std::sin(a), z);
-      z += p.env.rmax + o.gap;
-    }
-    H = z;
-  } else {
-    // Largest first, so that the small ones fill the gaps.
-    std::vector<size_t> ord(P.size());
-    for (size_t i = 0; i < ord.size(); ++i) ord[i] = i;
-    std::stable_sort(ord.begin(), ord.end(), [&](size_t a, size_t b) { return P[a].env.rmax > P[b].env.rmax; });
-    std::vector<Particle> S;
-    for (size_t i : ord) S.push_back(std::move(P[i]));
-    P.swap(S);
-    // Capsules round the envelopes keep particles apart far less wastefully than bounding spheres;
-    // each try draws a new orientation too.
-    std::vector<double>          X(P.size()), R(P.size());
-    std::vector<Eigen::Vector3d> e0(P.size()), e1(P.size());
-    for (size_t i = 0; i < P.size(); ++i) EnvelopeCapsule(P[i].env, &X[i], &R[i]);
-    for (size_t i = 0; i < P.size(); ++i) {
-      bool ok = false;
-      for (int t = 0; t < 20000 && !ok; ++t) {
-        Eigen::Quaterniond q(Eigen::Vector4d(U(g, -1, 1), U(g, -1, 1), U(g, -1, 1), U(g, -1, 1)).normalized());
-        const Eigen::Matrix3d Q = q.toRotationMatrix();
-        const Eigen::Vector3d ax = Q.col(0) * X[i];
-        const double          a = U(g, 0, 2 * M_PI), s = std::sqrt(U(g, 0, 1)) * Ri;
-        const Eigen::Vector3d c(0.5 * D + s * std::cos(a), 0.5 * D + s * std::sin(a), U(g, 0, H));
-        const Eigen::Vector3d p0 = c - ax, p1 = c + ax;
-        ok = true;
-        for (const auto &pe : {p0, p1}) {
-          const double rr = std::hypot(pe(0) - 0.5 * D, pe(1) - 0.5 * D);
-          ok = ok && rr + R[i] + o.gap <= Ri && pe(2) - R[i] - o.gap >= 0 && pe(2) + R[i] + o.gap <= H;
-        }
-        for (size_t j = 0; j < i && ok; ++j) ok = SegSeg(p0, p1, e0[j], e1[j]) >= R[i] + R[j] + o.gap;
-        if (ok) {
-          P[i].c = c;
-          P[i].Q = Q;
-          P[i].info.quat[0] = q.x();
-          P[i].info.quat[1] = q.y();
-          P[i].info.quat[2] = q.z();
-          P[i].info.quat[3] = q.w();
-          e0[i] = p0;
-          e1[i] = p1;
-        }
+  PetscFunctionReturn(0);
+}
+
+// The container's inside: a cylinder of diameter D (inner radius Ri) and height H.
+struct Column {
+  double D, Ri, H;
+};
+
+// Auto height: one column of particles, each at a random offset from the axis; sets c->H.
+void PlaceInColumn(const SynthOptions &o, std::mt19937_64 &g, Column *c, std::vector<Particle> *P)
+{
+  double z = o.gap;
+  for (auto &p : *P) {
+    const double rr = c->Ri - p.env.rmax - o.gap, a = U(g, 0, 2 * M_PI), s = rr > 0 ? U(g, 0, rr) : 0;
+    z += p.env.rmax;
+    p.c = Eigen::Vector3d(0.5 * c->D + s * std::cos(a), 0.5 * c->D + s * std::sin(a), z);
+    z += p.env.rmax + o.gap;
+  }
+  c->H = z;
+}
+
+// Random sequential placement in the column, largest first so that the small ones fill the gaps;
+// P comes back in label order.
+PetscErrorCode PlaceRandom(const SynthOptions &o, std::mt19937_64 &g, const Column &c, std::vector<Particle> *Pp)
+{
+  const double D = c.D, Ri = c.Ri, H = c.H;
+  PetscFunctionBegin;
+  std::vector<size_t> ord(Pp->size());
+  for (size_t i = 0; i < ord.size(); ++i) ord[i] = i;
+  std::stable_sort(ord.begin(), ord.end(), [&](size_t a, size_t b) { return (*Pp)[a].env.rmax > (*Pp)[b].env.rmax; });
+  std::vector<Particle> S;
+  for (size_t i : ord) S.push_back(std::move((*Pp)[i]));
+  Pp->swap(S);
+  std::vector<Particle> &P = *Pp;
+  // Capsules round the envelopes keep particles apart far less wastefully than bounding spheres;
+  // each try draws a new orientation too.
+  std::vector<double>          X(P.size()), R(P.size());
+  std::vector<Eigen::Vector3d> e0(P.size()), e1(P.size());
+  for (size_t i = 0; i < P.size(); ++i) EnvelopeCapsule(P[i].env, &X[i], &R[i]);
+  for (size_t i = 0; i < P.size(); ++i) {
+    bool ok = false;
+    for (int t = 0; t < 20000 && !ok; ++t) {
+      Eigen::Quaterniond q(Eigen::Vector4d(U(g, -1, 1), U(g, -1, 1), U(g, -1, 1), U(g, -1, 1)).normalized());
+      const Eigen::Matrix3d Q = q.toRotationMatrix();
+      const Eigen::Vector3d ax = Q.col(0) * X[i];
+      const double          a = U(g, 0, 2 * M_PI), s = std::sqrt(U(g, 0, 1)) * Ri;
+      const Eigen::Vector3d cc(0.5 * D + s * std::cos(a), 0.5 * D + s * std::sin(a), U(g, 0, H));
+      const Eigen::Vector3d p0 = cc - ax, p1 = cc + ax;
+      ok = true;
+      for (const auto &pe : {p0, p1}) {
+        const double rr = std::hypot(pe(0) - 0.5 * D, pe(1) - 0.5 * D);
+        ok = ok && rr + R[i] + o.gap <= Ri && pe(2) - R[i] - o.gap >= 0 && pe(2) + R[i] + o.gap <= H;
       }
-      PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
-                 "Particle %d of %d does not fit in a cylinder of diameter %g m and height %g m; raise -ctgen_cylinder_diameter/-ctgen_height or lower -ctgen_nlump/-ctgen_nstick",
-                 (int)i + 1, (int)N, D, H);
+      for (size_t j = 0; j < i && ok; ++j) ok = SegSeg(p0, p1, e0[j], e1[j]) >= R[i] + R[j] + o.gap;
+      if (ok) {
+        P[i].c = cc;
+        SetOrientation(q, &P[i]);
+        e0[i] = p0;
+        e1[i] = p1;
+      }
     }
-    std::sort(P.begin(), P.end(), [](const Particle &a, const Particle &b) { return a.info.label < b.info.label; });
+    PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+               "Particle %d of %d does not fit in a cylinder of diameter %g m and height %g m; raise -ctgen_cylinder_diameter/-ctgen_height or lower -ctgen_nlump/-ctgen_nstick",
+               (int)i + 1, (int)P.size(), D, H);
   }
-  for (auto &p : P) DrawPores(o, g, &p);
-  // Background: gel inside the wall, the wall, air outside (partial-volume ramps of one voxel).
+  std::sort(P.begin(), P.end(), [](const Particle &a, const Particle &b) { return a.info.label < b.info.label; });
+  PetscFunctionReturn(0);
+}
+
+const double FS = 65535; // full scale of the grey values
+
+// The volume's grid, and the background: gel inside the wall, the wall, air outside
+// (partial-volume ramps of one voxel); labels (if any) all 0.
+PetscErrorCode RenderBackground(const SynthOptions &o, const Column &c, Volume *grey, Grid<std::uint16_t> *labels)
+{
+  const double h = o.voxel, D = c.D, Ri = c.Ri, H = c.H;
+  PetscFunctionBegin;
   grey->n      = {(std::int64_t)std::ceil(D / h), (std::int64_t)std::ceil(D / h), (std::int64_t)std::ceil(H / h)};
   grey->origin = {0, 0, 0};
   grey->h      = h;
@@ -416,7 +435,6 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
     labels->h      = h;
     PetscCallCXX(labels->v.assign((size_t)grey->size(), 0));
   }
-  const double  FS = 65535;
   std::vector<float> bg((size_t)(grey->n[0] * grey->n[1]));
   for (std::int64_t j = 0; j < grey->n[1]; ++j)
     for (std::int64_t i = 0; i < grey->n[0]; ++i) {
@@ -426,96 +444,162 @@ PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint
     }
   for (std::int64_t k = 0; k < grey->n[2]; ++k)
     for (std::int64_t q = 0; q < grey->n[0] * grey->n[1]; ++q) grey->v[(size_t)(q + k * grey->n[0] * grey->n[1])] = (std::uint16_t)(bg[(size_t)q] + 0.5);
-  // Particles, one crop each.
-  const int bpad = (int)std::ceil(3 * o.blur) + 2;
-  for (auto &p : P) {
-    // Tight world box of the rotated envelope.
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (int t = 0; t <= NT; ++t)
-      for (int f = 0; f < NP; ++f) {
-        const double    th = M_PI * t / NT, ph = 2 * M_PI * f / NP;
-        Eigen::Vector3d w = p.c + p.Q * (p.env.r[t * NP + f] * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::min(lo[a], w(a));
-          hi[a] = std::max(hi[a], w(a));
-        }
+  PetscFunctionReturn(0);
+}
+
+// The crop of particle p: the voxels of the tight world box of its rotated envelope, padded
+// by bpad voxels, clipped to the volume; every value 1e9 (no primitive near).
+PetscErrorCode ParticleCrop(const Particle &p, const Volume &grey, int bpad, Field *F)
+{
+  const double h = grey.h;
+  PetscFunctionBegin;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (int t = 0; t <= NT; ++t)
+    for (int f = 0; f < NP; ++f) {
+      const double    th = M_PI * t / NT, ph = 2 * M_PI * f / NP;
+      Eigen::Vector3d w = p.c + p.Q * (p.env.r[t * NP + f] * Eigen::Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], w(a));
+        hi[a] = std::max(hi[a], w(a));
       }
-    Field  F;
-    Index3 n0, m;
-    for (int a = 0; a < 3; ++a) {
-      n0[a] = std::max<std::int64_t>(0, (std::int64_t)std::floor(lo[a] / h) - bpad - 2);
-      m[a]  = std::min<std::int64_t>(grey->n[a], (std::int64_t)std::ceil(hi[a] / h) + bpad + 3) - n0[a];
     }
-    PetscCallCXX(F.resize(m, 1e9f));
-    F.origin = n0;
-    F.h      = h;
-    // Pores: min of signed distances (m) of the primitives, in their boxes.
-    for (const auto &pr : p.prims) {
-      const Eigen::Vector3d a = p.c + p.Q * pr.p, b = p.c + p.Q * pr.q;
-      std::int64_t          blo[3], bhi[3];
-      for (int d = 0; d < 3; ++d) {
-        blo[d] = std::max<std::int64_t>(0, (std::int64_t)std::floor((std::min(a(d), b(d)) - pr.r) / h - 1.5) - n0[d]);
-        bhi[d] = std::min<std::int64_t>(m[d] - 1, (std::int64_t)std::ceil((std::max(a(d), b(d)) + pr.r) / h + 1.5) - n0[d]);
-      }
-      for (std::int64_t k = blo[2]; k <= bhi[2]; ++k)
-        for (std::int64_t j = blo[1]; j <= bhi[1]; ++j)
-          for (std::int64_t i = blo[0]; i <= bhi[0]; ++i) {
-            const Eigen::Vector3d x((n0[0] + i + 0.5) * h, (n0[1] + j + 0.5) * h, (n0[2] + k + 0.5) * h);
-            const float           sd = (float)(SegDist(x, a, b) - pr.r);
-            float                &v  = F.v[(size_t)F.idx(i, j, k)];
-            v                        = std::min(v, sd);
-          }
+  Index3 n0, m;
+  for (int a = 0; a < 3; ++a) {
+    n0[a] = std::max<std::int64_t>(0, (std::int64_t)std::floor(lo[a] / h) - bpad - 2);
+    m[a]  = std::min<std::int64_t>(grey.n[a], (std::int64_t)std::ceil(hi[a] / h) + bpad + 3) - n0[a];
+  }
+  PetscCallCXX(F->resize(m, 1e9f));
+  F->origin = n0;
+  F->h      = h;
+  PetscFunctionReturn(0);
+}
+
+// Pores: the min of the primitives' signed distances (m) into the crop, each in its box.
+void RenderPores(const Particle &p, Field *F)
+{
+  const double  h = F->h;
+  const Index3 &n0 = F->origin, &m = F->n;
+  for (const auto &pr : p.prims) {
+    const Eigen::Vector3d a = p.c + p.Q * pr.p, b = p.c + p.Q * pr.q;
+    std::int64_t          blo[3], bhi[3];
+    for (int d = 0; d < 3; ++d) {
+      blo[d] = std::max<std::int64_t>(0, (std::int64_t)std::floor((std::min(a(d), b(d)) - pr.r) / h - 1.5) - n0[d]);
+      bhi[d] = std::min<std::int64_t>(m[d] - 1, (std::int64_t)std::ceil((std::max(a(d), b(d)) + pr.r) / h + 1.5) - n0[d]);
     }
-    // Envelope, solid fraction, truth sums; F becomes the solid fraction.
-    double sumS = 0, sumE = 0, cen[3] = {0, 0, 0};
-    for (std::int64_t k = 0; k < m[2]; ++k)
-      for (std::int64_t j = 0; j < m[1]; ++j)
-        for (std::int64_t i = 0; i < m[0]; ++i) {
+    for (std::int64_t k = blo[2]; k <= bhi[2]; ++k)
+      for (std::int64_t j = blo[1]; j <= bhi[1]; ++j)
+        for (std::int64_t i = blo[0]; i <= bhi[0]; ++i) {
           const Eigen::Vector3d x((n0[0] + i + 0.5) * h, (n0[1] + j + 0.5) * h, (n0[2] + k + 0.5) * h);
-          const double          sde = p.env.Sd(p.Q.transpose() * (x - p.c));
-          const double          e   = std::clamp(0.5 - sde / h, 0.0, 1.0);
-          float                &v   = F.v[(size_t)F.idx(i, j, k)];
-          const double          pf  = std::clamp(0.5 - v / h, 0.0, 1.0);
-          const double          s   = std::min(e, 1 - pf);
-          v                         = (float)s;
-          sumS += s;
-          sumE += e;
-          cen[0] += e * x(0);
-          cen[1] += e * x(1);
-          cen[2] += e * x(2);
-          if (labels && e >= 0.5) labels->v[(size_t)labels->idx(n0[0] + i, n0[1] + j, n0[2] + k)] = (std::uint16_t)p.info.label;
+          const float           sd = (float)(SegDist(x, a, b) - pr.r);
+          float                &v  = F->v[(size_t)F->idx(i, j, k)];
+          v                        = std::min(v, sd);
         }
-    const double hv          = h * h * h;
-    p.info.solid_volume        = sumS * hv;
-    p.info.apparent_volume     = sumE * hv;
-    p.info.porosity            = 1 - sumS / sumE;
-    p.info.equivalent_diameter = std::cbrt(6 * p.info.apparent_volume / M_PI);
-    for (int a = 0; a < 3; ++a) {
-      p.info.center[a]   = p.c(a);
-      p.info.centroid[a] = cen[a] / sumE;
-    }
-    PetscCall(FieldGaussian(&F, o.blur));
-    for (std::int64_t k = 0; k < m[2]; ++k)
-      for (std::int64_t j = 0; j < m[1]; ++j)
-        for (std::int64_t i = 0; i < m[0]; ++i) {
-          const float s = F.v[(size_t)F.idx(i, j, k)];
-          if (s < 1e-5f) continue;
-          std::uint16_t &gv = grey->v[(size_t)grey->idx(n0[0] + i, n0[1] + j, n0[2] + k)];
-          gv                = (std::uint16_t)std::clamp(gv + FS * (o.grey_solid - o.grey_gel) * s + 0.5, 0.0, FS);
-        }
-    truth->push_back(p.info);
   }
-  // Noise: a counter-based generator, so the result does not depend on the order of work.
-  if (o.noise > 0) {
-    const double s = o.noise * FS;
-    for (std::int64_t i = 0; i + 1 < grey->size(); i += 2) {
-      const std::uint64_t a = Mix(o.seed * 0x1000193ull ^ (std::uint64_t)i), b = Mix(a);
-      const double        u1 = ((a >> 11) + 0.5) * (1.0 / 9007199254740992.0), u2 = ((b >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-      const double        r = std::sqrt(-2 * std::log(u1));
-      grey->v[(size_t)i]     = (std::uint16_t)std::clamp(grey->v[(size_t)i] + s * r * std::cos(2 * M_PI * u2) + 0.5, 0.0, FS);
-      grey->v[(size_t)i + 1] = (std::uint16_t)std::clamp(grey->v[(size_t)i + 1] + s * r * std::sin(2 * M_PI * u2) + 0.5, 0.0, FS);
-    }
+}
+
+// The envelope minus the pores: F becomes the solid fraction, labels (if any) mark the
+// envelope fraction >= 0.5, and p's truth gets the exact sums of the fractions.
+void RenderSolid(Particle &p, Field *F, Grid<std::uint16_t> *labels)
+{
+  const double  h = F->h;
+  const Index3 &n0 = F->origin, &m = F->n;
+  double        sumS = 0, sumE = 0, cen[3] = {0, 0, 0};
+  for (std::int64_t k = 0; k < m[2]; ++k)
+    for (std::int64_t j = 0; j < m[1]; ++j)
+      for (std::int64_t i = 0; i < m[0]; ++i) {
+        const Eigen::Vector3d x((n0[0] + i + 0.5) * h, (n0[1] + j + 0.5) * h, (n0[2] + k + 0.5) * h);
+        const double          sde = p.env.Sd(p.Q.transpose() * (x - p.c));
+        const double          e   = std::clamp(0.5 - sde / h, 0.0, 1.0);
+        float                &v   = F->v[(size_t)F->idx(i, j, k)];
+        const double          pf  = std::clamp(0.5 - v / h, 0.0, 1.0);
+        const double          s   = std::min(e, 1 - pf);
+        v                         = (float)s;
+        sumS += s;
+        sumE += e;
+        cen[0] += e * x(0);
+        cen[1] += e * x(1);
+        cen[2] += e * x(2);
+        if (labels && e >= 0.5) labels->v[(size_t)labels->idx(n0[0] + i, n0[1] + j, n0[2] + k)] = (std::uint16_t)p.info.label;
+      }
+  const double hv            = h * h * h;
+  p.info.solid_volume        = sumS * hv;
+  p.info.apparent_volume     = sumE * hv;
+  p.info.porosity            = 1 - sumS / sumE;
+  p.info.equivalent_diameter = std::cbrt(6 * p.info.apparent_volume / M_PI);
+  for (int a = 0; a < 3; ++a) {
+    p.info.center[a]   = p.c(a);
+    p.info.centroid[a] = cen[a] / sumE;
   }
+}
+
+// Particle p into the grey volume (and labels): its crop's solid fraction, blurred, raises the
+// gel's grey to the solid's.
+PetscErrorCode RenderParticle(const SynthOptions &o, Particle &p, Volume *grey, Grid<std::uint16_t> *labels)
+{
+  const int bpad = (int)std::ceil(3 * o.blur) + 2;
+  Field     F;
+  PetscFunctionBegin;
+  PetscCall(ParticleCrop(p, *grey, bpad, &F));
+  RenderPores(p, &F);
+  RenderSolid(p, &F, labels);
+  PetscCall(FieldGaussian(&F, o.blur));
+  const Index3 &n0 = F.origin, &m = F.n;
+  for (std::int64_t k = 0; k < m[2]; ++k)
+    for (std::int64_t j = 0; j < m[1]; ++j)
+      for (std::int64_t i = 0; i < m[0]; ++i) {
+        const float s = F.v[(size_t)F.idx(i, j, k)];
+        if (s < 1e-5f) continue;
+        std::uint16_t &gv = grey->v[(size_t)grey->idx(n0[0] + i, n0[1] + j, n0[2] + k)];
+        gv                = (std::uint16_t)std::clamp(gv + FS * (o.grey_solid - o.grey_gel) * s + 0.5, 0.0, FS);
+      }
+  PetscFunctionReturn(0);
+}
+
+// Noise: a counter-based generator, so the result does not depend on the order of work.
+void AddNoise(const SynthOptions &o, Volume *grey)
+{
+  if (!(o.noise > 0)) return;
+  const double s = o.noise * FS;
+  for (std::int64_t i = 0; i + 1 < grey->size(); i += 2) {
+    const std::uint64_t a = Mix(o.seed * 0x1000193ull ^ (std::uint64_t)i), b = Mix(a);
+    const double        u1 = ((a >> 11) + 0.5) * (1.0 / 9007199254740992.0), u2 = ((b >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+    const double        r = std::sqrt(-2 * std::log(u1));
+    grey->v[(size_t)i]     = (std::uint16_t)std::clamp(grey->v[(size_t)i] + s * r * std::cos(2 * M_PI * u2) + 0.5, 0.0, FS);
+    grey->v[(size_t)i + 1] = (std::uint16_t)std::clamp(grey->v[(size_t)i + 1] + s * r * std::sin(2 * M_PI * u2) + 0.5, 0.0, FS);
+  }
+}
+
+} // namespace
+
+PetscErrorCode SynthGenerate(const SynthOptions &o, Volume *grey, Grid<std::uint16_t> *labels, std::vector<SynthParticle> *truth)
+{
+  PetscFunctionBegin;
+  const PetscInt N = o.nlump + o.nstick;
+  PetscCheck(N >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_nlump %d -ctgen_nstick %d: at least one particle is needed", (int)o.nlump, (int)o.nstick);
+  PetscCheck(N < 65535, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "%d particles: at most 65534 fit uint16 truth labels", (int)N);
+  PetscCheck(o.voxel > 0 && o.voxel < 1e-2, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_voxel %g; valid voxel sizes are 0 < h < 0.01 m", o.voxel);
+  PetscCheck(o.dmin > 0 && o.dmax >= o.dmin, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE, "-ctgen_dmin %g -ctgen_dmax %g: need 0 < dmin <= dmax", o.dmin, o.dmax);
+  std::mt19937_64       g(o.seed);
+  std::vector<Particle> P;
+  PetscCall(DrawParticles(o, N, g, &P));
+  // Container: auto size is one column of particles; otherwise random sequential placement.
+  double rbmax = 0;
+  for (auto &p : P) rbmax = std::max(rbmax, p.env.rmax);
+  Column c;
+  c.D = o.cylinder_diameter, c.H = o.height;
+  if (c.D <= 0) c.D = 2 * (rbmax + o.gap + o.wall) + 4 * o.voxel;
+  c.Ri = 0.5 * c.D - o.wall;
+  PetscCheck(c.Ri > rbmax + o.gap, PETSC_COMM_SELF, PETSC_ERR_ARG_OUTOFRANGE,
+             "-ctgen_cylinder_diameter %g m is too small for a particle of bounding radius %g m (need > %g m)", c.D, rbmax, 2 * (rbmax + o.gap + o.wall));
+  if (c.H <= 0) PlaceInColumn(o, g, &c, &P);
+  else PetscCall(PlaceRandom(o, g, c, &P));
+  for (auto &p : P) DrawPores(o, g, &p);
+  PetscCall(RenderBackground(o, c, grey, labels));
+  for (auto &p : P) { // one crop each
+    PetscCall(RenderParticle(o, p, grey, labels));
+    PetscCallCXX(truth->push_back(p.info));
+  }
+  AddNoise(o, grey);
   PetscFunctionReturn(0);
 }
 
