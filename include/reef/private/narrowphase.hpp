@@ -263,211 +263,278 @@ inline void NarrowPrefetchData(const NarrowInput &in, PetscInt job)
   }
 }
 
+// The parts of IntrudeKernel below run once per job or per node: forced inline, so
+// that the kernel compiles to the one loop it was written as (no call, no spill of
+// the job's frame to memory).
+#define REEF_NARROW_INLINE inline __attribute__((always_inline))
+
+// One job of IntrudeKernel: the nodes of I in the SDF of O, placed in O's frame by
+// q_O = M q_I + t with M = R_O^T R_I, t = R_O^T (x_I - x_O), the evaluator of O,
+// and where the records and the count of node evaluations go.
 template <class Eval>
-void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
-{
-  std::vector<ContactPair> &pairs = *in.pairs;
-  size_t   evals = 0;
-  PetscInt built = 0, served = 0;
-  for (PetscInt j = 0; j < std::min(njobs, NARROW_AHEAD); ++j) NarrowPrefetchSide(pairs, jobs[j]);
-  for (PetscInt j = 0; j < njobs; ++j) {
-    if (j + NARROW_AHEAD < njobs) NarrowPrefetchSide(pairs, jobs[j + NARROW_AHEAD]);
-    if (j + 2 < njobs) NarrowPrefetchData(in, jobs[j + 2]);
-    const PetscInt     k   = jobs[j] >> 1;
-    const int          dir = (int)(jobs[j] & 1);
-    const BodyState   &O   = (*in.state)[2 * k + dir];     // owner of the SDF
-    const BodyState   &I   = (*in.state)[2 * k + 1 - dir]; // owner of the nodes
-    const ShapeTemplate &to = *O.shape, &ti = *I.shape;
-    // Node patches against a wall: every test below is made against the plane moved
-    // out by the patches' margin, so that a node whose patch may reach the wall is
-    // evaluated (and listed) exactly as a node that may touch it.
-    const Eval e = NarrowEval<Eval>(to, I);
-    // q_O = M q_I + t with M = R_O^T R_I, t = R_O^T (x_I - x_O)
-    double M[9], t[3];
+struct NarrowJob {
+  const BodyState    &O; // owner of the SDF
+  const BodyState    &I; // owner of the nodes
+  const SurfaceNodes &nd;
+  // Node i's coordinates, from the interleaved copy SurfaceNodesCluster makes with the
+  // clusters (nodes are reached through clusters only).
+  const double *xyzw;
+  // Node patches against a wall: every test is made against the plane moved out by the
+  // patches' margin, so that a node whose patch may reach the wall is evaluated (and
+  // listed) exactly as a node that may touch it.
+  const Eval   e;
+  const int    dir;
+  const double sgn; // normal from A to B: outward of A, or inward of B
+  double       M[9], t[3];
+  Intrusions  &out;
+  size_t      &evals;
+
+  REEF_NARROW_INLINE NarrowJob(const BodyState &o, const BodyState &i, int d, Intrusions &rec, size_t &nevals)
+    : O(o), I(i), nd(i.shape->nodes), xyzw(nd.xyzw.data()), e(NarrowEval<Eval>(*o.shape, i)), dir(d), sgn(d == 0 ? -1.0 : 1.0), out(rec), evals(nevals)
+  {
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) M[3 * a + b] = O.R[0 + a] * I.R[0 + b] + O.R[3 + a] * I.R[3 + b] + O.R[6 + a] * I.R[6 + b];
       t[a] = O.R[0 + a] * (I.x[0] - O.x[0]) + O.R[3 + a] * (I.x[1] - O.x[1]) + O.R[6 + a] * (I.x[2] - O.x[2]);
     }
-    const double sgn = dir == 0 ? -1.0 : 1.0; // normal from A to B: outward of A, or inward of B
-    pairs[k].begin[dir] = out.size();
-    const SurfaceNodes &nd = ti.nodes;
-    // Node i's coordinates, from the interleaved copy SurfaceNodesCluster makes with the
-    // clusters (nodes are reached through clusters only).
-    const double *xyzw = nd.xyzw.data();
-    auto          node = [&](PetscInt i, double &x, double &y, double &z) { x = xyzw[4 * i], y = xyzw[4 * i + 1], z = xyzw[4 * i + 2]; };
-    // Node i with Phi and grad Phi of O at its place: a record when it is inside.
-    auto emit_at = [&](PetscInt i, double phi, const double g[3]) {
-      if constexpr (std::is_same_v<Eval, PlaneEval>)
-        if (I.patches) {
-          if (I.patches->kappa[i] > 0) { // a patch; none outside the moved plane (the lists skip those)
-            if (phi > 0) EmitPatch(*I.patches, nd, i, e.n, M, t, O, I, out, &e.memo);
-            return;
-          }
-          phi -= e.shift; // a point node: its depth behind the plane itself
+  }
+  REEF_NARROW_INLINE void Node(PetscInt i, double &x, double &y, double &z) const { x = xyzw[4 * i], y = xyzw[4 * i + 1], z = xyzw[4 * i + 2]; }
+  // Node i in O's frame.
+  REEF_NARROW_INLINE void Place(PetscInt i, double q[3]) const
+  {
+    double x, y, z;
+    Node(i, x, y, z);
+    q[0] = M[0] * x + M[1] * y + M[2] * z + t[0], q[1] = M[3] * x + M[4] * y + M[5] * z + t[1], q[2] = M[6] * x + M[7] * y + M[8] * z + t[2];
+  }
+  // Node i with Phi and grad Phi of O at its place: a record when it is inside.
+  REEF_NARROW_INLINE void EmitAt(PetscInt i, double phi, const double g[3]) const
+  {
+    if constexpr (std::is_same_v<Eval, PlaneEval>)
+      if (I.patches) {
+        if (I.patches->kappa[i] > 0) { // a patch; none outside the moved plane (the lists skip those)
+          if (phi > 0) EmitPatch(*I.patches, nd, i, e.n, M, t, O, I, out, &e.memo);
+          return;
         }
-      if (!(phi > 0)) return;
-      const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-      if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
+        phi -= e.shift; // a point node: its depth behind the plane itself
+      }
+    if (!(phi > 0)) return;
+    const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if (!(gn > 0)) return; // a stationary point of the SDF gives no direction
+    double x, y, z;
+    Node(i, x, y, z);
+    const double s     = sgn / gn;
+    const double nw[3] = {s * (O.R[0] * g[0] + O.R[1] * g[1] + O.R[2] * g[2]), s * (O.R[3] * g[0] + O.R[4] * g[1] + O.R[5] * g[2]),
+                          s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
+    const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
+                          I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
+    out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
+  }
+  // Node i at q (O's frame), evaluated: its record, if any.
+  REEF_NARROW_INLINE void Emit(PetscInt i, const double q[3]) const
+  {
+    ++evals;
+    double g[3];
+    if constexpr (HasSdfClearOff<Eval>::value) { // no lookup off the box: no record there
+      double       r;
+      bool         off;
+      const double phi = e.SdfClearOff(q, g, &r, &off);
+      if (!off) EmitAt(i, phi, g);
+    } else EmitAt(i, e.Sdf(q, g), g);
+  }
+};
+
+// The motion bound of a listed side: *move since its list was made (from the list's
+// frame), *inc this step's (from the last step's frame), each + the rounding of q and
+// of M's orthogonality.
+template <class Eval>
+REEF_NARROW_INLINE void NarrowSideMotion(const NarrowJob<Eval> &J, const NarrowSide &co, double *move, double *inc)
+{
+  const double *M = J.M, *t = J.t;
+  double        dm = 0, dt = 0, tn = 0;
+  for (int a = 0; a < 9; ++a) dm += (M[a] - co.M0[a]) * (M[a] - co.M0[a]);
+  for (int a = 0; a < 3; ++a) dt += (t[a] - co.t0[a]) * (t[a] - co.t0[a]), tn += t[a] * t[a];
+  *move = std::sqrt(0.5 * dm) * co.rho + std::sqrt(dt) + 1e-12 * (co.rho + std::sqrt(tn));
+  double dp = 0, tq = 0;
+  for (int a = 0; a < 9; ++a) dp += (M[a] - co.Mp[a]) * (M[a] - co.Mp[a]);
+  for (int a = 0; a < 3; ++a) tq += (t[a] - co.tp[a]) * (t[a] - co.tp[a]);
+  *inc = std::sqrt(0.5 * dp) * co.rho + std::sqrt(tq) + 1e-12 * (co.rho + std::sqrt(tn));
+}
+
+// A step served from the side's list, inc its motion bound. The path of a node since
+// the list was made is at most `moved`, the sum of each step's bound (as `move`, from
+// the last step's frame). A listed node whose clearance is above it is still outside:
+// skipped (the records, in node order, are those of evaluating every listed node). An
+// evaluated node r away from O stays outside while the path from here is under r: its
+// clearance becomes moved + r, so a node that does not approach is evaluated again only
+// after it has travelled its distance, not at every step from then on.
+template <class Eval>
+REEF_NARROW_INLINE void NarrowServe(const NarrowJob<Eval> &J, NarrowSide *co, double inc)
+{
+  co->moved += inc;
+  for (int a = 0; a < 9; ++a) co->Mp[a] = J.M[a];
+  for (int a = 0; a < 3; ++a) co->tp[a] = J.t[a];
+  const double moved = co->moved;
+  if (moved < co->clear_min) return; // every listed node is still outside
+  // Compared in float against moved rounded up: a node skipped is still one whose
+  // clearance is above moved (one at the rounding is evaluated, which is always exact).
+  // A block whose least clearance is above it is skipped whole; the nodes evaluated,
+  // and their order, are those of a node scan.
+  float mf = (float)moved;
+  if ((double)mf < moved) mf = FloatStep(mf, +1);
+  const size_t nl   = co->nodes.size(), nb = co->block_clear.size();
+  float       *cl   = co->clear.data(), *bc = co->block_clear.data();
+  float        cmin = std::numeric_limits<float>::infinity();
+  for (size_t b = 0; b < nb; ++b) {
+    if (bc[b] > mf) {
+      cmin = std::min(cmin, bc[b]);
+      continue;
+    }
+    const size_t kend = std::min(nl, (b + 1) * NARROW_BLOCK);
+    float        bm   = std::numeric_limits<float>::infinity();
+    for (size_t k = b * NARROW_BLOCK; k < kend; ++k) {
+      if (cl[k] > mf) {
+        bm = std::min(bm, cl[k]);
+        continue;
+      }
+      const PetscInt i = co->nodes[k];
+      double         q[3], g[3], r;
+      J.Place(i, q);
+      ++J.evals;
+      bool         off;
+      const double phi = SdfClearOff(J.e, q, g, &r, &off);
+      if (r > 0) cl[k] = ClearanceFloat(moved + r);
+      bm = std::min(bm, cl[k]);
+      if (!off) J.EmitAt(i, phi, g);
+    }
+    bc[b] = bm;
+    cmin  = std::min(cmin, bm);
+  }
+  co->clear_min = cmin;
+}
+
+// The reach of a new pair's first list: enough for in.reach.steps at the bodies'
+// relative speed (I's centre in O's frame and I's spin relative to O), at least the
+// floor (R: I's bounding radius). Nothing is known yet of the clusters: each is tested.
+template <class Eval>
+REEF_NARROW_INLINE double NarrowFirstReach(const NarrowInput &in, const NarrowJob<Eval> &J, NarrowSide *co, double R)
+{
+  const BodyState &O = J.O, &I = J.I;
+  co->path = 0;
+  co->cluster_clear.assign(J.nd.clusters.size(), 0.0); // a cache starts with reach 0
+  double reach = in.reach.floor * R;
+  if (in.dt > 0) {
+    double dv[3], dw[3], r[3];
+    for (int a = 0; a < 3; ++a) dv[a] = I.v[a] - O.v[a], dw[a] = I.w[a] - O.w[a], r[a] = I.x[a] - O.x[a];
+    const double wr[3] = {O.w[1] * r[2] - O.w[2] * r[1], O.w[2] * r[0] - O.w[0] * r[2], O.w[0] * r[1] - O.w[1] * r[0]};
+    const double sv    = std::sqrt((dv[0] - wr[0]) * (dv[0] - wr[0]) + (dv[1] - wr[1]) * (dv[1] - wr[1]) + (dv[2] - wr[2]) * (dv[2] - wr[2]));
+    reach              = std::max(reach, in.reach.steps * in.dt * (sv + std::sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) * J.nd.rho));
+  }
+  return reach;
+}
+
+// An empty list of the given reach, made in the job's frame.
+template <class Eval>
+REEF_NARROW_INLINE void NarrowListStart(const NarrowJob<Eval> &J, NarrowSide *co, double reach)
+{
+  co->nodes.clear(), co->clear.clear(), co->block_clear.clear();
+  co->reach = reach, co->uses = 0;
+  for (int a = 0; a < 9; ++a) co->M0[a] = co->Mp[a] = J.M[a];
+  for (int a = 0; a < 3; ++a) co->t0[a] = co->tp[a] = J.t[a];
+  co->moved = 0, co->clear_min = std::numeric_limits<double>::infinity();
+  co->rho = J.nd.rho; // computed once per template, not per list
+}
+
+// GCC 12 cannot tell that an evaluator leaves g unset only where it sets *off (no record
+// then, g unread), once SdfClearOff is inlined here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// The full scan of I's nodes, cluster by cluster: the records, and with a side (co) its
+// new list of the nodes that may reach O within `reach`.
+template <class Eval>
+REEF_NARROW_INLINE void NarrowScan(const NarrowJob<Eval> &J, NarrowSide *co, double reach)
+{
+  const SurfaceNodes &nd = J.nd;
+  const double       *M = J.M, *t = J.t;
+  for (size_t ci = 0; ci < nd.clusters.size(); ++ci) {
+    const NodeCluster &cl = nd.clusters[ci];
+    // Out for the whole reach of this list since its last test (the path from that
+    // test to now, then at most the reach): no node of it can reach O meanwhile.
+    if (co && co->path + reach < co->cluster_clear[ci]) continue;
+    const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
+                         M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
+    // The cluster is culled when its ball grown by the reach is outside O (BallOutside
+    // first: its early tests spare an SH evaluator the series). Of one that is not,
+    // rc: a ball about its centre smaller than this is outside O, so a node within
+    // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
+    double     rc;
+    const bool culled = BallOutsideClear(J.e, c, cl.r + reach, &rc);
+    if (co) co->cluster_clear[ci] = rc > cl.r ? co->path + (rc - cl.r) : 0.0;
+    if (culled) continue;
+    const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
+    for (PetscInt i = cl.begin; i < cl.end; ++i) {
       double x, y, z;
-      node(i, x, y, z);
-      const double s = sgn / gn;
-      const double nw[3] = {s * (O.R[0] * g[0] + O.R[1] * g[1] + O.R[2] * g[2]), s * (O.R[3] * g[0] + O.R[4] * g[1] + O.R[5] * g[2]),
-                            s * (O.R[6] * g[0] + O.R[7] * g[1] + O.R[8] * g[2])};
-      const double pw[3] = {I.R[0] * x + I.R[1] * y + I.R[2] * z + I.x[0], I.R[3] * x + I.R[4] * y + I.R[5] * z + I.x[1],
-                            I.R[6] * x + I.R[7] * y + I.R[8] * z + I.x[2]};
-      out.push(dir == 0 ? i : -1 - i, phi, nw, pw, nd.w[i], gn);
-    };
-    auto emit = [&](PetscInt i, const double q[3]) {
-      ++evals;
-      double g[3];
-      if constexpr (HasSdfClearOff<Eval>::value) { // no lookup off the box: no record there
-        double       r;
+      J.Node(i, x, y, z);
+      const double dx = x - cl.c[0], dy = y - cl.c[1], dz = z - cl.c[2];
+      if (dx * dx + dy * dy + dz * dz < rin2) continue;
+      double q[3];
+      J.Place(i, q);
+      if (co) {
+        ++J.evals;
+        double       g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
         bool         off;
-        const double phi = e.SdfClearOff(q, g, &r, &off);
-        if (!off) emit_at(i, phi, g);
-      } else emit_at(i, e.Sdf(q, g), g);
-    };
-    auto place = [&](PetscInt i, double q[3]) {
-      double x, y, z;
-      node(i, x, y, z);
-      q[0] = M[0] * x + M[1] * y + M[2] * z + t[0], q[1] = M[3] * x + M[4] * y + M[5] * z + t[1], q[2] = M[6] * x + M[7] * y + M[8] * z + t[2];
-    };
-    NarrowSide *co = pairs[k].cache ? &pairs[k].cache->side[dir] : nullptr;
-    double reach = 0; // > 0: make a new list with this reach
+        const double phi = SdfClearOff(J.e, q, g, &r, &off);
+        if (reach < r) continue; // cannot reach O within the list's life
+        const float cr = ClearanceFloat(r);
+        if (co->nodes.size() % NARROW_BLOCK == 0) co->block_clear.push_back(cr);
+        else co->block_clear.back() = std::min(co->block_clear.back(), cr);
+        co->nodes.push_back(i);
+        co->clear.push_back(cr);
+        co->clear_min = std::min(co->clear_min, (double)cr);
+        if (!off) J.EmitAt(i, phi, g);
+        continue;
+      }
+      J.Emit(i, q);
+    }
+  }
+}
+#pragma GCC diagnostic pop
+
+template <class Eval>
+void IntrudeKernel(const NarrowInput &in, const PetscInt *jobs, PetscInt njobs, Intrusions &out)
+{
+  std::vector<ContactPair> &pairs = *in.pairs;
+  size_t                    evals = 0;
+  PetscInt                  built = 0, served = 0;
+  for (PetscInt j = 0; j < std::min(njobs, NARROW_AHEAD); ++j) NarrowPrefetchSide(pairs, jobs[j]);
+  for (PetscInt j = 0; j < njobs; ++j) {
+    if (j + NARROW_AHEAD < njobs) NarrowPrefetchSide(pairs, jobs[j + NARROW_AHEAD]);
+    if (j + 2 < njobs) NarrowPrefetchData(in, jobs[j + 2]);
+    const PetscInt        k   = jobs[j] >> 1;
+    const int             dir = (int)(jobs[j] & 1);
+    const NarrowJob<Eval> J((*in.state)[2 * k + dir], (*in.state)[2 * k + 1 - dir], dir, out, evals);
+    pairs[k].begin[dir] = out.size();
+    NarrowSide *co      = pairs[k].cache ? &pairs[k].cache->side[dir] : nullptr;
+    double      reach   = 0; // > 0: make a new list with this reach
     if (co) {
-      const double R = ti.bounding_radius;
+      const double R = J.I.shape->bounding_radius;
       if (co->reach > 0) {
-        double dm = 0, dt = 0, tn = 0;
-        for (int a = 0; a < 9; ++a) dm += (M[a] - co->M0[a]) * (M[a] - co->M0[a]);
-        for (int a = 0; a < 3; ++a) dt += (t[a] - co->t0[a]) * (t[a] - co->t0[a]), tn += t[a] * t[a];
-        const double move = std::sqrt(0.5 * dm) * co->rho + std::sqrt(dt) + 1e-12 * (co->rho + std::sqrt(tn)); // + rounding of q and of M's orthogonality
-        // This step's bound, the same from the last step's frame: onto the path in any case.
-        double dp = 0, tq = 0;
-        for (int a = 0; a < 9; ++a) dp += (M[a] - co->Mp[a]) * (M[a] - co->Mp[a]);
-        for (int a = 0; a < 3; ++a) tq += (t[a] - co->tp[a]) * (t[a] - co->tp[a]);
-        const double inc = std::sqrt(0.5 * dp) * co->rho + std::sqrt(tq) + 1e-12 * (co->rho + std::sqrt(tn));
-        co->path += inc;
+        double move, inc;
+        NarrowSideMotion(J, *co, &move, &inc);
+        co->path += inc; // this step's bound, onto the path in any case
         if (move < co->reach && !(co->uses >= 256 && move < 0.25 * co->reach && co->reach > NARROW_REACH_MIN * R)) {
           ++co->uses, ++served;
-          // The path of a node since the list was made is at most `moved`, the sum of
-          // each step's bound (as `move`, from the last step's frame). A listed node
-          // whose clearance is above it is still outside: skipped (the records, in node
-          // order, are those of evaluating every listed node). An evaluated node r away
-          // from O stays outside while the path from here is under r: its clearance
-          // becomes moved + r, so a node that does not approach is evaluated again only
-          // after it has travelled its distance, not at every step from then on.
-          co->moved += inc;
-          for (int a = 0; a < 9; ++a) co->Mp[a] = M[a];
-          for (int a = 0; a < 3; ++a) co->tp[a] = t[a];
-          const double moved = co->moved;
-          if (moved < co->clear_min) { // every listed node is still outside
-            pairs[k].end[dir] = out.size();
-            continue;
-          }
-          // Compared in float against moved rounded up: a node skipped is still one
-          // whose clearance is above moved (one at the rounding is evaluated, which
-          // is always exact). A block whose least clearance is above it is skipped
-          // whole; the nodes evaluated, and their order, are those of a node scan.
-          float mf = (float)moved;
-          if ((double)mf < moved) mf = FloatStep(mf, +1);
-          const size_t nl   = co->nodes.size(), nb = co->block_clear.size();
-          float       *cl   = co->clear.data(), *bc = co->block_clear.data();
-          float        cmin = std::numeric_limits<float>::infinity();
-          for (size_t b = 0; b < nb; ++b) {
-            if (bc[b] > mf) {
-              cmin = std::min(cmin, bc[b]);
-              continue;
-            }
-            const size_t kend = std::min(nl, (b + 1) * NARROW_BLOCK);
-            float        bm   = std::numeric_limits<float>::infinity();
-            for (size_t k = b * NARROW_BLOCK; k < kend; ++k) {
-              if (cl[k] > mf) {
-                bm = std::min(bm, cl[k]);
-                continue;
-              }
-              const PetscInt i = co->nodes[k];
-              double         q[3], g[3], r;
-              place(i, q);
-              ++evals;
-              bool         off;
-              const double phi = SdfClearOff(e, q, g, &r, &off);
-              if (r > 0) cl[k] = ClearanceFloat(moved + r);
-              bm = std::min(bm, cl[k]);
-              if (!off) emit_at(i, phi, g);
-            }
-            bc[b] = bm;
-            cmin  = std::min(cmin, bm);
-          }
-          co->clear_min = cmin;
+          NarrowServe(J, co, inc);
           pairs[k].end[dir] = out.size();
           continue;
         }
         // A list used up in fewer than 8 steps: at least twice the reach, and enough
         // for in.reach.steps at the rate the pair moved.
         reach = move < co->reach ? 0.5 * co->reach : (co->uses < 8 ? std::max(2 * co->reach, in.reach.steps * move / (co->uses + 1)) : co->reach);
-      } else {
-        co->path = 0;
-        co->cluster_clear.assign(nd.clusters.size(), 0.0); // nothing known yet: every cluster is tested (a cache starts with reach 0)
-        // A new pair: enough for in.reach.steps at the bodies' relative speed (I's centre in
-        // O's frame and I's spin relative to O), at least the floor.
-        reach = in.reach.floor * R;
-        if (in.dt > 0) {
-          double dv[3], dw[3], r[3];
-          for (int a = 0; a < 3; ++a) dv[a] = I.v[a] - O.v[a], dw[a] = I.w[a] - O.w[a], r[a] = I.x[a] - O.x[a];
-          const double wr[3] = {O.w[1] * r[2] - O.w[2] * r[1], O.w[2] * r[0] - O.w[0] * r[2], O.w[0] * r[1] - O.w[1] * r[0]};
-          const double sv    = std::sqrt((dv[0] - wr[0]) * (dv[0] - wr[0]) + (dv[1] - wr[1]) * (dv[1] - wr[1]) + (dv[2] - wr[2]) * (dv[2] - wr[2]));
-          reach              = std::max(reach, in.reach.steps * in.dt * (sv + std::sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) * nd.rho));
-        }
-      }
+      } else reach = NarrowFirstReach(in, J, co, R);
       reach = std::min(std::max(reach, NARROW_REACH_MIN * R), in.reach.cap * R);
-      co->nodes.clear(), co->clear.clear(), co->block_clear.clear();
-      co->reach = reach, co->uses = 0, ++built;
-      for (int a = 0; a < 9; ++a) co->M0[a] = co->Mp[a] = M[a];
-      for (int a = 0; a < 3; ++a) co->t0[a] = co->tp[a] = t[a];
-      co->moved = 0, co->clear_min = std::numeric_limits<double>::infinity();
-      co->rho = nd.rho; // computed once per template, not per list
+      NarrowListStart(J, co, reach);
+      ++built;
     }
-    for (size_t ci = 0; ci < nd.clusters.size(); ++ci) {
-      const NodeCluster &cl = nd.clusters[ci];
-      // Out for the whole reach of this list since its last test (the path from that
-      // test to now, then at most the reach): no node of it can reach O meanwhile.
-      if (co && co->path + reach < co->cluster_clear[ci]) continue;
-      const double c[3] = {M[0] * cl.c[0] + M[1] * cl.c[1] + M[2] * cl.c[2] + t[0], M[3] * cl.c[0] + M[4] * cl.c[1] + M[5] * cl.c[2] + t[1],
-                           M[6] * cl.c[0] + M[7] * cl.c[1] + M[8] * cl.c[2] + t[2]};
-      // The cluster is culled when its ball grown by the reach is outside O (BallOutside
-      // first: its early tests spare an SH evaluator the series). Of one that is not,
-      // rc: a ball about its centre smaller than this is outside O, so a node within
-      // rc - reach of the centre is too (its ball lies in such a ball), unevaluated.
-      double     rc;
-      const bool culled = BallOutsideClear(e, c, cl.r + reach, &rc);
-      if (co) co->cluster_clear[ci] = rc > cl.r ? co->path + (rc - cl.r) : 0.0;
-      if (culled) continue;
-      const double rin = rc - reach, rin2 = rin > 0 ? rin * rin : -1.0;
-      for (PetscInt i = cl.begin; i < cl.end; ++i) {
-        double x, y, z;
-        node(i, x, y, z);
-        const double dx = x - cl.c[0], dy = y - cl.c[1], dz = z - cl.c[2];
-        if (dx * dx + dy * dy + dz * dz < rin2) continue;
-        double q[3];
-        place(i, q);
-        if (co) {
-          ++evals;
-          double     g[3], r; // r: the bound of BallOutside, below r the node's ball is outside
-          bool         off;
-          const double phi = SdfClearOff(e, q, g, &r, &off);
-          if (reach < r) continue; // cannot reach O within the list's life
-          const float cr = ClearanceFloat(r);
-          if (co->nodes.size() % NARROW_BLOCK == 0) co->block_clear.push_back(cr);
-          else co->block_clear.back() = std::min(co->block_clear.back(), cr);
-          co->nodes.push_back(i);
-          co->clear.push_back(cr);
-          co->clear_min = std::min(co->clear_min, (double)cr);
-          if (!off) emit_at(i, phi, g);
-          continue;
-        }
-        emit(i, q);
-      }
-    }
+    NarrowScan(J, co, reach);
     pairs[k].end[dir] = out.size();
   }
   if (in.stats) in.stats->evals += (double)evals, in.stats->built += built, in.stats->served += served;
