@@ -31,7 +31,6 @@ PetscErrorCode SimImpl::SetFromOptions()
 {
   PetscInt  n;
   PetscBool set;
-  char      buf[PETSC_MAX_PATH_LEN];
   char     *wnames[16]; // -walls
   PetscInt  nw = 0;
   PetscFunctionBegin;
