@@ -32,6 +32,7 @@ struct CollapseOptions {
   double   box_height = 0, insert_thickness = 0; // fill box height and its insertion layer (0: 1.5 H, H / 4)
   double   runout = 0;                           // floor ahead of the gate (m; 0: 5 L)
   double   relax = 1.0, t_collapse = 5.0;        // -collapse_relax, -collapse_time (s)
+  double   relax_speed = 0; // -collapse_relax_speed: the relax ends once the mean speed is under it (m/s; 0: it lasts -collapse_relax)
   double   fill_speed = 0.05, fill_interval = 1.0, fill_min_interval = 0.05;
   PetscInt fill_max_packs = 1000, pack = 0;
   double   wall_limit = -1; // the fill stops at the first pack boundary past it (s of wall time; < 0 never)
@@ -57,6 +58,7 @@ struct CollapseResults {
   PetscInt    fill_packs = 0, fill_grains = 0, trimmed = 0, n_initial = 0, n_particles = 0, lost = 0;
   PetscInt    contact_pairs = 0, wall_contacts = 0, steps = 0, collapse_steps = 0;
   CollapseMeasures initial, final; // at the gate's opening and at the end
+  double      relax_time = 0; // simulated time the relax took (s; 0 with a reused packing)
   double      gate_time = 0, fill_time = 0, rest_time = -1, collapse_time = 0; // rest and collapse times after the gate (s)
   double      mass_initial = 0, mass_final = 0, wall_seconds = 0, mean_diameter = 0, profile_bin = 0;
   double      fabric_initial[9] = {0}, fabric_final[9] = {0};     // fabric tensors of the major axes

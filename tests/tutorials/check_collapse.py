@@ -92,6 +92,22 @@ with tempfile.TemporaryDirectory() as d:
     check("mu 0.2 rests lower than mu 0.5", s4["repose_angle"] < s1["repose_angle"] - 2 and s4["runout_length"] > s1["runout_length"],
           f"{s4['repose_angle']:.2f} vs {s1['repose_angle']:.2f} deg, L_f {s4['runout_length']:.4f} vs {s1['runout_length']:.4f} m")
 
+    # -collapse_relax_speed: the same fill, then a relax that ends once the mean speed is
+    # under the bound, at a sample after the fill's shortest interval, well before 0.2 s.
+    pk_rs, sp = os.path.join(d, "packing_rs.h5"), os.path.join(d, "rs_speed.csv")
+    rc, out = run(ex5, SCENE + ["-collapse_packing", pk_rs, "-collapse_relax_speed", 0.002, "-collapse_speed", sp, "-summary", os.path.join(d, "rs.json"),
+                                "-output_file", os.path.join(d, "rs.h5")])
+    s5 = json.load(open(os.path.join(d, "rs.json")))
+    relax = [float(l.split(",")[2]) for l in open(sp).read().split("\n")[1:] if l and l.split(",")[1] == "relax"]
+    check("relax speed: said at rest", "relax: at rest after" in out, out[-300:])
+    check("relax speed: ended between 0.05 s and 0.2 s", 0.05 <= s5["relax_time"] < 0.2 - 1e-9, f"{s5['relax_time']:.4f} s")
+    check("relax speed: the last relax sample under 0.002 m/s, the one before not", relax[-1] < 0.002 and (len(relax) < 2 or relax[-2] >= 0.002 or s5["relax_time"] < 0.05 + 0.004 + 1e-9),
+          f"{relax[-3:]}")
+    check("relax speed: the same fill", s5["fill_packs"] == s1["fill_packs"] and abs(s5["fill_time"] - s1["fill_time"]) < 1e-9 and abs(s1["relax_time"] - 0.2) < 1e-9,
+          f"{s5['fill_packs']} vs {s1['fill_packs']} packs, fill {s5['fill_time']:.6f} vs {s1['fill_time']:.6f} s, full relax {s1['relax_time']:.6f} s")
+    rc, out = run(ex5, SCENE + ["-collapse_relax_speed", -1, "-collapse_packing", os.path.join(d, "never.h5")], check=False)
+    check("relax speed < 0 refused before the fill", rc != 0 and "-collapse_relax_speed must be a speed >= 0" in out and "fill: pack" not in out, out[-300:])
+
     # SIGTERM: in the fill no packing is written; in the collapse the state reached is
     # measured; both exit 128 + 15 with the summary marked incomplete.
     def terminated(name, packing, after, extra=()):

@@ -16,19 +16,31 @@ PetscErrorCode ColumnCollapse::Relax()
   PetscFunctionBegin;
   PetscCall(Fill());
   if (s.reuse || s.ended || s.relaxed) PetscFunctionReturn(0);
-  PetscCall(PetscPrintf(s.comm, "relax: %g s\n", s.o.relax));
-  s.sim.SetStepHook([&s](Sim &sim) -> PetscErrorCode {
+  if (s.o.relax_speed > 0) PetscCall(PetscPrintf(s.comm, "relax: until the mean speed is under %g m/s, at most %g s\n", s.o.relax_speed, s.o.relax));
+  else PetscCall(PetscPrintf(s.comm, "relax: %g s\n", s.o.relax));
+  const double t0 = s.sim.Time();
+  // At rest: the mean speed of a sample under -collapse_relax_speed (the first samples
+  // after a pack still carry its landing, hence the fill's shortest interval first).
+  s.sim.SetStepHook([&s, t0](Sim &sim) -> PetscErrorCode {
     PetscFunctionBegin;
-    if (sim.StepIndex() % s.o.sample == 0) PetscCall(s.Sample(sim, 1));
+    if (sim.StepIndex() % s.o.sample == 0) {
+      PetscCall(s.Sample(sim, 1));
+      if (s.o.relax_speed > 0 && sim.Time() - t0 >= s.o.fill_min_interval && s.r.history.back()[2] < s.o.relax_speed) sim.RequestStop();
+    }
     PetscFunctionReturn(0);
   });
-  s.sim.SetFinalTime(s.sim.Time() + s.o.relax);
+  s.sim.SetFinalTime(t0 + s.o.relax);
   PetscCall(s.CheckSignal("relax", &stopped));
   if (stopped) PetscFunctionReturn(0);
   PetscCall(s.sim.Run());
+  s.sim.SetStepHook(nullptr);
   s.r.wall_seconds += s.sim.WallSeconds();
+  s.r.relax_time = s.sim.Time() - t0;
   if (s.sim.Interrupted()) PetscCall(s.Stop("relax"));
   s.relaxed = !s.ended;
+  if (s.relaxed && s.o.relax_speed > 0)
+    PetscCall(PetscPrintf(s.comm, "relax: %s after %.4f s, mean speed %.3g m/s\n", s.r.relax_time < s.o.relax - 1e-9 ? "at rest" : "not at rest", s.r.relax_time,
+                          s.r.history.empty() ? 0.0 : s.r.history.back()[2]));
   PetscFunctionReturn(0);
 }
 

@@ -28,7 +28,9 @@ PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
   PetscCall(PetscOptionsReal("-collapse_box_height", "Height of the fill box (m; 0: 1.5 H_i)", "ex5", c->box_height, &c->box_height, NULL));
   PetscCall(PetscOptionsReal("-collapse_insert_thickness", "Thickness of the insertion layer at the top of the box (m; 0: a quarter of H_i)", "ex5", c->insert_thickness, &c->insert_thickness, NULL));
   PetscCall(PetscOptionsReal("-collapse_runout", "Floor ahead of the gate (m; 0: 5 L_i)", "ex5", c->runout, &c->runout, NULL));
-  PetscCall(PetscOptionsReal("-collapse_relax", "Relaxation after the fill (s)", "ex5", c->relax, &c->relax, NULL));
+  PetscCall(PetscOptionsReal("-collapse_relax", "Relaxation after the fill (s; with -collapse_relax_speed, the longest)", "ex5", c->relax, &c->relax, NULL));
+  PetscCall(PetscOptionsReal("-collapse_relax_speed", "The relax ends at the first sample (after -collapse_fill_min_interval) with the mean grain speed under this (m/s; 0: it lasts -collapse_relax)", "ex5",
+                             c->relax_speed, &c->relax_speed, NULL));
   PetscCall(PetscOptionsReal("-collapse_time", "Longest collapse after the gate opens (s)", "ex5", c->t_collapse, &c->t_collapse, NULL));
   PetscCall(PetscOptionsReal("-collapse_rest_speed", "Mean grain speed under which the collapse is at rest (m/s)", "ex5", c->rest_speed, &c->rest_speed, NULL));
   PetscCall(PetscOptionsReal("-collapse_rest_window", "Time the mean speed must stay under -collapse_rest_speed (s)", "ex5", c->rest_window, &c->rest_window, NULL));
@@ -73,6 +75,8 @@ PetscErrorCode CompleteAndCheck(MPI_Comm comm, CollapseOptions *c)
              "-collapse_insert_thickness must be positive and below -collapse_box_height %g m, got %g", c->box_height, c->insert_thickness);
   PetscCheck(positive(c->runout), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_runout must be a positive length in m, got %g", c->runout);
   PetscCheck(c->relax >= 0 && std::isfinite(c->relax), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_relax must be >= 0 s, got %g", c->relax);
+  PetscCheck(c->relax_speed >= 0 && std::isfinite(c->relax_speed), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_relax_speed must be a speed >= 0 m/s (0: the relax lasts -collapse_relax), got %g",
+             c->relax_speed);
   PetscCheck(positive(c->t_collapse), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_time must be positive (s), got %g", c->t_collapse);
   PetscCheck(c->rest_speed >= 0 && std::isfinite(c->rest_speed), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_rest_speed must be >= 0 m/s, got %g", c->rest_speed);
   PetscCheck(c->rest_window >= 0 && std::isfinite(c->rest_window), comm, PETSC_ERR_ARG_OUTOFRANGE, "-collapse_rest_window must be >= 0 s, got %g", c->rest_window);
