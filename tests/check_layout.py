@@ -37,6 +37,19 @@ def _blank(s):
     return re.sub(r"[^\n]", " ", s)
 
 
+def _literal(text, i, q, strings, out):
+    """An ordinary string or character literal opened by q at i (to its closing q or the line's
+    end), its body blanked when `strings`; returns the index after it."""
+    n = len(text)
+    j = i + 1
+    while j < n and text[j] != q and text[j] != "\n":
+        j += 2 if text[j] == "\\" else 1
+    j = min(j, n - 1)
+    body = text[i + 1:j]
+    out.append(q + (_blank(body) if strings else body) + (text[j] if j > i else ""))
+    return j + 1
+
+
 def strip_cxx(text, strings=True, preprocessor=True):
     """Comments -> spaces; with strings, the contents of string and character
     literals -> spaces (the quotes stay); with preprocessor, directive lines
@@ -97,13 +110,7 @@ def strip_cxx(text, strings=True, preprocessor=True):
                     out.append('"' + (_blank(body) if strings else body) + '"')
                     i = end
                     continue
-            j = i + 1
-            while j < n and text[j] != '"' and text[j] != "\n":
-                j += 2 if text[j] == "\\" else 1
-            j = min(j, n - 1)
-            body = text[i + 1:j]
-            out.append('"' + (_blank(body) if strings else body) + (text[j] if j > i else ""))
-            i = j + 1
+            i = _literal(text, i, '"', strings, out)
             continue
         if c == "'":
             prev = text[i - 1] if i > 0 else ""
@@ -114,13 +121,7 @@ def strip_cxx(text, strings=True, preprocessor=True):
                     out.append(c)
                     i += 1
                     continue
-            j = i + 1
-            while j < n and text[j] != "'" and text[j] != "\n":
-                j += 2 if text[j] == "\\" else 1
-            j = min(j, n - 1)
-            body = text[i + 1:j]
-            out.append("'" + (_blank(body) if strings else body) + (text[j] if j > i else ""))
-            i = j + 1
+            i = _literal(text, i, "'", strings, out)
             continue
         out.append(c)
         i += 1

@@ -25,6 +25,20 @@ KindTable &Kinds()
   return t;
 }
 
+// Sets the row of key in a pair table (a row registered again is replaced).
+template <class Fn>
+PetscErrorCode SetPairRow(std::vector<std::pair<std::pair<int, int>, Fn>> &rows, std::pair<int, int> key, Fn fn)
+{
+  PetscFunctionBegin;
+  for (auto &r : rows)
+    if (r.first == key) {
+      r.second = fn;
+      PetscFunctionReturn(0);
+    }
+  PetscCallCXX(rows.push_back({key, fn}));
+  PetscFunctionReturn(0);
+}
+
 // The first id ShapeKindRegister hands out: the built-in kinds keep theirs.
 constexpr int FIRST_FREE_KIND = (int)ShapeKind::Plane + 1;
 
@@ -68,31 +82,9 @@ PetscErrorCode ShapeKindRegister(const char name[], const ShapeKindOps &ops, Sha
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode NarrowPhaseRegisterPair(ShapeKind owner, ShapeKind nodes, IntrudeKernelFn fn)
-{
-  KindTable &t = Kinds();
-  PetscFunctionBegin;
-  for (auto &r : t.pair)
-    if (r.first == std::make_pair((int)owner, (int)nodes)) {
-      r.second = fn;
-      PetscFunctionReturn(0);
-    }
-  PetscCallCXX(t.pair.push_back({{(int)owner, (int)nodes}, fn}));
-  PetscFunctionReturn(0);
-}
+PetscErrorCode NarrowPhaseRegisterPair(ShapeKind owner, ShapeKind nodes, IntrudeKernelFn fn) { return SetPairRow(Kinds().pair, {(int)owner, (int)nodes}, fn); }
 
-PetscErrorCode NarrowPhaseRegisterExactPair(ShapeKind a, ShapeKind b, ExactPairFn fn)
-{
-  KindTable &t = Kinds();
-  PetscFunctionBegin;
-  for (auto &r : t.exact)
-    if (r.first == std::make_pair((int)a, (int)b)) {
-      r.second = fn;
-      PetscFunctionReturn(0);
-    }
-  PetscCallCXX(t.exact.push_back({{(int)a, (int)b}, fn}));
-  PetscFunctionReturn(0);
-}
+PetscErrorCode NarrowPhaseRegisterExactPair(ShapeKind a, ShapeKind b, ExactPairFn fn) { return SetPairRow(Kinds().exact, {(int)a, (int)b}, fn); }
 
 PetscInt ShapeKindCount() { return (PetscInt)Kinds().ops.size(); }
 

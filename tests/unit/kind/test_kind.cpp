@@ -48,6 +48,15 @@ double UpZ(const double q[4])
   return M[8];
 }
 
+// The test's box as a template of the run.
+PetscErrorCode AddBox(Sim &sim, std::shared_ptr<ShapeTemplate> *t)
+{
+  PetscFunctionBegin;
+  PetscCall(roundbox::TemplateCreate(H, R, 5e-4, t));
+  PetscCall(sim.AddShape(*t, nullptr));
+  PetscFunctionReturn(0);
+}
+
 } // namespace
 
 TEST(Kind, RegisteredFromOutsideTheCore)
@@ -94,8 +103,7 @@ TEST(Kind, RestsFlatOnAWallAtItsHeight)
   Sim sim(PETSC_COMM_WORLD);
   ASSERT_EQ(sim.SetFromOptions(), 0);
   std::shared_ptr<ShapeTemplate> t;
-  ASSERT_EQ(roundbox::TemplateCreate(H, R, 5e-4, &t), 0);
-  ASSERT_EQ(sim.AddShape(t, nullptr), 0);
+  ASSERT_EQ(AddBox(sim, &t), 0);
   // Tilted 0.3 rad about its long axis, its lowest node 0.5 mm above the floor.
   std::vector<ParticleRecord> p(1);
   const double                a = 0.3;
@@ -130,8 +138,7 @@ TEST(Kind, PairForcesEqualAndOpposite)
   Sim sim(PETSC_COMM_WORLD);
   ASSERT_EQ(sim.SetFromOptions(), 0);
   std::shared_ptr<ShapeTemplate> t;
-  ASSERT_EQ(roundbox::TemplateCreate(H, R, 5e-4, &t), 0);
-  ASSERT_EQ(sim.AddShape(t, nullptr), 0);
+  ASSERT_EQ(AddBox(sim, &t), 0);
   // B beside A along x, overlapping 0.1 mm, offset in y and turned 0.05 rad about z.
   std::vector<ParticleRecord> p(2);
   p[1].x[0] = 2 * (H[0] + R) - 1e-4, p[1].x[1] = 1e-3, p[1].x[2] = 5e-4;
