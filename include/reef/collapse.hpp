@@ -51,6 +51,12 @@ struct CollapseMeasures {
   PetscInt fit_points = 0;
 };
 
+// What a phase cost: wall and CPU time (s, CPU summed over ranks), steps, grains at its end.
+struct CollapsePhaseCost {
+  double   wall = 0, cpu = 0;
+  PetscInt steps = 0, grains = 0;
+};
+
 // What the scene found; filled phase by phase.
 struct CollapseResults {
   std::string stopped_phase;      // "" while nothing stopped it; "fill", "relax" or "collapse"
@@ -59,6 +65,8 @@ struct CollapseResults {
   PetscInt    contact_pairs = 0, wall_contacts = 0, steps = 0, collapse_steps = 0;
   CollapseMeasures initial, final; // at the gate's opening and at the end
   double      relax_time = 0; // simulated time the relax took (s; 0 with a reused packing)
+  // Each phase's cost ("phases" in the summary); the fill's adds the runs a fill state continued.
+  CollapsePhaseCost cost_setup, cost_fill, cost_relax, cost_collapse;
   double      gate_time = 0, fill_time = 0, rest_time = -1, collapse_time = 0; // rest and collapse times after the gate (s)
   double      mass_initial = 0, mass_final = 0, wall_seconds = 0, mean_diameter = 0, profile_bin = 0;
   double      fabric_initial[9] = {0}, fabric_final[9] = {0};     // fabric tensors of the major axes

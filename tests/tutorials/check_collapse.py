@@ -68,6 +68,15 @@ with tempfile.TemporaryDirectory() as d:
     rises = [prof[k + 1][1] - prof[k][1] for k in range(crest, toe)]
     check("profile monotone from crest to toe (rises < r)", max(rises) < r, f"largest rise {max(rises) * 1e3:.2f} mm over {toe - crest} bins")
     close("H_f is the profile's crest", s1["final_height"], prof[crest][1], rtol=1e-8)
+    # Each phase's cost: its steps add up to the run's, the relax's are its time over dt,
+    # the collapse's the summary's collapse_steps; walls and CPU times are positive.
+    ph = s1["phases"]
+    check("phases: steps add up", ph["setup"]["steps"] + ph["fill"]["steps"] + ph["relax"]["steps"] + ph["collapse"]["steps"] == s1["steps"],
+          f"{[ph[k]['steps'] for k in ('setup', 'fill', 'relax', 'collapse')]} vs {s1['steps']}")
+    check("phases: relax steps = relax_time / dt", abs(ph["relax"]["steps"] - s1["relax_time"] / s1["dt"]) < 0.5, f"{ph['relax']['steps']} vs {s1['relax_time'] / s1['dt']}")
+    check("phases: collapse steps and grains", ph["collapse"]["steps"] == s1["collapse_steps"] and ph["collapse"]["grains"] == s1["n_particles"]
+          and ph["fill"]["grains"] == s1["fill_grains"])
+    check("phases: wall and CPU times positive", all(ph[k]["wall_seconds"] > 0 and ph[k]["cpu_seconds"] > 0 for k in ph), str(ph))
     print(f"fresh run {time.time() - t0:.1f} s")
 
     # The packing is reused (no fill) and gives the same collapse; so does a 2-rank run.
@@ -153,6 +162,8 @@ with tempfile.TemporaryDirectory() as d:
           and os.path.exists(pk3 + ".fill.json") and not os.path.exists(pk3), str(s6)[:300])
     s7, out = resumed("limited2", pk3)
     check("limited fill continued: the same collapse", all(s7[k] == s1[k] for k in PHYSICS), str({k: (s7[k], s1[k]) for k in PHYSICS if s7[k] != s1[k]}))
+    check("limited fill continued: the fill's steps count both runs", s7["phases"]["fill"]["steps"] == s1["phases"]["fill"]["steps"]
+          and s7["phases"]["setup"]["steps"] == 0, f"{s7['phases']['fill']['steps']} vs {s1['phases']['fill']['steps']}")
     size0 = os.path.getsize(pk)
     rc, out, summ = terminated("term_collapse", pk, ["collapse: gate", "step"], ["-monitor_interval", 500])
     check("SIGTERM in the collapse: exit 143", rc == 143, f"rc {rc}\n{out[-800:]}")

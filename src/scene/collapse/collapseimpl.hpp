@@ -60,6 +60,14 @@ struct ColumnCollapseImpl {
   PetscErrorCode GateHook(Sim &s, double t_gate, PetscInt *next_time, double *rest_since, double *t_run0);
   PetscErrorCode Snapshot(Sim &s, const std::vector<ParticleRecord> &p, double t, double t_run0);
   PetscErrorCode CompleteSummary(double t_end);
+  // Phase costs: a mark at the phase's start, its cost added at its end.
+  struct PhaseMark {
+    double   wall = 0, cpu = 0;
+    PetscInt step = 0;
+  };
+  PetscErrorCode Mark(PhaseMark *m);
+  PhaseMark      fill_mark; // the start of this run's fill
+  PetscErrorCode AddCost(const PhaseMark &m, CollapsePhaseCost *c);
   std::string    SpeedCsv() const;
 };
 

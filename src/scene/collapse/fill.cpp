@@ -87,6 +87,10 @@ PetscErrorCode ColumnCollapseImpl::ResumeFill()
   r.fill_packs   = fill_state["packs"].get<PetscInt>();
   r.wall_seconds = fill_state.value("wall_seconds", 0.0);
   t0_fill        = fill_state.value("t0_fill", 0.0);
+  if (fill_state.contains("fill_cost")) { // what the fill cost in the runs before
+    const json &c = fill_state["fill_cost"];
+    r.cost_fill.wall = c.value("wall", 0.0), r.cost_fill.cpu = c.value("cpu", 0.0), r.cost_fill.steps = c.value("steps", (PetscInt)0);
+  }
   for (auto &h : fill_state.value("history", json::array())) r.history.push_back({h[0].get<double>(), h[1].get<double>(), h[2].get<double>()});
   PetscCall(sim.Gather(parts));
   PetscCall(PetscPrintf(comm, "fill: continuing from %s after pack %" PetscInt_FMT " (%zu grains, t %.4f s)\n", BesideFile(fill_json, fill_state["checkpoint"].get<std::string>()).c_str(),
@@ -115,6 +119,11 @@ PetscErrorCode ColumnCollapseImpl::SaveFill()
   for (auto &x : r.history) h.push_back({x[0], x[1], x[2]});
   j["checkpoint"] = FileName(ck), j["packs"] = packs, j["generator"] = gen->State(), j["wall_seconds"] = r.wall_seconds, j["t0_fill"] = t0_fill, j["history"] = h; // beside the JSON
   j["options"]     = FillOptions(o, *gen);
+  {
+    CollapsePhaseCost c = r.cost_fill; // the runs before this one, and this one so far
+    PetscCall(AddCost(fill_mark, &c));
+    j["fill_cost"] = {{"wall", c.wall}, {"cpu", c.cpu}, {"steps", c.steps}};
+  }
   j["n_particles"] = (PetscInt)parts.size(), j["time"] = sim.Time(), j["step"] = sim.StepIndex();
   PetscCall(WriteFileAtomic(comm, fill_json, j.dump(1) + "\n"));
   FillNote(true);
@@ -192,6 +201,7 @@ PetscErrorCode ColumnCollapse::Fill()
   PetscFunctionBegin;
   PetscCall(SetUp());
   if (s.reuse || s.ended || s.filled) PetscFunctionReturn(0);
+  PetscCall(s.Mark(&s.fill_mark));
   PetscCall(s.CreateGenerator());
   s.t0_fill = s.sim.Time();
   if (s.resume) PetscCall(s.ResumeFill());
@@ -209,6 +219,8 @@ PetscErrorCode ColumnCollapse::Fill()
   }
   s.r.fill_grains = (PetscInt)s.parts.size();
   s.filled        = true;
+  PetscCall(s.AddCost(s.fill_mark, &s.r.cost_fill));
+  s.r.cost_fill.grains = s.r.fill_grains;
   PetscFunctionReturn(0);
 }
 

@@ -19,6 +19,8 @@ PetscErrorCode ColumnCollapse::Relax()
   if (s.o.relax_speed > 0) PetscCall(PetscPrintf(s.comm, "relax: until the mean speed is under %g m/s, at most %g s\n", s.o.relax_speed, s.o.relax));
   else PetscCall(PetscPrintf(s.comm, "relax: %g s\n", s.o.relax));
   const double t0 = s.sim.Time();
+  ColumnCollapseImpl::PhaseMark m;
+  PetscCall(s.Mark(&m));
   // At rest: the mean speed of a sample under -collapse_relax_speed (the first samples
   // after a pack still carry its landing, hence the fill's shortest interval first).
   s.sim.SetStepHook([&s, t0](Sim &sim) -> PetscErrorCode {
@@ -36,6 +38,8 @@ PetscErrorCode ColumnCollapse::Relax()
   s.sim.SetStepHook(nullptr);
   s.r.wall_seconds += s.sim.WallSeconds();
   s.r.relax_time = s.sim.Time() - t0;
+  PetscCall(s.AddCost(m, &s.r.cost_relax));
+  s.r.cost_relax.grains = (PetscInt)s.parts.size();
   if (s.sim.Interrupted()) PetscCall(s.Stop("relax"));
   s.relaxed = !s.ended;
   if (s.relaxed && s.o.relax_speed > 0)
@@ -160,8 +164,11 @@ PetscErrorCode ColumnCollapse::OpenGate()
   PetscCall(s.CheckSignal("collapse", &stopped));
   if (stopped) PetscFunctionReturn(0);
   t_run0 = MPI_Wtime();
+  ColumnCollapseImpl::PhaseMark m;
+  PetscCall(s.Mark(&m));
   PetscCall(s.sim.Run());
   s.sim.SetStepHook(nullptr);
+  PetscCall(s.AddCost(m, &r.cost_collapse));
   r.wall_seconds += s.sim.WallSeconds();
   if (s.sim.Interrupted()) { // measured as it stands, summary marked incomplete
     r.stopped_phase = "collapse";

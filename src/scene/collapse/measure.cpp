@@ -194,6 +194,25 @@ std::string GrainsCsv(const Sim &sim, const std::vector<ParticleRecord> &parts)
   return o.str();
 }
 
+PetscErrorCode ColumnCollapseImpl::Mark(PhaseMark *m)
+{
+  PetscFunctionBegin;
+  m->wall = MPI_Wtime(), m->step = sim.StepIndex();
+  PetscCall(CpuSeconds(comm, &m->cpu));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ColumnCollapseImpl::AddCost(const PhaseMark &m, CollapsePhaseCost *c)
+{
+  PhaseMark now;
+  PetscFunctionBegin;
+  PetscCall(Mark(&now));
+  double w = now.wall - m.wall, wmax;
+  PetscCallMPI(MPI_Allreduce(&w, &wmax, 1, MPI_DOUBLE, MPI_MAX, comm)); // one figure on every rank
+  c->wall += wmax, c->cpu += now.cpu - m.cpu, c->steps += now.step - m.step;
+  PetscFunctionReturn(0);
+}
+
 // CPU time of the whole process (set-up, phases, output), summed over ranks: on a shared
 // machine the wall time also counts other people's work.
 PetscErrorCode CpuSeconds(MPI_Comm comm, double *all)

@@ -32,6 +32,11 @@ PetscErrorCode ColumnCollapseImpl::CompleteSummary(double t_end)
   j["relax_time"] = reuse ? 0.0 : r.relax_time, j["rest_time"] = r.rest_time, j["at_rest"] = r.at_rest, j["collapse_time"] = t_end, j["steps"] = r.steps, j["collapse_steps"] = r.collapse_steps;
   j["wall_seconds"] = r.wall_seconds;
   {
+    r.cost_collapse.grains = r.n_particles;
+    auto cost = [](const CollapsePhaseCost &c) { return json{{"wall_seconds", c.wall}, {"cpu_seconds", c.cpu}, {"steps", c.steps}, {"grains", c.grains}}; };
+    j["phases"] = {{"setup", cost(r.cost_setup)}, {"fill", cost(r.cost_fill)}, {"relax", cost(r.cost_relax)}, {"collapse", cost(r.cost_collapse)}};
+  }
+  {
     double cpu;
     PetscCall(CpuSeconds(comm, &cpu));
     j["cpu_seconds"] = cpu;

@@ -131,6 +131,8 @@ PetscErrorCode ColumnCollapse::SetUp()
   ColumnCollapseImpl &s = *impl_;
   PetscFunctionBegin;
   if (s.set_up) PetscFunctionReturn(0);
+  ColumnCollapseImpl::PhaseMark m;
+  PetscCall(s.Mark(&m));
   PetscCallMPI(MPI_Comm_rank(s.comm, &s.rank));
   PetscCallMPI(MPI_Comm_size(s.comm, &s.size));
   PetscCall(s.AddBoxAndGrains());
@@ -147,6 +149,8 @@ PetscErrorCode ColumnCollapse::SetUp()
   PetscCall(CatchInterruptSignals());
   s.sim.SetFinalTime(s.t_packing); // each phase sets its own end
   PetscCall(s.sim.SetUp());
+  PetscCall(s.AddCost(m, &s.r.cost_setup));
+  s.r.cost_setup.steps = 0; // a restart's step index is not set-up work
   s.set_up = true;
   PetscFunctionReturn(0);
 }
