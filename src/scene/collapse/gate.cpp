@@ -37,7 +37,7 @@ PetscErrorCode ColumnCollapse::Relax()
   PetscCall(s.sim.Run());
   s.sim.SetStepHook(nullptr);
   s.r.wall_seconds += s.sim.WallSeconds();
-  s.r.relax_time = s.sim.Time() - t0;
+  s.r.relax_time = s.o.relax_speed > 0 ? s.sim.Time() - t0 : s.o.relax; // a full relax is -collapse_relax to the digit, as fill_time has always counted it
   PetscCall(s.AddCost(m, &s.r.cost_relax));
   s.r.cost_relax.grains = (PetscInt)s.parts.size();
   if (s.sim.Interrupted()) PetscCall(s.Stop("relax"));
