@@ -107,11 +107,13 @@ with tempfile.TemporaryDirectory() as d:
     rc, out = run(ex5, SCENE + ["-collapse_packing", pk_rs, "-collapse_relax_speed", 0.002, "-collapse_speed", sp, "-summary", os.path.join(d, "rs.json"),
                                 "-output_file", os.path.join(d, "rs.h5")])
     s5 = json.load(open(os.path.join(d, "rs.json")))
-    relax = [float(l.split(",")[2]) for l in open(sp).read().split("\n")[1:] if l and l.split(",")[1] == "relax"]
+    rows = [l.split(",") for l in open(sp).read().split("\n")[1:] if l and l.split(",")[1] == "relax"]
+    t_end = float(rows[-1][0])  # times are after the gate; the relax began relax_time before its last sample
+    eligible = [float(v) for t, _, v in rows if float(t) >= t_end - s5["relax_time"] + 0.05 - 1e-9]  # past -collapse_fill_min_interval
     check("relax speed: said at rest", "relax: at rest after" in out, out[-300:])
     check("relax speed: ended between 0.05 s and 0.2 s", 0.05 <= s5["relax_time"] < 0.2 - 1e-9, f"{s5['relax_time']:.4f} s")
-    check("relax speed: the last relax sample under 0.002 m/s, the one before not", relax[-1] < 0.002 and (len(relax) < 2 or relax[-2] >= 0.002 or s5["relax_time"] < 0.05 + 0.004 + 1e-9),
-          f"{relax[-3:]}")
+    check("relax speed: it ended at the first eligible sample under 0.002 m/s", eligible[-1] < 0.002 and all(v >= 0.002 for v in eligible[:-1]),
+          f"{eligible[-4:]}")
     check("relax speed: the same fill", s5["fill_packs"] == s1["fill_packs"] and abs(s5["fill_time"] - s1["fill_time"]) < 1e-9 and abs(s1["relax_time"] - 0.2) < 1e-9,
           f"{s5['fill_packs']} vs {s1['fill_packs']} packs, fill {s5['fill_time']:.6f} vs {s1['fill_time']:.6f} s, full relax {s1['relax_time']:.6f} s")
     rc, out = run(ex5, SCENE + ["-collapse_relax_speed", -1, "-collapse_packing", os.path.join(d, "never.h5")], check=False)
