@@ -35,6 +35,7 @@ struct CollapseOptions {
   double   relax_speed = 0; // -collapse_relax_speed: the relax ends once the mean speed is under it (m/s; 0: it lasts -collapse_relax)
   double   fill_speed = 0.05, fill_interval = 1.0, fill_min_interval = 0.05;
   PetscInt fill_max_packs = 1000, pack = 0;
+  bool     fill_ballistic = false; // -collapse_fill_ballistic: a pack's fall through the empty box in closed form
   double   wall_limit = -1; // the fill stops at the first pack boundary past it (s of wall time; < 0 never)
   double   rest_speed = 0.005, rest_window = 0.1, rest_min_time = 0.2;
   PetscInt sample = 100; // steps between speed samples
@@ -68,6 +69,7 @@ struct CollapseResults {
   // Each phase's cost ("phases" in the summary); the fill's adds the runs a fill state continued.
   CollapsePhaseCost cost_setup, cost_fill, cost_relax, cost_collapse;
   double      gate_time = 0, fill_time = 0, rest_time = -1, collapse_time = 0; // rest and collapse times after the gate (s)
+  double      solid_fraction = 0; // the column's grains (voids filled) over L_i x D x H_i
   double      mass_initial = 0, mass_final = 0, wall_seconds = 0, mean_diameter = 0, profile_bin = 0;
   double      fabric_initial[9] = {0}, fabric_final[9] = {0};     // fabric tensors of the major axes
   std::vector<std::array<double, 3>> dirs_initial, dirs_final;   // the major axes themselves

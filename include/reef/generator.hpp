@@ -25,6 +25,12 @@ public:
   {
     for (int a = 0; a < 3; ++a) lo_[a] = lo[a], hi_[a] = hi[a];
   }
+  void SetVelocity(const double v[3])
+  {
+    for (int a = 0; a < 3; ++a) v0_[a] = v[a];
+  }
+  void     Velocity(double v[3]) const { for (int a = 0; a < 3; ++a) v[a] = v0_[a]; } // -generator_velocity
+  void     Region(double lo[3], double hi[3]) const { for (int a = 0; a < 3; ++a) lo[a] = lo_[a], hi[a] = hi_[a]; }
   void     SetSeed(PetscInt seed) { seed_ = seed; }
   PetscInt Seed() const { return seed_; } // -generator_seed
   // Particles the last Generate() of the insert generator made (it may make fewer than Count()).

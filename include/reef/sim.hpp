@@ -119,6 +119,9 @@ public:
   double Dt() const;
   PetscInt StepsToRun() const;
   double CriticalTimeStep() const;
+  // Gravity (m/s^2, after SetFromOptions) and the integrator's local damping (0 without one).
+  void   Gravity(double g[3]) const;
+  double LocalDamping() const;
   const ShapeLibrary &Shapes() const;
   const Material &Mat() const;  // the default material (-material_*)
   // The material of template s (after SetUp; before it, the default one).

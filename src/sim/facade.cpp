@@ -20,6 +20,8 @@ MPI_Comm Sim::Comm() const { return impl_->Comm(); }
 double Sim::Time() const { return impl_->Time(); }
 PetscInt Sim::StepIndex() const { return impl_->StepIndex(); }
 double Sim::Dt() const { return impl_->Dt(); }
+void   Sim::Gravity(double g[3]) const { impl_->Gravity(g); }
+double Sim::LocalDamping() const { return impl_->LocalDamping(); }
 PetscInt Sim::StepsToRun() const { return impl_->StepsToRun(); }
 double Sim::CriticalTimeStep() const { return impl_->CriticalTimeStep(); }
 const ShapeLibrary &Sim::Shapes() const { return impl_->Shapes(); }

@@ -226,6 +226,8 @@ PetscErrorCode SimImpl::AddParticles(const std::vector<ParticleRecord> &parts)
   PetscFunctionReturn(0);
 }
 
+double SimImpl::LocalDamping() const { return integ_ ? integ_->LocalDamping() : 0.0; }
+
 // -steps counts steps from now (after a restart: beyond the checkpoint);
 // -t_final is an absolute time; with both, the run ends at whichever comes first.
 PetscInt SimImpl::StepsToRun() const

@@ -34,6 +34,8 @@ public:
   double           Dt() const { return dt_; }
   PetscInt         StepsToRun() const;
   double           CriticalTimeStep() const { return dt_crit_; }
+  void             Gravity(double g[3]) const { for (int k = 0; k < 3; ++k) g[k] = gravity_[k]; }
+  double           LocalDamping() const;
   const ShapeLibrary &Shapes() const { return lib_; }
   const Material  &Mat() const { return mat_; } // the default material (-material_*)
   const Material  &ShapeMaterial(PetscInt s) const { return (size_t)s < tmat_.size() ? mats_[tmat_[s]] : mat_; }

@@ -39,6 +39,8 @@ struct ColumnCollapseImpl {
   std::string  fill_json;  // FILE.fill.json of -collapse_packing FILE ("" without one)
   json         fill_state; // as read from it
   std::unique_ptr<Generator>  gen;
+  double                      fill_lo[3], fill_hi[3], fill_v0[3]; // the generator's own region and initial velocity
+  double                      drop = 0, drop_speed = 0;            // the last pack's closed-form fall (m, m/s)
   std::vector<ParticleRecord> parts;
   PetscInt                    step_gate = 0, removed0 = 0;
   std::vector<double>         h0;
@@ -52,6 +54,7 @@ struct ColumnCollapseImpl {
   void           FillNote(bool saved);
   PetscErrorCode SaveFill();
   PetscErrorCode FillPack(bool *done);
+  PetscErrorCode GeneratePack();
   PetscErrorCode WallLimitReached();
   PetscErrorCode WritePacking();
   PetscErrorCode Stop(const char *phase);

@@ -74,9 +74,18 @@ PetscErrorCode ColumnCollapseImpl::CreateGenerator()
   // Default pack: bounding spheres filling a quarter of the insertion layer.
   gen->SetCount(c->pack > 0 ? c->pack : std::max<PetscInt>(1, (PetscInt)(0.25 * c->L * c->D * c->insert_thickness / vmean)));
   PetscCall(GeneratorSetFromOptions(*gen));
+  gen->Region(fill_lo, fill_hi), gen->Velocity(fill_v0);
+  if (c->fill_ballistic) {
+    double g[3];
+    sim.Gravity(g);
+    PetscCheck(g[0] == 0 && g[1] == 0 && g[2] < 0, comm, PETSC_ERR_ARG_INCOMP, "-collapse_fill_ballistic needs gravity along -z (-gravity 0,0,-g), got -gravity %g,%g,%g", g[0], g[1], g[2]);
+    PetscCheck(fill_v0[0] == 0 && fill_v0[1] == 0 && fill_v0[2] <= 0, comm, PETSC_ERR_ARG_INCOMP,
+               "-collapse_fill_ballistic needs the packs' initial velocity along -z or zero (-generator_velocity 0,0,-v), got %g,%g,%g", fill_v0[0], fill_v0[1], fill_v0[2]);
+  }
   if (resume) PetscCall(CheckFillOptions(comm, fill_json, fill_state.value("options", json::object()), FillOptions(*c, *gen))); // before any pack
-  PetscCall(PetscPrintf(comm, "fill: packs of up to %" PetscInt_FMT " grains into [0, %g] x [0, %g] x [%g, %g] m until the surface passes H_i = %g m\n", gen->Count(), c->L, c->D, glo[2],
-                        ghi[2], c->H));
+  PetscCall(PetscPrintf(comm, "fill: packs of up to %" PetscInt_FMT " grains into [%g, %g] x [%g, %g] x [%g, %g] m until the surface passes H_i = %g m%s\n", gen->Count(), fill_lo[0], fill_hi[0],
+                        fill_lo[1], fill_hi[1], fill_lo[2], fill_hi[2], c->H,
+                        c->fill_ballistic ? "; each pack's fall through the empty box is taken in closed form (-collapse_fill_ballistic)" : ""));
   PetscFunctionReturn(0);
 }
 
@@ -131,6 +140,36 @@ PetscErrorCode ColumnCollapseImpl::SaveFill()
   PetscFunctionReturn(0);
 }
 
+// The next pack. With -collapse_fill_ballistic it is drawn as in the insertion layer, then
+// moved down rigidly to one bounding radius above the highest grain with the speed of that
+// fall: the grains of a pack fall together and touch nothing on the way (bounding spheres
+// apart, the lateral walls vertical), so their free fall is exact in closed form
+// (x = x0 + v0 t + a t^2 / 2 with a = (1 - local damping) g, which Cundall's damping leaves
+// of gravity on a grain falling freely); only the steps through empty space are skipped.
+PetscErrorCode ColumnCollapseImpl::GeneratePack()
+{
+  PetscFunctionBegin;
+  drop = 0, drop_speed = -fill_v0[2];
+  double top = 0; // the floor
+  for (auto &p : parts) top = std::max(top, p.x[2] + sim.Shapes()[p.shape].bounding_radius);
+  const double dz = fill_lo[2] - (top + sim.Shapes().MaxBoundingRadius());
+  if (!o.fill_ballistic || dz <= 0) {
+    PetscCall(gen->Generate(sim));
+    PetscFunctionReturn(0);
+  }
+  double g[3], lo[3], hi[3], v[3] = {0, 0, 0};
+  sim.Gravity(g);
+  const double a = (1 - sim.LocalDamping()) * -g[2];
+  for (int k = 0; k < 3; ++k) lo[k] = fill_lo[k], hi[k] = fill_hi[k];
+  lo[2] -= dz, hi[2] -= dz;
+  v[2] = -std::sqrt(fill_v0[2] * fill_v0[2] + 2 * a * dz);
+  gen->SetRegion(lo, hi), gen->SetVelocity(v);
+  PetscCall(gen->Generate(sim));
+  gen->SetRegion(fill_lo, fill_hi), gen->SetVelocity(fill_v0); // the generator's own, for the next pack
+  drop = dz, drop_speed = -v[2];
+  PetscFunctionReturn(0);
+}
+
 // One pack, inserted and settled; *done once the lowest surface passes H_i.
 PetscErrorCode ColumnCollapseImpl::FillPack(bool *done)
 {
@@ -140,7 +179,7 @@ PetscErrorCode ColumnCollapseImpl::FillPack(bool *done)
   PetscCheck(r.fill_packs < c->fill_max_packs, comm, PETSC_ERR_NOT_CONVERGED, "The fill did not reach -collapse_height %g m in %" PetscInt_FMT " packs (-collapse_fill_max_packs)", c->H,
              c->fill_max_packs);
   const int64_t gid0 = parts.empty() ? 0 : parts.back().gid + 1; // the pack's grains come after every grain there
-  PetscCall(gen->Generate(sim));
+  PetscCall(GeneratePack());
   ++r.fill_packs;
   const double t_pack = sim.Time();
   double       v_pack = 0;
@@ -173,8 +212,10 @@ PetscErrorCode ColumnCollapseImpl::FillPack(bool *done)
     top[ix + nbx * iy] = std::max(top[ix + nbx * iy], p.x[2] + lib[p.shape].bounding_radius);
   }
   const double surface = *std::min_element(top.begin(), top.end());
-  PetscCall(PetscPrintf(comm, "fill: pack %" PetscInt_FMT " +%" PetscInt_FMT " grains (%zu in all), t %.3f s, mean speed %.3g m/s (pack %.3g m/s), lowest surface %.4f m\n", r.fill_packs,
-                        gen->Placed(), parts.size(), sim.Time(), r.history.empty() ? 0.0 : r.history.back()[2], v_pack, surface));
+  char fell[96] = "";
+  if (drop > 0) PetscCall(PetscSNPrintf(fell, sizeof(fell), ", fell %.3f m in closed form to %.2f m/s", drop, drop_speed));
+  PetscCall(PetscPrintf(comm, "fill: pack %" PetscInt_FMT " +%" PetscInt_FMT " grains (%zu in all), t %.3f s, mean speed %.3g m/s (pack %.3g m/s), lowest surface %.4f m%s\n", r.fill_packs,
+                        gen->Placed(), parts.size(), sim.Time(), r.history.empty() ? 0.0 : r.history.back()[2], v_pack, surface, fell));
   *done = surface >= c->H + sc.rmax;
   PetscFunctionReturn(0);
 }

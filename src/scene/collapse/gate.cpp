@@ -149,6 +149,11 @@ PetscErrorCode ColumnCollapse::OpenGate()
   r.has_fabric      = CollapseFabric(s.sim, s.sc, s.parts, r.fabric_initial, &r.dirs_initial);
   s.h0              = CollapseProfile(s.sim, s.sc, s.parts, xmax);
   r.initial         = CollapseMeasure(s.sc, s.h0);
+  {
+    double v = 0;
+    for (auto &p : s.parts) v += s.sim.Shapes()[p.shape].apparent_volume;
+    r.solid_fraction = r.initial.H_f > 0 ? v / (s.o.L * s.o.D * r.initial.H_f) : 0;
+  }
   PetscCall(s.sim.RemoveWallPlane("xmax"));
   PetscCall(PetscPrintf(s.comm, "collapse: gate x = %g m opened at t = %.4f s; column %zu grains, surface %.4f m; floor to x = %g m, at most %g s\n", s.o.L, r.gate_time, s.parts.size(),
                         r.initial.H_f, xmax, s.o.t_collapse));

@@ -19,7 +19,7 @@ PetscErrorCode ReadString(PetscOptionItems *PetscOptionsObject, const char name[
 
 PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
 {
-  PetscBool set, contacts = c->contacts ? PETSC_TRUE : PETSC_FALSE;
+  PetscBool set, contacts = c->contacts ? PETSC_TRUE : PETSC_FALSE, ballistic = c->fill_ballistic ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionBegin;
   PetscOptionsBegin(comm, NULL, "Column collapse options", "ex5");
   PetscCall(PetscOptionsReal("-collapse_length", "Column length L_i along x (m)", "ex5", c->L, &c->L, NULL));
@@ -39,6 +39,9 @@ PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
   PetscCall(PetscOptionsReal("-collapse_fill_speed", "Mean speed under which a pack has settled and the next is inserted (m/s)", "ex5", c->fill_speed, &c->fill_speed, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_interval", "Longest time between two packs (s)", "ex5", c->fill_interval, &c->fill_interval, NULL));
   PetscCall(PetscOptionsReal("-collapse_fill_min_interval", "Shortest time between two packs (s)", "ex5", c->fill_min_interval, &c->fill_min_interval, NULL));
+  PetscCall(PetscOptionsBool("-collapse_fill_ballistic",
+                             "Each pack's free fall through the empty box above the grains in one closed-form move, to one bounding radius above them, at the speed the fall gives",
+                             "ex5", ballistic, &ballistic, NULL));
   PetscCall(PetscOptionsInt("-collapse_fill_max_packs", "Packs inserted at most before the fill is declared a failure", "ex5", c->fill_max_packs, &c->fill_max_packs, NULL));
   PetscCall(PetscOptionsReal("-collapse_wall_limit", "Stop the fill at the first pack boundary after this many seconds of wall time, to continue on the next run from FILE.fill.json (needs -collapse_packing; < 0: never)", "ex5", c->wall_limit, &c->wall_limit, NULL));
   PetscCall(PetscOptionsInt("-collapse_sample_interval", "Steps between two samples of the mean speed", "ex5", c->sample, &c->sample, NULL));
@@ -56,7 +59,8 @@ PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
   PetscCall(ReadString(PetscOptionsObject, "-collapse_speed", "CSV of the mean speed history t,phase,speed", &c->speed));
   PetscCall(PetscOptionsBool("-collapse_contacts", "Write the final contact network into the HDF5 output (-output_file)", "ex5", contacts, &contacts, NULL));
   PetscOptionsEnd();
-  c->contacts = contacts;
+  c->contacts       = contacts;
+  c->fill_ballistic = ballistic;
   PetscFunctionReturn(0);
 }
 

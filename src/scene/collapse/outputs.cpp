@@ -27,6 +27,7 @@ PetscErrorCode ColumnCollapseImpl::CompleteSummary(double t_end)
   r.steps = sim.StepIndex(), r.collapse_steps = sim.StepIndex() - step_gate;
   r.fill_time = reuse ? 0.0 : r.gate_time - t0_fill - r.relax_time;
   j["n_particles"] = r.n_particles, j["n_initial"] = r.n_initial, j["initial_height"] = m0.H_f, j["target_height"] = c->H, j["initial_length"] = c->L, j["depth"] = c->D;
+  j["solid_fraction"] = r.solid_fraction;
   j["final_height"] = m.H_f, j["runout_length"] = m.L_f, j["runout_ratio"] = (m.L_f - c->L) / c->L;
   j["repose_angle"] = m.theta, j["repose_fit_r2"] = m.r2, j["repose_fit_bins"] = m.fit_points, j["crest_x"] = m.x_crest;
   j["relax_time"] = reuse ? 0.0 : r.relax_time, j["rest_time"] = r.rest_time, j["at_rest"] = r.at_rest, j["collapse_time"] = t_end, j["steps"] = r.steps, j["collapse_steps"] = r.collapse_steps;

@@ -153,6 +153,7 @@ json FillOptions(const CollapseOptions &c, const Generator &gen)
   o["-collapse_box_height"]        = c.box_height;
   o["-collapse_insert_thickness"]  = c.insert_thickness;
   o["-generator_seed"]             = gen.Seed();
+  o["-collapse_fill_ballistic"]    = c.fill_ballistic ? 1.0 : 0.0;
   return o;
 }
 
