@@ -20,10 +20,10 @@ for k in $seeds; do
     rm -f "$n-packing.h5"*
     # shellcheck disable=SC2086
     nice "$b/bin/ex5" -options_file "$opts" -shape_library "$lib" -generator_seed "$k" -collapse_fill_ballistic "$f" \
-      -collapse_packing "$n-packing.h5" -summary "$n.json.part" ${EXTRA:-} > "$n.log" 2>&1 && mv "$n.json.part" "$n.json" &
+      -collapse_packing "$n-packing.h5" -output_file "$n.h5" -summary "$n.json.part" ${EXTRA:-} > "$n.log" 2>&1 && mv "$n.json.part" "$n.json" &
   done
   wait
-  rm -f "$out"/s"$k"-b?-packing.h5
+  rm -f "$out"/s"$k"-b?-packing.h5 "$out"/s"$k"-b?.h5 "$out"/s"$k"-b?.xmf
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/python3 - "$out" $seeds <<'PY'
