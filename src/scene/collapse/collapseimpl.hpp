@@ -82,6 +82,7 @@ CollapseMeasures CollapseMeasure(const CollapseGrains &sc, const std::vector<dou
 bool             CollapseFabric(const Sim &sim, const CollapseGrains &sc, const std::vector<ParticleRecord> &parts, double F[9], std::vector<std::array<double, 3>> *dirs);
 std::string      GrainsCsv(const Sim &sim, const std::vector<ParticleRecord> &parts);
 PetscErrorCode   WriteContacts(Sim &sim, const std::vector<ParticleRecord> &parts, PetscInt *npairs, PetscInt *nwall);
+PetscErrorCode   WriteFabric(Sim &sim, const CollapseResults &r);
 PetscErrorCode   CpuSeconds(MPI_Comm comm, double *all);
 
 // packing.cpp

@@ -208,6 +208,7 @@ PetscErrorCode ColumnCollapse::Measure()
   if (s.o.contacts) {
     PetscCall(s.sim.WriteSnapshot());
     PetscCall(WriteContacts(s.sim, s.parts, &r.contact_pairs, &r.wall_contacts));
+    if (r.has_fabric) PetscCall(WriteFabric(s.sim, r)); // grains with a major axis (spheres have none)
   }
   const CollapseMeasures &m = r.final;
   PetscCall(PetscPrintf(s.comm,

@@ -1,6 +1,6 @@
 // The column collapse's measures: mean speed, mass, the free-surface profile and its
 // measures (height, toe, flank fit), the fabric of the major axes, the grains' CSV
-// for the pictures, and the final contact network.
+// for the pictures, the final contact network and the major axes.
 #include "collapseimpl.hpp"
 
 #include <reef/private/rigid.hpp>
@@ -177,6 +177,33 @@ PetscErrorCode WriteContacts(Sim &sim, const std::vector<ParticleRecord> &parts,
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/contacts_final", "wall_contacts", PETSC_INT, nwall));
   const double t = sim.Time();
   PetscCall(PetscViewerHDF5WriteAttribute(v, "/contacts_final", "time", PETSC_REAL, &t));
+  PetscCall(PetscViewerHDF5PopGroup(v));
+  PetscCall(PetscViewerDestroy(&v));
+  PetscFunctionReturn(0);
+}
+
+// The major axes at the gate's opening and at the end (the rows of -collapse_plot's
+// PREFIX_fabric.csv, grains in gid order) as /fabric/initial_axes and /fabric/final_axes.
+PetscErrorCode WriteFabric(Sim &sim, const CollapseResults &r)
+{
+  PetscViewer v;
+  PetscFunctionBegin;
+  auto flat = [](const std::vector<std::array<double, 3>> &d) {
+    std::vector<double> a;
+    a.reserve(3 * d.size());
+    for (auto &e : d) a.insert(a.end(), e.begin(), e.end());
+    return a;
+  };
+  const PetscInt n0 = (PetscInt)r.dirs_initial.size(), n1 = (PetscInt)r.dirs_final.size(); // the same on every rank (gathered grains)
+  PetscCall(PetscViewerHDF5Open(sim.Comm(), sim.OutputFile().c_str(), FILE_MODE_APPEND, &v));
+  PetscCall(PetscViewerHDF5PushGroup(v, "/fabric"));
+  if (n0) PetscCall(WriteTable(sim.Comm(), v, "initial_axes", 3, flat(r.dirs_initial)));
+  if (n1) PetscCall(WriteTable(sim.Comm(), v, "final_axes", 3, flat(r.dirs_final)));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/fabric", "initial_grains", PETSC_INT, &n0));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/fabric", "final_grains", PETSC_INT, &n1));
+  const double tg = r.gate_time, t = sim.Time();
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/fabric", "initial_time", PETSC_REAL, &tg));
+  PetscCall(PetscViewerHDF5WriteAttribute(v, "/fabric", "final_time", PETSC_REAL, &t));
   PetscCall(PetscViewerHDF5PopGroup(v));
   PetscCall(PetscViewerDestroy(&v));
   PetscFunctionReturn(0);

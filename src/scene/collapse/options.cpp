@@ -57,7 +57,7 @@ PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
   PetscCall(ReadString(PetscOptionsObject, "-collapse_profile", "CSV of the profile t,x,h", &c->profile));
   PetscCall(ReadString(PetscOptionsObject, "-collapse_plot", "Prefix of the PNG pictures", &c->plot));
   PetscCall(ReadString(PetscOptionsObject, "-collapse_speed", "CSV of the mean speed history t,phase,speed", &c->speed));
-  PetscCall(PetscOptionsBool("-collapse_contacts", "Write the final contact network into the HDF5 output (-output_file)", "ex5", contacts, &contacts, NULL));
+  PetscCall(PetscOptionsBool("-collapse_contacts", "Write the final contact network (/contacts_final) and the grains' major axes (/fabric) into the HDF5 output (-output_file)", "ex5", contacts, &contacts, NULL));
   PetscOptionsEnd();
   c->contacts       = contacts;
   c->fill_ballistic = ballistic;
