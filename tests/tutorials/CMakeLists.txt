@@ -55,6 +55,8 @@ reef_pytest(ct_to_dem check_ct_to_dem.py $<TARGET_FILE:ex4> $<TARGET_FILE:ex1> $
 reef_pytest(ex5_tiny_collapse check_collapse.py $<TARGET_FILE:ex5>)
 set_tests_properties(ex5_tiny_collapse PROPERTIES PROCESSORS 2)
 reef_pytest(ex5_fill_ballistic check_fill_ballistic.py $<TARGET_FILE:ex5>)
+# The paper's Figs. 25-27 (scripts/plot_paper_figures.py, docs/paper-figures.md) from a tiny column of LS ellipsoids.
+reef_pytest(ex5_paper_figures check_paper_figures.py $<TARGET_FILE:ex5> ${PROJECT_SOURCE_DIR}/scripts/plot_paper_figures.py)
 # The demo's collapse (scripts/demo) with grains of a small CT library made by reef-ctgen and reef-ct.
 if(TARGET reef-ct AND TARGET reef-ctgen)
   reef_pytest(ex5_library_collapse check_collapse_library.py $<TARGET_FILE_DIR:ex5> ${PROJECT_SOURCE_DIR})
@@ -85,7 +87,7 @@ endforeach()
 reef_labels(LABELS physics TESTS ${_physics})
 reef_labels(LABELS unit TESTS drivers_objects bad_input bad_input_setup faults_signals_restart ex3_wall_removal ex3_viewer_surfaces
   ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk
-  calibrate_fit_standin calibrate_fit_standin_two calibrate_fit_bad_input calibrate_fit_tiny_collapse)
+  calibrate_fit_standin calibrate_fit_standin_two calibrate_fit_bad_input calibrate_fit_tiny_collapse ex5_paper_figures)
 foreach(t IN LISTS _all)
   get_property(_p TEST ${t} PROPERTY PROCESSORS)
   if(_p GREATER 1)
