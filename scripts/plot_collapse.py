@@ -110,7 +110,7 @@ def main(prefix):
             ax = fig.add_subplot(1, 2, k + 1, projection="polar")
             ax.hist(az, bins=36, color="tab:blue", alpha=0.7)
             el = np.degrees(np.arcsin(np.clip(np.abs(d[:, 2]), 0, 1)))
-            ax.set_title(f"{phase}: azimuth of major axes\nmean elevation {el.mean():.1f}° (random: 30°)", fontsize=8)
+            ax.set_title(f"{phase}: azimuth of major axes\nmean elevation {el.mean():.1f}° (random: 32.7°)", fontsize=8)
         fig.tight_layout()
         fig.savefig(prefix + "_fabric.png", dpi=120)
         plt.close(fig)
