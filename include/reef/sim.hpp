@@ -144,6 +144,10 @@ public:
   void RequestStop();
   // Sets velocities of one particle (by global id) on its owner; no-op elsewhere. It wakes it.
   PetscErrorCode SetParticleVelocity(int64_t gid, const double v[3], const double w[3]);
+  // Wakes every sleeping grain (-sleep_velocity; collective, *n gets how many slept): the next
+  // step recomputes all their pairs. A driver calls it where the scene changes under grains
+  // that may sleep (a wall removed, a phase that must start from every grain's own forces).
+  PetscErrorCode WakeAll(PetscInt *n = nullptr);
   // Drivers may let dt default to this fraction of the critical time step (else -dt is required).
   void SetDefaultTimeStepFraction(double f);
   // Drivers may give a default run length (overridden by -steps / -t_final).

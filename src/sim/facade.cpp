@@ -38,6 +38,7 @@ PetscErrorCode Sim::Contacts(std::vector<PairReport> &pairs) { return impl_->Con
 void Sim::SetRecordContacts(bool on) {  impl_->SetRecordContacts(on); }
 void Sim::RequestStop() {  impl_->RequestStop(); }
 PetscErrorCode Sim::SetParticleVelocity(int64_t gid, const double v[3], const double w[3]) { return impl_->SetParticleVelocity(gid, v, w); }
+PetscErrorCode Sim::WakeAll(PetscInt *n) { return impl_->WakeAll(n); }
 void Sim::SetDefaultTimeStepFraction(double f) {  impl_->SetDefaultTimeStepFraction(f); }
 void Sim::SetDefaultSteps(PetscInt n) {  impl_->SetDefaultSteps(n); }
 void Sim::SetStepHook(std::function<PetscErrorCode(Sim &)> hook) {  impl_->SetStepHook(std::move(hook)); }

@@ -711,6 +711,21 @@ PetscErrorCode SimImpl::SetParticleVelocity(int64_t gid, const double v[3], cons
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode SimImpl::WakeAll(PetscInt *n)
+{
+  PetscInt asleep = 0;
+  PetscFunctionBegin;
+  if (n) *n = 0;
+  if (!sleep_.On() || !setup_) PetscFunctionReturn(0);
+  if (!held_) PetscCall(GetFields());
+  for (PetscInt i = 0; i < n_owned_ + n_ghost_; ++i) {
+    if (i < n_owned_ && sleep_.Asleep(fl_.calm[i])) ++asleep;
+    fl_.calm[i] = 0;
+  }
+  if (n) PetscCallMPI(MPI_Allreduce(&asleep, n, 1, MPIU_INT, MPI_SUM, comm_));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode SimImpl::View(PetscViewer v) const
 {
   PetscFunctionBegin;

@@ -55,6 +55,7 @@ reef_pytest(ct_to_dem check_ct_to_dem.py $<TARGET_FILE:ex4> $<TARGET_FILE:ex1> $
 reef_pytest(ex5_tiny_collapse check_collapse.py $<TARGET_FILE:ex5>)
 set_tests_properties(ex5_tiny_collapse PROPERTIES PROCESSORS 2)
 reef_pytest(ex5_fill_ballistic check_fill_ballistic.py $<TARGET_FILE:ex5>)
+reef_pytest(ex5_collapse_sleep check_collapse_sleep.py $<TARGET_FILE:ex5>)
 # The paper's Figs. 25-27 (scripts/plot_paper_figures.py, docs/paper-figures.md) from a tiny column of LS ellipsoids.
 reef_pytest(ex5_paper_figures check_paper_figures.py $<TARGET_FILE:ex5> ${PROJECT_SOURCE_DIR}/scripts/plot_paper_figures.py)
 # The demo's collapse (scripts/demo) with grains of a small CT library made by reef-ctgen and reef-ct.
@@ -94,5 +95,5 @@ foreach(t IN LISTS _all)
     reef_labels(LABELS mpi TESTS ${t})
   endif()
 endforeach()
-reef_labels(LABELS slow TESTS bad_input_setup ex5_tiny_collapse ex5_fill_ballistic ex5_library_collapse ex3_sleep calibrate_fit_tiny_collapse)
+reef_labels(LABELS slow TESTS bad_input_setup ex5_tiny_collapse ex5_fill_ballistic ex5_collapse_sleep ex5_library_collapse ex3_sleep calibrate_fit_tiny_collapse)
 reef_check_labels()

@@ -50,6 +50,7 @@ public:
   void             SetRecordContacts(bool on) { record_contacts_ = on; }
   void             RequestStop() { stop_ = true; }
   PetscErrorCode   SetParticleVelocity(int64_t gid, const double v[3], const double w[3]);
+  PetscErrorCode   WakeAll(PetscInt *n);
   void SetDefaultTimeStepFraction(double f) { default_dt_fraction_ = f; }
   void SetDefaultSteps(PetscInt n) { if (steps_ < 0 && t_final_ < 0) steps_ = n; }
   void SetStepHook(std::function<PetscErrorCode(Sim &)> hook) { hook_ = std::move(hook); }

@@ -19,6 +19,11 @@ PetscErrorCode ColumnCollapse::Relax()
   if (s.o.relax_speed > 0) PetscCall(PetscPrintf(s.comm, "relax: until the mean speed is under %g m/s, at most %g s\n", s.o.relax_speed, s.o.relax));
   else PetscCall(PetscPrintf(s.comm, "relax: %g s\n", s.o.relax));
   const double t0 = s.sim.Time();
+  {
+    PetscInt woken;
+    PetscCall(s.sim.WakeAll(&woken)); // the relax settles the whole column under the fill's load, sleepers of the fill included
+    if (woken) PetscCall(PetscPrintf(s.comm, "relax: woke the %" PetscInt_FMT " grains asleep at the end of the fill\n", woken));
+  }
   ColumnCollapseImpl::PhaseMark m;
   PetscCall(s.Mark(&m));
   // At rest: the mean speed of a sample under -collapse_relax_speed (the first samples
@@ -155,8 +160,11 @@ PetscErrorCode ColumnCollapse::OpenGate()
     r.solid_fraction = r.initial.H_f > 0 ? v / (s.o.L * s.o.D * r.initial.H_f) : 0;
   }
   PetscCall(s.sim.RemoveWallPlane("xmax"));
+  PetscInt woken;
+  PetscCall(s.sim.WakeAll(&woken)); // no grain sleeps on into the collapse with the support it had
   PetscCall(PetscPrintf(s.comm, "collapse: gate x = %g m opened at t = %.4f s; column %zu grains, surface %.4f m; floor to x = %g m, at most %g s\n", s.o.L, r.gate_time, s.parts.size(),
                         r.initial.H_f, xmax, s.o.t_collapse));
+  if (woken) PetscCall(PetscPrintf(s.comm, "collapse: woke the %" PetscInt_FMT " grains asleep at the gate\n", woken));
   r.profile_csv     = "t,x,h\n";
   double   t_run0   = MPI_Wtime(); // start of the collapse Run(), for the progress lines
   PetscInt next     = 0;
