@@ -18,6 +18,7 @@ written go to stderr, so stdout is that line alone.
 
 usage: plot_collapse_views.py RUN.h5 [--profile PROFILE.csv] [--times 0,0.2,0.4,0.6,1.0,end]
                               [--packing PACKING.h5] [--summary S.json] [--out PREFIX]
+                              [--detail K] [--renderer auto|matplotlib|pvbatch]
        RUN.h5      ex5's -output_file: its snapshots (a last one at the end of the collapse;
                    -output_interval N adds one every N steps) with the grains' surfaces
        --profile   ex5's -collapse_profile CSV (t,x,h; t after the gate); without it no
@@ -26,6 +27,7 @@ usage: plot_collapse_views.py RUN.h5 [--profile PROFILE.csv] [--times 0,0.2,0.4,
        --packing   ex5's -collapse_packing checkpoint: the exact state at the gate, for Fig. 19
                    and t = 0 where RUN.h5 has no snapshot at the gate
        --summary   ex5's -summary JSON: gate time and mean grain diameter, if RUN.h5 cannot say
+       --detail    mesh cells per mean grain diameter drawn (vertex clustering; 0: every triangle)
        --renderer  Fig. 19 by matplotlib, or by pvbatch (ParaView) when it is on PATH (auto)
 A time is drawn from the snapshot nearest to it among those nearer to it than to any other
 time asked for, and its profile from the profile time nearest to that snapshot; a time with
@@ -461,6 +463,7 @@ def draw_profile(ax, prof, pt, fit=None, label=True):
 
 
 def fig19_matplotlib(states, rgbs, geos, dmean, marks, path, plt, cmap, norm):
+    from matplotlib.ticker import MaxNLocator
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     e, a = math.radians(ELEV), math.radians(AZIM)
     eye = np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
@@ -489,7 +492,7 @@ def fig19_matplotlib(states, rgbs, geos, dmean, marks, path, plt, cmap, norm):
         ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
         ax.set_box_aspect(tuple(span / span.max()), zoom=1.05)
         ax.view_init(elev=ELEV, azim=AZIM)
-        ax.set_yticks([round(lo[1] + dmean, 3), round(hi[1] - dmean, 3)])
+        ax.yaxis.set_major_locator(MaxNLocator(2))  # the depth is short: two ticks
         ax.set_xlabel("x (m)", fontsize=7), ax.set_ylabel("y (m)", fontsize=7), ax.set_zlabel("z (m)", fontsize=7)
         ax.tick_params(labelsize=6)
         ax.set_title(f"{title}: t = {G.t:.3f} s after the gate, {G.n} grains ({G.label})", fontsize=8, y=0.97)
@@ -497,7 +500,7 @@ def fig19_matplotlib(states, rgbs, geos, dmean, marks, path, plt, cmap, norm):
     cb = fig.colorbar(sm, cax=fig.add_axes([0.935, 0.25, 0.012, 0.5]))
     cb.set_label("x at the gate (m)", fontsize=7)
     cb.ax.tick_params(labelsize=6)
-    fig.savefig(path, dpi=95)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
