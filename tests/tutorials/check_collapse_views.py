@@ -14,7 +14,6 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import tempfile
 
@@ -22,46 +21,11 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from reeftest import ENV, TINY_COLLAPSE, check, close, finish, run  # noqa: E402
+from reeftest import check, close, finish, run  # noqa: E402
+from figtest import ellipsoid_column, plot_json, png_ok  # noqa: E402
 
 ex5, script = sys.argv[1], sys.argv[2]
 TIMES = "0,0.1,0.2"  # -collapse_profile_times of both runs
-
-
-def scene():
-    """check_paper_figures.py's column: TINY_COLLAPSE with LS ellipsoids (semi-axes 2 x 1.4 x 1 mm) in 12 x 8 x 12 mm."""
-    over = {"-collapse_length": 0.012, "-collapse_depth": 0.008, "-collapse_height": 0.012, "-collapse_runout": 0.04,
-            "-collapse_relax": 0.05, "-collapse_time": 0.5, "-collapse_pack": 30, "-collapse_profile_times": TIMES}
-    a = list(TINY_COLLAPSE)
-    out = []
-    for k in range(0, len(a), 2):
-        if a[k] in ("-shape_type", "-shape_sphere_radius"):
-            continue
-        out += [a[k], over.get(a[k], a[k + 1])]
-    return out + ["-collapse_box_height", 0.024, "-collapse_insert_thickness", 0.006,
-                  "-shape_type", "ls", "-shape_ls_from", "ellipsoid", "-shape_ls_axes", "0.002,0.0014,0.001",
-                  "-shape_ls_spacing", 0.0004, "-shape_ls_nodes", 100]
-
-
-def plot(args):
-    p = subprocess.run([sys.executable, script] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, timeout=300)
-    nums = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 and p.stdout.strip() else None
-    return p.returncode, nums, p.stderr
-
-
-def png_ok(path):
-    """A PNG of a real picture: a PNG header, some size, many colours, not one flat tone."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.image as mpimg
-    if not os.path.exists(path):
-        return False, "missing"
-    head = open(path, "rb").read(8)
-    img = mpimg.imread(path)[..., :3]
-    rgb = (img.reshape(-1, 3) * 255).astype(np.int64)
-    colours = len(np.unique((rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]))  # one integer per colour: fast
-    ok = head == b"\x89PNG\r\n\x1a\n" and os.path.getsize(path) > 10000 and img.shape[0] > 200 and img.shape[1] > 400 and colours > 50 and img.std() > 0.05
-    return ok, f"{os.path.getsize(path)} B, {img.shape[1]}x{img.shape[0]}, {colours} colours, sd {img.std():.3f}"
 
 
 def profiles(path):
@@ -103,7 +67,7 @@ def copy_without(src, dst, drop_group=(), drop_in_snapshots=()):
 
 with tempfile.TemporaryDirectory() as d:
     P = lambda n: os.path.join(d, n)  # noqa: E731
-    base = scene()
+    base = ellipsoid_column(TIMES)
     # Run A fills the packing (its -output_file holds the last snapshot only); run B reuses it
     # with a snapshot every 1000 steps (0.04 s): a reused packing writes none before the gate.
     run(ex5, base + ["-collapse_packing", P("pk.h5"), "-output_file", P("a.h5"), "-collapse_profile", P("pa.csv"),
@@ -127,7 +91,7 @@ with tempfile.TemporaryDirectory() as d:
 
     # The script with the packing for t = 0: each time's view from its nearest state.
     prefix = P("v")
-    rc, nums, err = plot([P("b.h5"), "--profile", P("pb.csv"), "--packing", P("pk.h5"), "--times", "0,0.1,0.2,end",
+    rc, nums, err = plot_json(script, [P("b.h5"), "--profile", P("pb.csv"), "--packing", P("pk.h5"), "--times", "0,0.1,0.2,end",
                           "--renderer", "matplotlib", "--out", prefix])
     check("script ran", rc == 0 and nums is not None, "" if rc == 0 else err[-2000:])
     nums = nums or {}
@@ -176,7 +140,7 @@ with tempfile.TemporaryDirectory() as d:
     # Without the packing and without surfaces: t = 0 from the first snapshot after the gate,
     # grains drawn from their centres, the same counts and profile numbers.
     copy_without(P("b.h5"), P("pts.h5"), drop_group=("shapes",), drop_in_snapshots=("surface",))
-    rc, n2, err = plot([P("pts.h5"), "--profile", P("pb.csv"), "--times", "0,0.1,end", "--renderer", "matplotlib", "--out", P("pts")])
+    rc, n2, err = plot_json(script, [P("pts.h5"), "--profile", P("pb.csv"), "--times", "0,0.1,end", "--renderer", "matplotlib", "--out", P("pts")])
     check("centres only, no packing: runs with notes", rc == 0 and "no grain surfaces" in err and "no state at the gate" in err, err[-800:])
     n2 = n2 or {}
     v0 = (n2.get("views") or [{}])[0]
@@ -190,7 +154,7 @@ with tempfile.TemporaryDirectory() as d:
 
     # Run A has its last snapshot only: between the gate (the packing) and the end, the
     # profile alone; a time after the end is left out.
-    rc, n3, err = plot([P("a.h5"), "--profile", P("pa.csv"), "--packing", P("pk.h5"), "--times", "0,0.1,5,end",
+    rc, n3, err = plot_json(script, [P("a.h5"), "--profile", P("pa.csv"), "--packing", P("pk.h5"), "--times", "0,0.1,5,end",
                         "--renderer", "matplotlib", "--out", P("a")])
     check("last snapshot only: runs", rc == 0 and n3 is not None, err[-800:])
     n3 = n3 or {}
@@ -206,7 +170,7 @@ with tempfile.TemporaryDirectory() as d:
 
     # Errors: exit 2, naming the file and the ex5 option; nothing drawn.
     def fails(name, args, *words):
-        rc, _, err = plot(args + ([] if "--renderer" in args else ["--renderer", "matplotlib"]) + ["--out", P("bad")])
+        rc, _, err = plot_json(script, args + ([] if "--renderer" in args else ["--renderer", "matplotlib"]) + ["--out", P("bad")])
         check(f"{name}: exit 2 naming {', '.join(words)}", rc == 2 and all(w in err for w in words), err.strip()[-600:])
 
     fails("missing run", [P("absent.h5"), "--profile", P("pb.csv")], "absent.h5: no such file", "-output_file")

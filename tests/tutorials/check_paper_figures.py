@@ -14,7 +14,6 @@ usage: check_paper_figures.py EX5 scripts/plot_paper_figures.py
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -22,49 +21,15 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-from reeftest import ENV, TINY_COLLAPSE, check, close, finish, run  # noqa: E402
+from reeftest import check, close, finish, run  # noqa: E402
+from figtest import ellipsoid_column, plot_json, png_ok  # noqa: E402
 
 ex5, script = sys.argv[1], sys.argv[2]
 
 
-def scene():
-    """TINY_COLLAPSE with LS ellipsoids (semi-axes 2 x 1.4 x 1 mm) in a 12 x 8 x 12 mm column."""
-    over = {"-collapse_length": 0.012, "-collapse_depth": 0.008, "-collapse_height": 0.012, "-collapse_runout": 0.04,
-            "-collapse_relax": 0.05, "-collapse_time": 0.5, "-collapse_pack": 30, "-collapse_profile_times": "0"}
-    a = list(TINY_COLLAPSE)
-    out = []
-    for k in range(0, len(a), 2):
-        if a[k] in ("-shape_type", "-shape_sphere_radius"):
-            continue
-        out += [a[k], over.get(a[k], a[k + 1])]
-    return out + ["-collapse_box_height", 0.024, "-collapse_insert_thickness", 0.006,
-                  "-shape_type", "ls", "-shape_ls_from", "ellipsoid", "-shape_ls_axes", "0.002,0.0014,0.001",
-                  "-shape_ls_spacing", 0.0004, "-shape_ls_nodes", 100]
-
-
-def plot(args):
-    p = subprocess.run([sys.executable, script] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, timeout=300)
-    nums = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 and p.stdout.strip() else None
-    return p.returncode, nums, p.stderr
-
-
-def png_ok(path):
-    """A PNG of a real picture: a PNG header, some size, many colours, not one flat tone."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.image as mpimg
-    if not os.path.exists(path):
-        return False, "missing"
-    head = open(path, "rb").read(8)
-    img = mpimg.imread(path)[..., :3]
-    colours = len(np.unique((img.reshape(-1, 3) * 255).astype(int), axis=0))
-    ok = head == b"\x89PNG\r\n\x1a\n" and os.path.getsize(path) > 10000 and img.shape[0] > 200 and img.shape[1] > 400 and colours > 50 and img.std() > 0.05
-    return ok, f"{os.path.getsize(path)} B, {img.shape[1]}x{img.shape[0]}, {colours} colours, sd {img.std():.3f}"
-
-
 with tempfile.TemporaryDirectory() as d:
     h5, speed, summ, pk = (os.path.join(d, n) for n in ("run.h5", "speed.csv", "s.json", "packing.h5"))
-    run(ex5, scene() + ["-collapse_packing", pk, "-output_file", h5, "-collapse_speed", speed, "-summary", summ, "-options_left_error"])
+    run(ex5, ellipsoid_column() + ["-collapse_packing", pk, "-output_file", h5, "-collapse_speed", speed, "-summary", summ, "-options_left_error"])
     s = json.load(open(summ))
     check("a small column of ellipsoids", 20 <= s["n_particles"] <= 200 and s["lost"] == 0, f"{s['n_particles']} grains, {s['lost']} lost")
 
@@ -90,7 +55,7 @@ with tempfile.TemporaryDirectory() as d:
 
     # The script on the run: three PNGs and the numbers, against a direct computation.
     prefix = os.path.join(d, "paper")
-    rc, nums, err = plot([h5, "--speed", speed, "--out", prefix])
+    rc, nums, err = plot_json(script, [h5, "--speed", speed, "--out", prefix])
     check("script ran", rc == 0 and nums is not None, "" if rc == 0 else err[-2000:])
     nums = nums or {}
     fm = np.linalg.norm(F, axis=1)
@@ -139,7 +104,7 @@ with tempfile.TemporaryDirectory() as d:
         for k in src:
             if k != "fabric":
                 src.copy(k, dst)
-    rc, n2, err = plot([old, "--out", os.path.join(d, "old")])
+    rc, n2, err = plot_json(script, [old, "--out", os.path.join(d, "old")])
     note26 = [l for l in err.splitlines() if "no /fabric" in l]
     check("without /fabric: runs, notes Fig. 26 left out", rc == 0 and note26 and "Fig. 26 left out" in note26[0], note26[0] if note26 else err[-500:])
     check("without /fabric: no elevation, same forces, only Fig. 27", n2 is not None and "elevation_initial" not in n2
@@ -148,16 +113,16 @@ with tempfile.TemporaryDirectory() as d:
 
     # A run without the contact network (-collapse_contacts 0; snapshots only): a clear error.
     noc = os.path.join(d, "nocontacts.h5")
-    run(ex5, scene() + ["-collapse_packing", pk, "-output_file", noc, "-collapse_contacts", 0, "-output_interval", 2000, "-options_left_error"])
+    run(ex5, ellipsoid_column() + ["-collapse_packing", pk, "-output_file", noc, "-collapse_contacts", 0, "-output_interval", 2000, "-options_left_error"])
     with h5py.File(noc, "r") as f:
         check("-collapse_contacts 0 writes neither group", "contacts_final" not in f and "fabric" not in f, str(list(f.keys())))
-    rc, n3, err = plot([noc, "--out", os.path.join(d, "noc")])
+    rc, n3, err = plot_json(script, [noc, "--out", os.path.join(d, "noc")])
     check("missing /contacts_final: exit 2, names file, group and option", rc == 2 and noc in err and "/contacts_final" in err
           and "-collapse_contacts" in err and "-output_file" in err, err.strip())
     check("missing /contacts_final: nothing drawn", not any(x.startswith("noc_") for x in os.listdir(d)))
-    rc, _, err = plot([os.path.join(d, "absent.h5")])
+    rc, _, err = plot_json(script, [os.path.join(d, "absent.h5")])
     check("missing file: exit 2, names it and -output_file", rc == 2 and "absent.h5: no such file" in err and "-output_file" in err, err.strip())
-    rc, _, err = plot([h5, "--speed", os.path.join(d, "absent.csv"), "--out", os.path.join(d, "x")])
+    rc, _, err = plot_json(script, [h5, "--speed", os.path.join(d, "absent.csv"), "--out", os.path.join(d, "x")])
     check("missing speed CSV: exit 2, names it and -collapse_speed", rc == 2 and "absent.csv: no such file" in err and "-collapse_speed" in err, err.strip())
 
 finish()
