@@ -212,10 +212,15 @@ PetscErrorCode ColumnCollapseImpl::FillPack(bool *done)
     top[ix + nbx * iy] = std::max(top[ix + nbx * iy], p.x[2] + lib[p.shape].bounding_radius);
   }
   const double surface = *std::min_element(top.begin(), top.end());
-  char fell[96] = "";
+  char fell[96] = "", slept[64] = "";
   if (drop > 0) PetscCall(PetscSNPrintf(fell, sizeof(fell), ", fell %.3f m in closed form to %.2f m/s", drop, drop_speed));
-  PetscCall(PetscPrintf(comm, "fill: pack %" PetscInt_FMT " +%" PetscInt_FMT " grains (%zu in all), t %.3f s, mean speed %.3g m/s (pack %.3g m/s), lowest surface %.4f m%s\n", r.fill_packs,
-                        gen->Placed(), parts.size(), sim.Time(), r.history.empty() ? 0.0 : r.history.back()[2], v_pack, surface, fell));
+  {
+    SimStats st;
+    PetscCall(sim.Stats(&st)); // collective
+    if (st.n_asleep) PetscCall(PetscSNPrintf(slept, sizeof(slept), ", %" PetscInt_FMT " asleep", st.n_asleep));
+  }
+  PetscCall(PetscPrintf(comm, "fill: pack %" PetscInt_FMT " +%" PetscInt_FMT " grains (%zu in all), t %.3f s, mean speed %.3g m/s (pack %.3g m/s), lowest surface %.4f m%s%s\n", r.fill_packs,
+                        gen->Placed(), parts.size(), sim.Time(), r.history.empty() ? 0.0 : r.history.back()[2], v_pack, surface, fell, slept));
   *done = surface >= c->H + sc.rmax;
   PetscFunctionReturn(0);
 }
@@ -229,6 +234,14 @@ PetscErrorCode ColumnCollapseImpl::WallLimitReached()
   json j;
   j["complete"] = false, j["interrupted_phase"] = "fill", j["fill_state"] = fill_json, j["n_particles"] = (PetscInt)parts.size(), j["steps"] = sim.StepIndex(), j["time"] = sim.Time();
   j["wall_seconds"] = r.wall_seconds, j["fill_packs"] = r.fill_packs, j["packing_reused"] = false;
+  {
+    SimStats st;
+    PetscCall(sim.Stats(&st));
+    j["asleep"] = st.n_asleep, j["sleep_pairs_skipped"] = st.sleep_pairs_skipped;
+    CollapsePhaseCost c = r.cost_fill; // this fill so far, every sitting
+    PetscCall(AddCost(fill_mark, &c));
+    j["fill_cost"] = {{"wall_seconds", c.wall}, {"cpu_seconds", c.cpu}, {"steps", c.steps}};
+  }
   summary         = j;
   r.stopped_phase = "fill";
   ended           = true;
