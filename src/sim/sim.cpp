@@ -180,6 +180,15 @@ PetscErrorCode SimImpl::AddShapesFromOptions(const char prefix[], std::unique_pt
     else PetscCall(AddShapeFromOptions(prefix, NULL));
     PetscFunctionReturn(0);
   }
+  {
+    // An option file written for one grain (-shape_type ...) used with a library: say what the
+    // type does now rather than leave PETSc's "set but never used" warning to explain it.
+    char      type[64] = "";
+    PetscBool tset;
+    PetscCall(PetscOptionsGetString(NULL, prefix, "-shape_type", type, sizeof type, &tset));
+    if (tset && std::string(type) != as)
+      PetscCall(PetscPrintf(comm_, "Note: -shape_type %s is not used: the grains are the templates of -shape_library %s, built as -shape_library_as %s\n", type, file, as));
+  }
   ShapeLibraryLoadInfo info;
   const PetscInt       first = lib_.Size();
   std::string          mat;

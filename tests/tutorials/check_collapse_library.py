@@ -81,4 +81,11 @@ with tempfile.TemporaryDirectory() as d:
     check("repose angle in 15..40 deg", 15 <= s["repose_angle"] <= 40, f"{s['repose_angle']:.2f} deg")
     check("straight flank (R^2 > 0.8)", s["repose_fit_r2"] > 0.8 and s["repose_fit_bins"] >= 5, f"R^2 {s['repose_fit_r2']:.3f} over {s['repose_fit_bins']} bins")
     check("dL/L_i in 0.3..2.5", 0.3 <= s["runout_ratio"] <= 2.5, f"{s['runout_ratio']:.3f}")
+    # An option file's -shape_type beside a library: a note that says it is not used, not an
+    # unused-option failure (the run reuses the packing for a few steps).
+    rc, out = run(exe("ex5"), ["-options_file", os.path.join(opts, "quick-library.opts"), "-shape_library", lib, "-collapse_packing", pk,
+                               "-shape_type", "sphere", "-collapse_time", 0.01, "-collapse_rest_min_time", 1, "-output_file", os.path.join(d, "o.h5"),
+                               "-options_left_error"], check=False)
+    check("-shape_type beside a library: a note, not an unused option", rc == 0 and "Note: -shape_type sphere is not used: the grains are the templates of -shape_library"
+          in out and "built as -shape_library_as ls" in out, out[-400:])
 finish()
