@@ -162,8 +162,9 @@ PetscErrorCode CheckFillOptions(MPI_Comm comm, const std::string &fill_json, con
 {
   PetscFunctionBegin;
   for (auto it = now.begin(); it != now.end(); ++it) {
-    if (!stored.contains(it.key())) continue;
-    const double a = stored[it.key()].get<double>(), b = it.value().get<double>();
+    // A fill state from before an option existed was made with its default (off).
+    if (!stored.contains(it.key()) && it.key() != "-collapse_fill_ballistic") continue;
+    const double a = stored.contains(it.key()) ? stored[it.key()].get<double>() : 0.0, b = it.value().get<double>();
     PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
                "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
                "or delete %s to fill anew",
