@@ -71,6 +71,7 @@ struct ColumnCollapseImpl {
   PetscErrorCode Mark(PhaseMark *m);
   PhaseMark      fill_mark; // the start of this run's fill
   PetscErrorCode AddCost(const PhaseMark &m, CollapsePhaseCost *c);
+  PetscErrorCode FillCostSoFar(CollapsePhaseCost *c);
   std::string    SpeedCsv() const;
 };
 

@@ -115,6 +115,15 @@ void ColumnCollapseImpl::FillNote(bool saved)
                                       : "no pack boundary saved yet: the next run with -collapse_packing " + o.packing + " fills anew");
 }
 
+// What the fill has cost so far: the runs a fill state continued, and this one.
+PetscErrorCode ColumnCollapseImpl::FillCostSoFar(CollapsePhaseCost *c)
+{
+  PetscFunctionBegin;
+  *c = r.cost_fill;
+  PetscCall(AddCost(fill_mark, c));
+  PetscFunctionReturn(0);
+}
+
 // The fill state at a pack boundary (rank 0 writes the JSON; every rank the checkpoint).
 PetscErrorCode ColumnCollapseImpl::SaveFill()
 {
@@ -129,8 +138,8 @@ PetscErrorCode ColumnCollapseImpl::SaveFill()
   j["checkpoint"] = FileName(ck), j["packs"] = packs, j["generator"] = gen->State(), j["wall_seconds"] = r.wall_seconds, j["t0_fill"] = t0_fill, j["history"] = h; // beside the JSON
   j["options"]     = FillOptions(o, *gen);
   {
-    CollapsePhaseCost c = r.cost_fill; // the runs before this one, and this one so far
-    PetscCall(AddCost(fill_mark, &c));
+    CollapsePhaseCost c;
+    PetscCall(FillCostSoFar(&c));
     j["fill_cost"] = {{"wall", c.wall}, {"cpu", c.cpu}, {"steps", c.steps}};
   }
   j["n_particles"] = (PetscInt)parts.size(), j["time"] = sim.Time(), j["step"] = sim.StepIndex();
@@ -151,7 +160,8 @@ PetscErrorCode ColumnCollapseImpl::GeneratePack()
   PetscFunctionBegin;
   drop = 0, drop_speed = -fill_v0[2];
   double top = 0; // the floor
-  for (auto &p : parts) top = std::max(top, p.x[2] + sim.Shapes()[p.shape].bounding_radius);
+  if (o.fill_ballistic)
+    for (auto &p : parts) top = std::max(top, p.x[2] + sim.Shapes()[p.shape].bounding_radius);
   const double dz = fill_lo[2] - (top + sim.Shapes().MaxBoundingRadius());
   if (!o.fill_ballistic || dz <= 0) {
     PetscCall(gen->Generate(sim));
@@ -238,9 +248,9 @@ PetscErrorCode ColumnCollapseImpl::WallLimitReached()
     SimStats st;
     PetscCall(sim.Stats(&st));
     j["asleep"] = st.n_asleep, j["sleep_pairs_skipped"] = st.sleep_pairs_skipped;
-    CollapsePhaseCost c = r.cost_fill; // this fill so far, every sitting
-    PetscCall(AddCost(fill_mark, &c));
-    j["fill_cost"] = {{"wall_seconds", c.wall}, {"cpu_seconds", c.cpu}, {"steps", c.steps}};
+    CollapsePhaseCost c;
+    PetscCall(FillCostSoFar(&c));
+    j["fill_cost"] = {{"wall_seconds", c.wall}, {"cpu_seconds", c.cpu}, {"steps", c.steps}}; // the summary's phase keys
   }
   summary         = j;
   r.stopped_phase = "fill";

@@ -161,10 +161,13 @@ json FillOptions(const CollapseOptions &c, const Generator &gen)
 PetscErrorCode CheckFillOptions(MPI_Comm comm, const std::string &fill_json, const json &stored, const json &now)
 {
   PetscFunctionBegin;
+  // Options added to FillOptions after fill states were first written: a state that lacks one
+  // was made with this value (its default then); other missing keys are not compared.
+  static const json added_later = {{"-collapse_fill_ballistic", 0.0}};
   for (auto it = now.begin(); it != now.end(); ++it) {
-    // A fill state from before an option existed was made with its default (off).
-    if (!stored.contains(it.key()) && it.key() != "-collapse_fill_ballistic") continue;
-    const double a = stored.contains(it.key()) ? stored[it.key()].get<double>() : 0.0, b = it.value().get<double>();
+    const json *had = stored.contains(it.key()) ? &stored[it.key()] : added_later.contains(it.key()) ? &added_later[it.key()] : nullptr;
+    if (!had) continue;
+    const double a = had->get<double>(), b = it.value().get<double>();
     PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
                "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
                "or delete %s to fill anew",
