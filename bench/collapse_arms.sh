@@ -38,13 +38,15 @@ import json, statistics as st, sys
 out, names, seeds = sys.argv[1], sys.argv[2:4], sys.argv[4:]
 keys = [("n_initial", "grains", "{:.0f}"), ("initial_height", "H_i (m)", "{:.4f}"), ("solid_fraction", "solid fr.", "{:.3f}"),
         ("fab_z", "fabric zz", "{:.3f}"), ("repose_angle", "angle (deg)", "{:.1f}"), ("runout_ratio", "dL/L_i", "{:.2f}"),
-        ("final_height", "H_f (m)", "{:.4f}"), ("sleep_pairs_skipped", "pairs saved", "{:.3g}"),
+        ("final_height", "H_f (m)", "{:.4f}"), ("lost", "lost", "{:.0f}"), ("el0", "major axis elev. initial (deg)", "{:.1f}"),
+        ("el1", "final (deg)", "{:.1f}"), ("sleep_pairs_skipped", "pairs saved", "{:.3g}"),
         ("fill_steps", "fill steps", "{:.0f}"), ("fill_wall", "fill wall (s)", "{:.1f}"), ("wall_seconds", "run wall (s)", "{:.1f}")]
 rows = {"a": [], "b": []}
 for k in seeds:
     for arm in "ab":
         s = json.load(open(f"{out}/s{k}-{arm}.json"))
         s["fab_z"] = s.get("fabric_initial", [0, 0, 0])[2]
+        s["el0"], s["el1"] = s.get("major_axis_elevation_initial", float("nan")), s.get("major_axis_elevation_final", float("nan"))
         s["fill_steps"], s["fill_wall"] = s["phases"]["fill"]["steps"], s["phases"]["fill"]["wall_seconds"]
         rows[arm].append(s)
 print("| arm | seed | " + " | ".join(k[1] for k in keys) + " |")

@@ -7,6 +7,7 @@ defined in docs/collapse.md.\n\
                                law parameters or a smaller -dt: a calibration case; nothing else)\n\
   -collapse_profile FILE.csv   free-surface profile t,x,h at -collapse_profile_times and the end\n\
   -collapse_plot PREFIX        PNG side views, profiles and the speed history (PREFIX_*.png)\n\
+  -collapse_final_state FILE.csv  every grain at the end, by global id (x, v, omega, quaternion)\n\
   -collapse_wall_limit S       stop the fill at the first pack boundary after S s of wall time;\n\
                                the next run with the same -collapse_packing continues it exactly\n\
   -summary FILE                JSON: n_particles, initial_height, initial_length, final_height,\n\

@@ -42,6 +42,7 @@ struct CollapseOptions {
   double   bin = 0;      // profile bin width (m; 0: half the mean equivalent diameter)
   std::vector<double> times = {0, 0.2, 0.4, 0.6, 1, 2, 5}; // profile times after the gate opens (s)
   std::string packing, profile, plot, speed;              // -collapse_packing, _profile, _plot, _speed
+  std::string final_state;                                // -collapse_final_state: the grains at the end (a resolution study compares them)
   bool        contacts = true;                            // the final contact network into -output_file
 };
 

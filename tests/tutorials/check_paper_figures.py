@@ -28,10 +28,18 @@ ex5, script = sys.argv[1], sys.argv[2]
 
 
 with tempfile.TemporaryDirectory() as d:
-    h5, speed, summ, pk = (os.path.join(d, n) for n in ("run.h5", "speed.csv", "s.json", "packing.h5"))
-    run(ex5, ellipsoid_column() + ["-collapse_packing", pk, "-output_file", h5, "-collapse_speed", speed, "-summary", summ, "-options_left_error"])
+    h5, speed, summ, pk, fs = (os.path.join(d, n) for n in ("run.h5", "speed.csv", "s.json", "packing.h5", "final.csv"))
+    run(ex5, ellipsoid_column() + ["-collapse_packing", pk, "-output_file", h5, "-collapse_speed", speed, "-summary", summ,
+                                   "-collapse_final_state", fs, "-options_left_error"])
     s = json.load(open(summ))
     check("a small column of ellipsoids", 20 <= s["n_particles"] <= 200 and s["lost"] == 0, f"{s['n_particles']} grains, {s['lost']} lost")
+    # -collapse_final_state: every grain at the end, by gid, the deposit's grains (the major axes of /fabric's final_axes).
+    fin = np.genfromtxt(fs, delimiter=",", names=True)
+    check("final state: one row per grain, gids increasing", len(fin) == s["n_particles"] and bool((np.diff(fin["gid"]) > 0).all()), str(len(fin)))
+    close("final state: the tallest grain centre is below H_f + one grain", float(fin["z"].max()), s["final_height"], atol=s["mean_diameter"])
+    close("final state: the farthest grain centre is within a grain of L_f", float(fin["x"].max()), s["runout_length"], atol=s["mean_diameter"])
+    q = np.stack([fin["qx"], fin["qy"], fin["qz"], fin["qw"]], axis=1)
+    close("final state: unit quaternions", float(np.abs(np.linalg.norm(q, axis=1) - 1).max()), 0.0, atol=1e-9)
 
     # /fabric: one unit vector per grain at the gate and at the end, folded upwards; its
     # fabric tensor's diagonal is the summary's fabric_initial / fabric_final.
@@ -72,6 +80,7 @@ with tempfile.TemporaryDirectory() as d:
     for name, a in (("initial", ax0), ("final", ax1)):
         el = float(np.degrees(np.arcsin(np.minimum(np.abs(a[:, 2]), 1))).mean())
         close(f"mean elevation {name} (deg)", nums.get(f"elevation_{name}", -1), el, atol=1e-9)
+        close(f"summary major_axis_elevation_{name} = the axes' mean elevation", s.get(f"major_axis_elevation_{name}", -1), el, atol=1e-9)
         check(f"mean elevation {name} in (0, 90) deg", 0 < el < 90, f"{el:.2f}")
     close("isotropic reference elevation = 90 - 180/pi deg", nums.get("elevation_isotropic", -1), 90 - 180 / math.pi, atol=1e-9)
     # Sanity of the network: forces positive and of the order of a grain's weight (a column of a

@@ -57,6 +57,7 @@ PetscErrorCode ReadOptions(MPI_Comm comm, CollapseOptions *c)
   PetscCall(ReadString(PetscOptionsObject, "-collapse_profile", "CSV of the profile t,x,h", &c->profile));
   PetscCall(ReadString(PetscOptionsObject, "-collapse_plot", "Prefix of the PNG pictures", &c->plot));
   PetscCall(ReadString(PetscOptionsObject, "-collapse_speed", "CSV of the mean speed history t,phase,speed", &c->speed));
+  PetscCall(ReadString(PetscOptionsObject, "-collapse_final_state", "CSV of every grain at the end of the collapse, by global id (gid, x, v, omega, quaternion, shape)", &c->final_state));
   PetscCall(PetscOptionsBool("-collapse_contacts", "Write the final contact network (/contacts_final) and the grains' major axes (/fabric) into the HDF5 output (-output_file)", "ex5", contacts, &contacts, NULL));
   PetscOptionsEnd();
   c->contacts       = contacts;
@@ -112,6 +113,7 @@ PetscErrorCode ColumnCollapseRegisterFileOptions()
   PetscFunctionBegin;
   PetscCall(FileOptionRegister("-collapse_profile", FileRole::Out));
   PetscCall(FileOptionRegister("-collapse_speed", FileRole::Out));
+  PetscCall(FileOptionRegister("-collapse_final_state", FileRole::Out));
   PetscCall(FileOptionRegister("-collapse_plot", FileRole::Prefix, {"_profile.csv", "_speed.csv", "_fabric.csv", "_measures.json"}));
   PetscCall(FileOptionRegister("-collapse_packing", FileRole::InOut, {".fill.json", ".part"}));
   PetscFunctionReturn(0);

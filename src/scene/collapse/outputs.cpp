@@ -3,6 +3,7 @@
 #include "collapseimpl.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace reef {
@@ -57,6 +58,15 @@ PetscErrorCode ColumnCollapseImpl::CompleteSummary(double t_end)
   if (r.has_fabric) {
     j["fabric_initial"] = {r.fabric_initial[0], r.fabric_initial[4], r.fabric_initial[8]};
     j["fabric_final"]   = {r.fabric_final[0], r.fabric_final[4], r.fabric_final[8]};
+    // Fig. 26's reading of the fabric: the mean angle of the major axes above the horizontal
+    // (32.7 deg for axes drawn at random, 0 for grains lying flat, 90 standing upright).
+    auto elevation = [](const std::vector<std::array<double, 3>> &d) {
+      double a = 0;
+      for (const auto &v : d) a += std::asin(std::min(1.0, std::fabs(v[2]) / std::max(1e-300, std::hypot(v[0], v[1], v[2]))));
+      return d.empty() ? 0.0 : a / (double)d.size() * 180 / M_PI;
+    };
+    if (!r.dirs_initial.empty()) j["major_axis_elevation_initial"] = elevation(r.dirs_initial);
+    if (!r.dirs_final.empty()) j["major_axis_elevation_final"] = elevation(r.dirs_final);
   }
   summary = j;
   PetscFunctionReturn(0);
@@ -73,6 +83,7 @@ PetscErrorCode ColumnCollapse::WriteOutputs()
   if (!c->profile.empty()) PetscCall(WriteFileAtomic(comm, c->profile, r.profile_csv));
   const std::string speed = s.SpeedCsv();
   if (!c->speed.empty()) PetscCall(WriteFileAtomic(comm, c->speed, speed));
+  if (!c->final_state.empty()) PetscCall(impl_->sim.WriteStateCSV(c->final_state));
   if (c->plot.empty()) PetscFunctionReturn(0);
   const std::string &pre = c->plot;
   PetscCall(WriteFileAtomic(comm, pre + "_profile.csv", r.profile_csv));

@@ -493,7 +493,7 @@ static PetscErrorCode OpenLibrary(const std::string &path, hid_t *f)
 {
   PetscFunctionBegin;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  PetscCheck(access(path.c_str(), R_OK) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Shape library %s does not exist or cannot be read", path.c_str());
+  PetscCheck(access(path.c_str(), R_OK) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "Shape library %s does not exist or cannot be read (libraries are made by reef-ct -ct_library, reef-rfsh -o or reef-shfit -o; those the option files in share/options/collapse name, by scripts/paper-grains)", path.c_str());
   *f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   PetscCheck(*f >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "Shape library %s is not an HDF5 file (or it is damaged)", path.c_str());
   PetscFunctionReturn(0);
