@@ -66,7 +66,7 @@ echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 import json, os, re, statistics as st, sys
 out, seeds, cases, readings = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4].split()
 def paper(c):
-    m = re.search(r"paper:\s*([0-9.]+)\s*deg", open(f"share/options/collapse/table2/{c}.opts").read())
+    m = re.search(r"paper:\s*(?:repose angle\s*)?([0-9.]+)\s*deg", open(f"share/options/collapse/table2/{c}.opts").read())
     return m.group(1) if m else ""
 def ms(v, fmt):
     return fmt.format(st.mean(v)) + (" ± " + fmt.format(st.stdev(v)) if len(v) > 1 else "")
