@@ -4,6 +4,8 @@
 #include <reef/sys.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace reef {
 
@@ -39,6 +41,9 @@ public:
   // so that a run stopped between two calls continues with the very same draws.
   virtual std::string State() const { return ""; }
   virtual PetscErrorCode SetState(const std::string &state) { (void)state; return 0; }
+  // The type's own options that change what Generate() makes, by option name (insert:
+  // -generator_overlap sphere or box), so that a stored fill can refuse other values.
+  virtual std::vector<std::pair<std::string, std::string>> Settings() const { return {}; }
 
 protected:
   // Options every generator reads: count, region, initial velocity, seed, orientation.

@@ -60,6 +60,8 @@ reef_pytest(ex5_collapse_sleep check_collapse_sleep.py $<TARGET_FILE:ex5>)
 reef_pytest(ex5_paper_figures check_paper_figures.py $<TARGET_FILE:ex5> ${PROJECT_SOURCE_DIR}/scripts/plot_paper_figures.py)
 # The paper's Fig. 19 and Figs. 21-24 (scripts/plot_collapse_views.py, docs/paper-figures.md) from the same column, packing reused with -output_interval.
 reef_pytest(ex5_collapse_views check_collapse_views.py $<TARGET_FILE:ex5> ${PROJECT_SOURCE_DIR}/scripts/plot_collapse_views.py)
+# The insert generator's oriented-box overlap test against the ellipsoids themselves.
+reef_pytest(insert_overlap check_insert_overlap.py $<TARGET_FILE:ex3>)
 # The paper's grain populations (scripts/paper-grains: CT lumps and sticks with voids, RF-SH) and their picture (scripts/plot_populations.py).
 reef_pytest(paper_grains check_paper_grains.py $<TARGET_FILE_DIR:ex5> ${PROJECT_SOURCE_DIR})
 # The demo's collapse (scripts/demo) with grains of a small CT library made by reef-ctgen and reef-ct.
@@ -93,7 +95,7 @@ reef_labels(LABELS physics TESTS ${_physics})
 reef_labels(LABELS unit TESTS drivers_objects bad_input bad_input_setup faults_signals_restart ex3_wall_removal ex3_viewer_surfaces
   ex3_viewer_paraview sh_from_ls ct_to_dem ex5_library_collapse reliability_inputs reliability_collapse faults_full_disk
   calibrate_fit_standin calibrate_fit_standin_two calibrate_fit_bad_input calibrate_fit_tiny_collapse ex5_paper_figures
-  ex5_collapse_views paper_grains)
+  ex5_collapse_views paper_grains insert_overlap)
 foreach(t IN LISTS _all)
   get_property(_p TEST ${t} PROPERTY PROCESSORS)
   if(_p GREATER 1)

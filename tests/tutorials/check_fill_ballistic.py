@@ -2,7 +2,8 @@
 each pack is the pack the step-by-step fill draws (same grains per pack), moved down to
 one bounding radius above the grains at the speed of its free fall under (1 - local
 damping) g; the fill takes fewer steps and makes the same packing (grain count, H_i, solid
-fraction) within a few percent; a fill started one way is not continued the other, and
+fraction) within a few percent; a fill started one way is not continued the other (nor with
+another -generator_overlap), and
 a stopped ballistic fill continues to the uninterrupted run's collapse bit for bit; a
 gravity or an initial velocity the closed form does not cover is refused by name.
 
@@ -58,6 +59,9 @@ with tempfile.TemporaryDirectory() as d:
     check("the wall limit stopped the fill", "fill: -collapse_wall_limit" in out and os.path.exists(pk + ".fill.json"), out[-300:])
     _, rc, out = ex5run("other", [], expect_ok=False, packing=pk)
     check("continued step by step: refused", rc != 0 and "-collapse_fill_ballistic" in out and "fill: pack" not in out, out[-400:])
+    # The generator's own settings are part of the fill too (-generator_overlap, docs/collapse.md).
+    _, rc, out = ex5run("boxes", ["-collapse_fill_ballistic", "-generator_overlap", "box"], expect_ok=False, packing=pk)
+    check("continued with boxes apart: refused, naming -generator_overlap sphere", rc != 0 and "-generator_overlap sphere" in out and "fill: pack" not in out, out[-400:])
     c, _, out = ex5run("rest", ["-collapse_fill_ballistic"], packing=pk)
     check("continued from the pack boundary", "fill: continuing" in out, out[:400])
     diff = [k for k in PHYSICS if c[k] != b[k]]

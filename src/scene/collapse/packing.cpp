@@ -154,6 +154,7 @@ json FillOptions(const CollapseOptions &c, const Generator &gen)
   o["-collapse_insert_thickness"]  = c.insert_thickness;
   o["-generator_seed"]             = gen.Seed();
   o["-collapse_fill_ballistic"]    = c.fill_ballistic ? 1.0 : 0.0;
+  for (const auto &kv : gen.Settings()) o[kv.first] = kv.second; // e.g. -generator_overlap
   return o;
 }
 
@@ -163,15 +164,23 @@ PetscErrorCode CheckFillOptions(MPI_Comm comm, const std::string &fill_json, con
   PetscFunctionBegin;
   // Options added to FillOptions after fill states were first written: a state that lacks one
   // was made with this value (its default then); other missing keys are not compared.
-  static const json added_later = {{"-collapse_fill_ballistic", 0.0}};
+  static const json added_later = {{"-collapse_fill_ballistic", 0.0}, {"-generator_overlap", "sphere"}};
   for (auto it = now.begin(); it != now.end(); ++it) {
     const json *had = stored.contains(it.key()) ? &stored[it.key()] : added_later.contains(it.key()) ? &added_later[it.key()] : nullptr;
     if (!had) continue;
-    const double a = had->get<double>(), b = it.value().get<double>();
-    PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
-               "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
-               "or delete %s to fill anew",
-               fill_json.c_str(), it.key().c_str(), a, b, it.key().c_str(), a, fill_json.c_str());
+    if (had->is_number() && it.value().is_number()) {
+      const double a = had->get<double>(), b = it.value().get<double>();
+      PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
+                 "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
+                 "or delete %s to fill anew",
+                 fill_json.c_str(), it.key().c_str(), a, b, it.key().c_str(), a, fill_json.c_str());
+    } else {
+      const std::string a = had->is_string() ? had->get<std::string>() : had->dump(), b = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+      PetscCheck(a == b, comm, PETSC_ERR_ARG_INCOMP,
+                 "The fill in progress (%s) was started with %s %s; this run gives %s. A fill continues with its own options, else the packing mixes two fills: give %s %s, "
+                 "or delete %s to fill anew",
+                 fill_json.c_str(), it.key().c_str(), a.c_str(), b.c_str(), it.key().c_str(), a.c_str(), fill_json.c_str());
+    }
   }
   PetscFunctionReturn(0);
 }
