@@ -5,7 +5,7 @@ each. Checks: each CT library holds one ct template per scanned grain, with its 
 lumps by the paper's ranges (a_yx < 0.5 against > 0.5, Fig. 16); the RF-SH libraries hold the
 asked number of rfsh grains with sizes inside the scan's range; a second run makes nothing
 again; the figure script's means are the libraries' own (weighted by draw weight) and its
-PNG a real picture; reduced-stick.opts is reduced-lump.opts but for the grains. Bad input:
+PNG a real picture; reduced-stick.opts is reduced-lump.opts but for the grains and dt. Bad input:
 a grain count that is not a number, a library without morphology, a file that is not a
 library, one that does not exist: each refused, naming what is wrong.
 
@@ -132,6 +132,6 @@ with tempfile.TemporaryDirectory() as d:
 opts = os.path.join(src, "share", "options", "collapse")
 lines = lambda n: [l.split() for l in open(os.path.join(opts, n)).read().splitlines() if l.strip() and not l.startswith("#")]  # noqa: E731
 lump, stick = lines("reduced-lump.opts"), lines("reduced-stick.opts")
-check("reduced-stick.opts = reduced-lump.opts + the stick library", [l for l in stick if l[0] != "-shape_library"] == lump
-      and ["-shape_library", "build/paper-grains/sticks.h5"] in stick, str([l for l in stick if l not in lump]))
+check("reduced-stick.opts = reduced-lump.opts + the stick library, at dt 1.1e-5 s", [l for l in stick if l[0] not in ("-shape_library", "-dt")] == [l for l in lump if l[0] != "-dt"]
+      and ["-shape_library", "build/paper-grains/sticks.h5"] in stick and ["-dt", "1.1e-5"] in stick, str([l for l in stick if l not in lump]))
 finish()
