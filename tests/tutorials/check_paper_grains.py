@@ -132,6 +132,6 @@ with tempfile.TemporaryDirectory() as d:
 opts = os.path.join(src, "share", "options", "collapse")
 lines = lambda n: [l.split() for l in open(os.path.join(opts, n)).read().splitlines() if l.strip() and not l.startswith("#")]  # noqa: E731
 lump, stick = lines("reduced-lump.opts"), lines("reduced-stick.opts")
-check("reduced-stick.opts = reduced-lump.opts + the stick library, at dt 1.1e-5 s", [l for l in stick if l[0] not in ("-shape_library", "-dt")] == [l for l in lump if l[0] != "-dt"]
-      and ["-shape_library", "build/paper-grains/sticks.h5"] in stick and ["-dt", "1.1e-5"] in stick, str([l for l in stick if l not in lump]))
+check("reduced-stick.opts = reduced-lump.opts + the stick library, at dt 6e-6 s", [l for l in stick if l[0] not in ("-shape_library", "-dt")] == [l for l in lump if l[0] != "-dt"]
+      and ["-shape_library", "build/paper-grains/sticks.h5"] in stick and ["-dt", "6e-6"] in stick, str([l for l in stick if l not in lump]))
 finish()
