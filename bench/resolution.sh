@@ -92,9 +92,10 @@ import matplotlib.pyplot as plt
 fig_, ax = plt.subplots(1, 2, figsize=(10, 3.8))
 for k, (lab, band) in enumerate((("|Δ repose angle| (deg)", band_a), ("|Δ ΔL/L_i|", band_r))):
     ax[k].axhspan(0, band, color="0.85", label=f"between packings (sd of {len(sc)})")
-    for name, t, ea, er in pts:
+    for i, (name, t, ea, er) in enumerate(pts):
         ax[k].plot(t, (ea, er)[k], "o", color="C1" if "," in name else "C0")
-        ax[k].annotate(name, (t, (ea, er)[k]), fontsize=7, xytext=(4, 3), textcoords="offset points")
+        # Labels above and below in turn: settings of about the same cost do not overwrite each other.
+        ax[k].annotate(name, (t, (ea, er)[k]), fontsize=7, xytext=(4, 4 if i % 2 == 0 else -10), textcoords="offset points")
     ax[k].set_xscale("log")
     ax[k].set_xlabel("CPU time of the collapse (s)")
     ax[k].set_ylabel(lab + f", against {nref} nodes")
