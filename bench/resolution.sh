@@ -13,7 +13,8 @@
 #        LIBRARY (build/demo/grains.h5), FIG, EXTRA (more ex5 options for every run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-b=${1:-build} nodes=(${NODES:-6000 2000 1000 500 100}) seed=${SEED:-1} scatter=${SCATTER:-1 2 3}
+b=${1:-build} seed=${SEED:-1} scatter=${SCATTER:-1 2 3}
+read -r -a nodes <<< "${NODES:-6000 2000 1000 500 100}"
 out=${OUT:-$b/resolution} base=${BASE:-share/options/collapse/reduced-lump.opts} lib=${LIBRARY:-build/demo/grains.h5}
 fig=${FIG:-docs/figures/time_vs_error_collapse.png}
 [ -f "$lib" ] || { echo "no library $lib: run ./scripts/demo first (or give LIBRARY)" >&2; exit 2; }
