@@ -4,8 +4,8 @@ one step (ex3). Checks: with oriented bounding boxes apart the pack holds at lea
 grains of bounding spheres apart; no two grains overlap (the ellipsoids themselves: 4,000 surface
 points of each against every other's analytic inside, a check that finds a planted overlap),
 though many pairs sit closer than two bounding radii (the boxes, not the spheres, decided); no
-contact and no motion after one step; the default is "sphere" and draws what it drew before the
-option existed; a value that is not sphere or box is refused naming the valid ones.
+contact and no motion after one step; the default is "sphere" (the same draws as asking for it);
+a value that is not sphere or box is refused naming the valid ones.
 
 usage: check_insert_overlap.py EX3
 """

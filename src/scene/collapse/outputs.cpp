@@ -60,10 +60,10 @@ PetscErrorCode ColumnCollapseImpl::CompleteSummary(double t_end)
     j["fabric_final"]   = {r.fabric_final[0], r.fabric_final[4], r.fabric_final[8]};
     // Fig. 26's reading of the fabric: the mean angle of the major axes above the horizontal
     // (32.7 deg for axes drawn at random, 0 for grains lying flat, 90 standing upright).
-    auto elevation = [](const std::vector<std::array<double, 3>> &d) {
+    auto elevation = [](const std::vector<std::array<double, 3>> &d) { // unit axes (CollapseFabric)
       double a = 0;
-      for (const auto &v : d) a += std::asin(std::min(1.0, std::fabs(v[2]) / std::max(1e-300, std::hypot(v[0], v[1], v[2]))));
-      return d.empty() ? 0.0 : a / (double)d.size() * 180 / M_PI;
+      for (const auto &v : d) a += std::asin(std::min(1.0, std::fabs(v[2])));
+      return a / (double)d.size() * 180 / M_PI;
     };
     if (!r.dirs_initial.empty()) j["major_axis_elevation_initial"] = elevation(r.dirs_initial);
     if (!r.dirs_final.empty()) j["major_axis_elevation_final"] = elevation(r.dirs_final);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 
@@ -168,19 +169,23 @@ PetscErrorCode CheckFillOptions(MPI_Comm comm, const std::string &fill_json, con
   for (auto it = now.begin(); it != now.end(); ++it) {
     const json *had = stored.contains(it.key()) ? &stored[it.key()] : added_later.contains(it.key()) ? &added_later[it.key()] : nullptr;
     if (!had) continue;
+    // Numbers agree to rounding, names exactly; both are printed as the option would be given.
+    auto text = [](const json &v) {
+      if (v.is_string()) return v.get<std::string>();
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
+      return std::string(buf);
+    };
+    bool same = *had == it.value();
     if (had->is_number() && it.value().is_number()) {
-      const double a = had->get<double>(), b = it.value().get<double>();
-      PetscCheck(std::fabs(a - b) <= 1e-12 * std::max(std::fabs(a), std::fabs(b)), comm, PETSC_ERR_ARG_INCOMP,
-                 "The fill in progress (%s) was started with %s %.10g; this run gives %.10g. A fill continues with its own options, else the packing mixes two fills: give %s %.10g, "
-                 "or delete %s to fill anew",
-                 fill_json.c_str(), it.key().c_str(), a, b, it.key().c_str(), a, fill_json.c_str());
-    } else {
-      const std::string a = had->is_string() ? had->get<std::string>() : had->dump(), b = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
-      PetscCheck(a == b, comm, PETSC_ERR_ARG_INCOMP,
-                 "The fill in progress (%s) was started with %s %s; this run gives %s. A fill continues with its own options, else the packing mixes two fills: give %s %s, "
-                 "or delete %s to fill anew",
-                 fill_json.c_str(), it.key().c_str(), a.c_str(), b.c_str(), it.key().c_str(), a.c_str(), fill_json.c_str());
+      const double x = had->get<double>(), y = it.value().get<double>();
+      same = std::fabs(x - y) <= 1e-12 * std::max(std::fabs(x), std::fabs(y));
     }
+    const std::string a = text(*had), b = text(it.value());
+    PetscCheck(same, comm, PETSC_ERR_ARG_INCOMP,
+               "The fill in progress (%s) was started with %s %s; this run gives %s. A fill continues with its own options, else the packing mixes two fills: give %s %s, "
+               "or delete %s to fill anew",
+               fill_json.c_str(), it.key().c_str(), a.c_str(), b.c_str(), it.key().c_str(), a.c_str(), fill_json.c_str());
   }
   PetscFunctionReturn(0);
 }

@@ -151,12 +151,14 @@ public:
         for (PetscInt t = 0; t < tries_ && !ok; ++t) {
           if (boxes_ && random_orientation_) RandomQuaternion(rng_, p.q);
           // A box stays inside the region on every axis by its world half extent along that axis.
+          Box    bp{};
           double ext[3] = {r, r, r};
           if (boxes_) {
-            const Box b = box(p);
-            for (int a = 0; a < 3; ++a) ext[a] = std::fabs(b.R[3 * a]) * b.e[0] + std::fabs(b.R[3 * a + 1]) * b.e[1] + std::fabs(b.R[3 * a + 2]) * b.e[2];
+            bp = box(p);
+            for (int a = 0; a < 3; ++a) ext[a] = std::fabs(bp.R[3 * a]) * bp.e[0] + std::fabs(bp.R[3 * a + 1]) * bp.e[1] + std::fabs(bp.R[3 * a + 2]) * bp.e[2];
           }
           for (int a = 0; a < 3; ++a) p.x[a] = lo_[a] + ext[a] + (hi_[a] - lo_[a] - 2 * ext[a]) * U(rng_);
+          for (int a = 0; a < 3; ++a) bp.c[a] = p.x[a]; // the try's box, made once for every candidate below
           ok = true;
           const int64_t c0 = cell(p.x, 0), c1 = cell(p.x, 1), c2 = cell(p.x, 2);
           for (int dz = -1; dz <= 1 && ok; ++dz)
@@ -166,7 +168,7 @@ public:
                 if (it == grid.end()) continue;
                 for (PetscInt j : it->second) {
                   const auto &b = balls[j];
-                  if (std::hypot(b[0] - p.x[0], b[1] - p.x[1], b[2] - p.x[2]) < b[3] + r && (!boxes_ || BoxesOverlap(boxes[j], box(p)))) { ok = false; break; }
+                  if (std::hypot(b[0] - p.x[0], b[1] - p.x[1], b[2] - p.x[2]) < b[3] + r && (!boxes_ || BoxesOverlap(boxes[j], bp))) { ok = false; break; }
                 }
               }
         }
