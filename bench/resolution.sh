@@ -10,7 +10,8 @@
 #   usage: bench/resolution.sh [BUILD_DIR]
 #   env: NODES ("6000 2000 1000 500 100", the first is the reference and makes the packing),
 #        SEED (1: the packing), SCATTER ("1 2 3"), OUT (BUILD/resolution), BASE (reduced-lump.opts),
-#        LIBRARY (build/demo/grains.h5), FIG, EXTRA (more ex5 options for every run)
+#        LIBRARY (build/demo/grains.h5), FIG, EXTRA (more ex5 options for every run), JOBS (2
+#        runs at a time; 1 to time them on a quiet machine, one after the other)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 b=${1:-build} seed=${SEED:-1} scatter=${SCATTER:-1 2 3}
@@ -22,7 +23,7 @@ mkdir -p "$out"
 n_opt=$(awk '$1 == "-shape_ls_nodes" { v = $2 } END { print v }' "$base")
 dt_opt=$(awk '$1 == "-dt" { v = $2 } END { print v }' "$base")
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "command: NODES=\"${nodes[*]}\" SEED=$seed SCATTER=\"$scatter\" BASE=$base EXTRA=\"${EXTRA:-}\" bench/resolution.sh $b"
+echo "command: NODES=\"${nodes[*]}\" SEED=$seed SCATTER=\"$scatter\" BASE=$base EXTRA=\"${EXTRA:-}\" JOBS=${JOBS:-2} bench/resolution.sh $b"
 run() { # name, then ex5 options: one collapse, its summary, final grains and peak memory
   local n=$1
   shift
@@ -50,7 +51,7 @@ export -f run
 export out base lib b EXTRA=${EXTRA:-}
 printf '%s\n' "${jobs[@]}" | while read -r name rest; do
   case "$name" in scatter-*) echo "$name $rest" ;; *) echo "$name $rest -generator_seed $seed -collapse_packing $pk -restart_allow shapes" ;; esac
-done | xargs -P 2 -L 1 bash -c 'run "$@"' _
+done | xargs -P "${JOBS:-2}" -L 1 bash -c 'run "$@"' _
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/python3 - "$out" "$fig" "${nodes[0]}" "$n_opt" "$scatter" "${nodes[@]}" <<'PY'
 import csv, json, os, statistics as st, sys
